@@ -1,0 +1,59 @@
+/*
+ * pnt_io.h — saving and loading learned majorants.
+ *
+ * A grid's state (box, resolution, update policy, pass count and every
+ * majorant) is written in a small versioned binary format, so the next frame
+ * or render starts from what this one learned. Layout (little-endian):
+ *   "PNTGRID\0" | u32 format version | u32 header bytes | header fields |
+ *   f32 majorants[cells] | u32 CRC-32 of everything before it.
+ * Files are written atomically: to a temporary file in the same directory,
+ * flushed, then renamed over the target, so a crash never leaves a torn file.
+ * The loaders reject truncated, corrupt (checksum, magic, sizes), absurd
+ * (invalid descriptor, non-finite or non-positive majorants) and newer-
+ * version data with a status, and never change anything on failure.
+ *
+ * Threading: saving reads the grid (fine during a pass, with other
+ * readers); loading into an existing grid changes it (pass boundary only).
+ */
+#ifndef PNT_IO_H
+#define PNT_IO_H
+
+#include "pnt_grid.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define PNT_FILE_FORMAT_VERSION 1u
+
+/* Bytes pnt_grid_serialize writes for this grid. */
+PNT_API uint64_t pnt_grid_serialized_size(const pnt_grid *grid);
+
+/* Writes the grid into a caller buffer of `capacity` bytes; *written gets
+ * the size. Errors: INVALID_ARGUMENT, TOO_LARGE (capacity too small). */
+PNT_API pnt_status pnt_grid_serialize(const pnt_grid *grid, void *buffer,
+                                      uint64_t capacity, uint64_t *written);
+
+/* Creates a new grid from serialized bytes (*out owns it, NULL on failure).
+ * Errors: INVALID_ARGUMENT, CORRUPT_DATA, UNSUPPORTED_VERSION, TOO_LARGE,
+ * OUT_OF_MEMORY. */
+PNT_API pnt_status pnt_grid_deserialize(const void *data, uint64_t size,
+                                        pnt_grid **out);
+
+/* Saves atomically to `path`. Errors: INVALID_ARGUMENT, IO, OUT_OF_MEMORY.
+ * On failure the previous file at `path`, if any, is untouched. */
+PNT_API pnt_status pnt_grid_save(const pnt_grid *grid, const char *path);
+
+/* Loads a new grid from a file. Errors as pnt_grid_deserialize, plus IO. */
+PNT_API pnt_status pnt_grid_load(const char *path, pnt_grid **out);
+
+/* Warm start: loads the majorants and pass count of a file into an existing
+ * grid with the same box and resolution (MISMATCH otherwise; the policy of
+ * `grid` is kept). Nothing changes on failure. */
+PNT_API pnt_status pnt_grid_load_majorants(pnt_grid *grid, const char *path);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* PNT_IO_H */

@@ -1,0 +1,77 @@
+/*
+ * pnt_pass.h — the pass boundary: merge what recorders saw, raise majorants.
+ *
+ * A pass is a unit of rendering work during which the grid is fixed (e.g. one
+ * sample per pixel over the image). When it ends, ONE thread calls
+ * pnt_grid_end_pass() with every recorder used in the pass, after all worker
+ * threads have stopped clamping. For every cell whose largest seen density d
+ * exceeded its majorant m, the new majorant is
+ *     min(max_majorant, d + delta_absolute + delta_relative * d)   (> m).
+ * Cells never exceeded keep their value: majorants never decrease.
+ *
+ * The result depends only on the set of densities seen, not on how they are
+ * split between recorders or in which order recorders are given (max is
+ * commutative and associative), so a render is deterministic for any thread
+ * count. Like Embree's commit, this is the one point where shared state
+ * changes.
+ *
+ * Failure loses nothing: on any error neither the grid nor the recorders are
+ * changed, and the call can be retried.
+ */
+#ifndef PNT_PASS_H
+#define PNT_PASS_H
+
+#include "pnt_recorder.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* What happened in the pass that just ended. */
+typedef struct pnt_pass_stats {
+  uint64_t pass_index;   /* 0 for the first pass ended on the grid          */
+  uint64_t evaluations;  /* density evaluations (clamp queries)             */
+  uint64_t clamps;       /* evaluations above their cell's majorant         */
+  uint64_t invalid;      /* NaN/negative/Inf densities, bad cells or entries*/
+  uint64_t dropped;      /* records lost to out-of-memory in recorders      */
+  uint32_t cells_exceeded; /* distinct cells exceeded in the pass           */
+  uint32_t cells_raised; /* cells whose majorant went up (<= exceeded; a cell
+                            already at max_majorant cannot go up)           */
+  float max_excess;      /* largest (density - majorant) seen, 0 if none    */
+  uint32_t max_excess_cell; /* its cell (smallest index on ties), 0 if none */
+} pnt_pass_stats;
+
+/* Ends a pass: merges the recorders (all bound to `grid`; n may be 0), raises
+ * the exceeded cells, resets the recorders and, if stats is not NULL, fills
+ * it. Not thread-safe: no other thread may use the grid or these recorders
+ * during the call. Errors: INVALID_ARGUMENT (NULL grid, NULL array with n>0,
+ * a NULL or repeated recorder), MISMATCH (a recorder of another grid),
+ * OUT_OF_MEMORY (nothing changed). */
+PNT_API pnt_status pnt_grid_end_pass(pnt_grid *grid,
+                                     pnt_recorder *const *recorders,
+                                     size_t n_recorders,
+                                     pnt_pass_stats *stats);
+
+/* Ends a pass from a dense per-cell array instead of recorders: for device
+ * trackers (an atomic-max buffer, see below) and excess gathered by other
+ * processes. max_density[c] is the largest density seen in cell c during the
+ * pass, or 0 (or anything <= the cell's majorant) for "not exceeded".
+ * Entries that are NaN, negative or infinite are skipped and counted as
+ * invalid. `counts` (may be NULL) adds evaluation/clamp/invalid counts made
+ * on the device to the statistics. n_cells must equal the cell count
+ * (MISMATCH otherwise). The array is not modified.
+ *
+ * Device note: for non-negative IEEE floats, a < b exactly when their bit
+ * patterns compare so as unsigned 32-bit integers, so a kernel can keep the
+ * per-cell maximum with atomic_max on the bits. */
+PNT_API pnt_status pnt_grid_end_pass_dense(pnt_grid *grid,
+                                           const float *max_density,
+                                           uint64_t n_cells,
+                                           const pnt_recorder_counts *counts,
+                                           pnt_pass_stats *stats);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* PNT_PASS_H */

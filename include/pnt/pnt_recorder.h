@@ -1,0 +1,100 @@
+/*
+ * pnt_recorder.h — clamp queries and per-thread max-excess recording.
+ *
+ * Inside a pass a tracker passes every density evaluation mu(x) through
+ * pnt_clamp(recorder, cell(x), mu(x)). It returns min(mu, majorant(cell)),
+ * so every estimator sees a medium bounded by the grid (unbiased for that
+ * clamped medium, low variance). When mu exceeds the majorant the recorder
+ * keeps the largest density seen in that cell; the pass-boundary merge
+ * (pnt_pass.h) raises those cells for the next pass.
+ *
+ * Threading: a recorder belongs to ONE thread at a time (like a zstd
+ * context); give each worker thread (or work-group) its own. Recorders only
+ * read the shared grid, so all of them can clamp concurrently. Never clamp
+ * while the grid is being changed (pass boundary).
+ *
+ * Memory: a recorder is a sparse hash map from exceeded cell to largest
+ * density, so it grows with the number of cells actually exceeded in the
+ * pass, not with the grid size. If it cannot grow (out of memory), the value
+ * still clamps, the record is dropped and counted in `dropped`; the merge
+ * reports it and the cell is found again in a later pass.
+ *
+ * Densities that are not valid extinctions — NaN, negative, -Inf — clamp to
+ * 0 (the point behaves as empty space) and count as `invalid`. +Inf clamps
+ * to the majorant and counts as `invalid` too: it is never recorded, so NaN
+ * and Inf never enter a majorant. A cell index out of range also returns 0
+ * and counts as invalid. Invalid evaluations are a renderer's bug to fix:
+ * the pass statistics report them.
+ */
+#ifndef PNT_RECORDER_H
+#define PNT_RECORDER_H
+
+#include "pnt_grid.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Opaque handle. */
+typedef struct pnt_recorder pnt_recorder;
+
+/* Counters of one recorder since the last pass boundary. */
+typedef struct pnt_recorder_counts {
+  uint64_t evaluations; /* clamp queries (each density evaluation)       */
+  uint64_t clamps;      /* evaluations whose density exceeded the cell    */
+  uint64_t invalid;     /* NaN / negative / infinite densities, bad cells */
+  uint64_t dropped;     /* exceeded records lost to a failed allocation   */
+} pnt_recorder_counts;
+
+/* Creates a recorder bound to one grid (it reads the grid's majorants; the
+ * grid must outlive it). *out owns it; free with pnt_recorder_destroy.
+ * Errors: INVALID_ARGUMENT, OUT_OF_MEMORY. */
+PNT_API pnt_status pnt_recorder_create(const pnt_grid *grid,
+                                       pnt_recorder **out);
+
+/* Frees a recorder; NULL is a no-op. Unmerged records are lost. */
+PNT_API void pnt_recorder_destroy(pnt_recorder *recorder);
+
+/* The clamp query (hot path): returns min(density, majorant(cell)), records
+ * an excess, counts the evaluation. See the header comment for invalid
+ * densities. Not thread-safe on one recorder. */
+PNT_API float pnt_clamp(pnt_recorder *recorder, uint32_t cell, float density);
+
+/* The same for n evaluations at once, in place: densities[i] becomes
+ * pnt_clamp(recorder, cells[i], densities[i]). For packet and SIMD trackers.*/
+PNT_API void pnt_clamp_n(pnt_recorder *recorder, const uint32_t *cells,
+                         float *densities, size_t n);
+
+/* For vectorised trackers that compute min(density, majorant) themselves:
+ * records one density that exceeded its cell (no-op when it does not, same
+ * invalid-value rules) WITHOUT counting an evaluation. Pair it with
+ * pnt_recorder_add_counts so the statistics stay right. */
+PNT_API void pnt_recorder_record(pnt_recorder *recorder, uint32_t cell,
+                                 float density);
+
+/* Adds evaluation and clamp counts done outside pnt_clamp. */
+PNT_API void pnt_recorder_add_counts(pnt_recorder *recorder,
+                                     uint64_t evaluations, uint64_t clamps);
+
+/* Reads the counters since the last pass boundary. */
+PNT_API void pnt_recorder_get_counts(const pnt_recorder *recorder,
+                                     pnt_recorder_counts *counts);
+
+/* Number of distinct cells recorded as exceeded since the last boundary. */
+PNT_API uint32_t pnt_recorder_exceeded_cells(const pnt_recorder *recorder);
+
+/* Largest density recorded for a cell this pass, or 0 if none. */
+PNT_API float pnt_recorder_max_density(const pnt_recorder *recorder,
+                                       uint32_t cell);
+
+/* Forgets all records and counters (the merge does this itself). */
+PNT_API void pnt_recorder_reset(pnt_recorder *recorder);
+
+/* The grid this recorder is bound to. */
+PNT_API const pnt_grid *pnt_recorder_grid(const pnt_recorder *recorder);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* PNT_RECORDER_H */
