@@ -1,0 +1,287 @@
+/*
+ * pnt_trackers.h — reference (scalar C) null-scattering trackers on pnt.
+ *
+ * The trackers walk a ray through pnt's majorant segments
+ * (pnt_traversal.h), sample tentative points with each segment's majorant,
+ * evaluate a BLACK-BOX density callback and, depending on the majorant mode,
+ * pass the value through pnt's clamp query (pnt_recorder.h). They never
+ * assume the density is bounded by the grid.
+ *
+ *   transmittance estimators   ratio, track-length (delta, binary),
+ *                              residual ratio, adaptive ratio
+ *   free-flight sampling       delta tracking, weighted delta tracking
+ *   majorant modes             FIXED (grid as given, no clamp),
+ *                              CLAMPED (clamp, never raise),
+ *                              PROGRESSIVE (clamp + record; the caller ends
+ *                              the pass with pnt_grid_end_pass)
+ *
+ * Every call counts its density evaluations (the paper's cost unit) in
+ * tracker->counts. The density is taken to be 0 outside the grid's box.
+ *
+ * How a renderer calls it (one pnt_tracker per thread; see docs/trackers.md):
+ *
+ *   pnt_tracker tr;
+ *   pnt_tracker_init(&tr, grid, my_density, my_user);
+ *   tr.mode = PNT_MAJORANT_PROGRESSIVE;
+ *   tr.recorder = recorder_of_this_thread;
+ *   pnt_rng rng;
+ *   pnt_rng_init(&rng, seed, pixel, pass, 0);
+ *   pnt_collision c;
+ *   pnt_sample_free_flight(&tr, PNT_FREE_FLIGHT_DELTA, o, d, 0, INFINITY,
+ *                          &rng, &c);
+ *   if (c.collided) ... scatter at c.point with throughput *= c.weight;
+ *   float T;
+ *   pnt_estimate_transmittance(&tr, PNT_ESTIMATOR_RATIO, p, wi, 0, t_light,
+ *                              &rng, &T);                    // shadow ray
+ *   ... after all threads finished the pass:
+ *   pnt_grid_end_pass(grid, recorders, n_threads, &stats);
+ *
+ * Exact formulas (the SIMD and OpenCL trackers reimplement them):
+ * see the comment blocks below and docs/trackers.md.
+ */
+#ifndef PNT_TRACKERS_H
+#define PNT_TRACKERS_H
+
+#include <pnt/pnt.h>
+
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ======================================================================== */
+/* Random numbers: a counter-based generator, 32-bit integer operations only */
+/* ======================================================================== */
+/*
+ * A stream is identified by (seed, a, b, c), e.g. (render seed, pixel, pass,
+ * bounce). Its i-th output is
+ *     u_i = H(H(i ^ key0) ^ key1)
+ * with H = pnt_rng_hash32 (Wellons' "triple32" integer mixer) and keys
+ *     h = H(c ^ 0x9e3779b9); h = H(h ^ b); h = H(h ^ a);
+ *     h = H(h ^ (uint32)(seed >> 32)); key0 = H(h ^ (uint32)seed);
+ *     key1 = H(key0 ^ 0x85ebca6b);
+ * Only 32-bit xor/shift/multiply: ports verbatim to OpenCL C and to SIMD
+ * lanes. A stream has 2^32 outputs; streams with different ids are
+ * independent for all practical purposes. Floats: (u >> 8) * 2^-24 in [0,1).
+ */
+typedef struct pnt_rng {
+  uint32_t key0;
+  uint32_t key1;
+  uint32_t counter;
+} pnt_rng;
+
+/* Wellons' triple32 mixer: a bijection on 32-bit integers. */
+static inline uint32_t pnt_rng_hash32(uint32_t x) {
+  x ^= x >> 17;
+  x *= 0xed5ad4bbu;
+  x ^= x >> 11;
+  x *= 0xac4c1b51u;
+  x ^= x >> 15;
+  x *= 0x31848babu;
+  x ^= x >> 14;
+  return x;
+}
+
+/* Starts stream (seed, a, b, c) at counter 0. */
+static inline void pnt_rng_init(pnt_rng *rng, uint64_t seed, uint32_t a,
+                                uint32_t b, uint32_t c) {
+  uint32_t h = pnt_rng_hash32(c ^ 0x9e3779b9u);
+  h = pnt_rng_hash32(h ^ b);
+  h = pnt_rng_hash32(h ^ a);
+  h = pnt_rng_hash32(h ^ (uint32_t)(seed >> 32));
+  rng->key0 = pnt_rng_hash32(h ^ (uint32_t)seed);
+  rng->key1 = pnt_rng_hash32(rng->key0 ^ 0x85ebca6bu);
+  rng->counter = 0;
+}
+
+/* Next 32 random bits. */
+static inline uint32_t pnt_rng_next_u32(pnt_rng *rng) {
+  uint32_t x = pnt_rng_hash32(rng->counter ^ rng->key0);
+  rng->counter += 1u;
+  return pnt_rng_hash32(x ^ rng->key1);
+}
+
+/* Next float, uniform in [0, 1) on a 2^-24 lattice. */
+static inline float pnt_rng_next_float(pnt_rng *rng) {
+  return (float)(pnt_rng_next_u32(rng) >> 8) * 0x1p-24f;
+}
+
+/* ======================================================================== */
+/* The tracker context                                                      */
+/* ======================================================================== */
+
+/* The medium's extinction at a world-space point (>= 0). A black box: the
+ * trackers assume nothing about its maximum. NaN, negative and infinite
+ * values are treated as in pnt_recorder.h (NaN/negative -> 0, +Inf -> the
+ * segment's majorant) and counted in counts.invalid, in every mode. */
+typedef float (*pnt_density_fn)(void *user, const float point[3]);
+
+/* Residual ratio tracking's control density for one segment (any finite
+ * value >= 0; it must depend only on the segment, never on random numbers).
+ * NULL in the tracker means: half the segment's majorant. */
+typedef float (*pnt_control_fn)(void *user, const pnt_segment *segment);
+
+typedef enum pnt_majorant_mode {
+  /* The grid's majorants are used as they are and the density is not
+   * clamped: what renderers do today. With a non-bounding grid ratio
+   * tracking stays unbiased with exploding variance, delta tracking is
+   * biased (DESIGN.md section 1). */
+  PNT_MAJORANT_FIXED = 0,
+  /* Every density becomes min(density, majorant of its segment): every
+   * estimator is exact for that clamped medium. Nothing is recorded. */
+  PNT_MAJORANT_CLAMPED = 1,
+  /* Clamped through pnt_clamp(tracker->recorder, ...), which records the
+   * excess; the caller raises the grid with pnt_grid_end_pass. */
+  PNT_MAJORANT_PROGRESSIVE = 2
+} pnt_majorant_mode;
+
+/* What the tracker calls cost, since the last pnt_tracker_reset_counts. */
+typedef struct pnt_tracker_counts {
+  uint64_t evaluations; /* density callback calls (the paper's cost unit)  */
+  uint64_t exceeded;    /* evaluations with density > segment majorant:
+                           clamped in CLAMPED/PROGRESSIVE, only counted in
+                           FIXED                                           */
+  uint64_t invalid;     /* NaN / negative / infinite densities             */
+  uint64_t segments;    /* majorant segments visited                       */
+  uint64_t calls;       /* estimator / free-flight calls                   */
+} pnt_tracker_counts;
+
+/* One tracker per thread: it holds the thread's recorder and counters.
+ * Fill it with pnt_tracker_init, then change the fields you need. Any
+ * number of trackers may share one grid during a pass. */
+typedef struct pnt_tracker {
+  const pnt_grid *grid;        /* majorant segments come from here          */
+  pnt_density_fn density;      /* the black-box extinction                  */
+  void *density_user;          /* passed to density                         */
+  pnt_majorant_mode mode;      /* default PNT_MAJORANT_FIXED                */
+  pnt_recorder *recorder;      /* PROGRESSIVE only: this thread's recorder,
+                                  bound to grid                             */
+  /* Ratio, residual-ratio and adaptive-ratio tracking: once the weight is
+   * exactly 0 (a point at or above the majorant) the estimate is settled.
+   * 1 (default, like the authors' code) walks on to t_max anyway, so that
+   * PROGRESSIVE records excess further along the ray; 0 stops there. */
+  int walk_on;
+  float adaptive_floor;        /* f in lambda = max(mu_bar - mu, f mu_bar);
+                                  in (0, 1], default 0.1                    */
+  pnt_control_fn control;      /* residual ratio tracking; NULL: mu_bar/2   */
+  void *control_user;
+  pnt_tracker_counts counts;   /* accumulated by every call                 */
+} pnt_tracker;
+
+/* Defaults as documented above; counts zeroed. */
+PNT_API void pnt_tracker_init(pnt_tracker *tracker, const pnt_grid *grid,
+                              pnt_density_fn density, void *density_user);
+
+/* PNT_OK, or INVALID_ARGUMENT (NULL grid/density, bad mode, floor outside
+ * (0,1], PROGRESSIVE without recorder) or MISMATCH (recorder of another
+ * grid), with the message set. Every entry point below checks this. */
+PNT_API pnt_status pnt_tracker_validate(const pnt_tracker *tracker);
+
+/* Zeroes tracker->counts. */
+PNT_API void pnt_tracker_reset_counts(pnt_tracker *tracker);
+
+/* ======================================================================== */
+/* Transmittance estimators                                                 */
+/* ======================================================================== */
+/*
+ * All estimate T = exp(-int_{t_min}^{t_max} mu(r(t)) dt) along
+ * r(t) = origin + t * direction (mu as seen in the tracker's mode). Per
+ * majorant segment [t0, t1) with majorant m, tentative points come from
+ * exponential steps (memoryless, so each segment restarts its draw):
+ *
+ * RATIO          rate m; weight *= 1 - mu(x)/m at each point.
+ * TRACK_LENGTH   rate m; at each point a real collision with probability
+ *                min(1, mu/m) returns 0; reaching t_max returns 1.
+ * RESIDUAL_RATIO control c = control(segment) (>= 0), rate
+ *                r = max(m - c, c); weight *= exp(-c (t1 - t0)) per segment
+ *                and *= 1 - (mu(x) - c)/r per point. (mu <= m gives factors
+ *                in [0, 2].)
+ * ADAPTIVE_RATIO the paper's estimator. Rate lambda(t) is piecewise
+ *                constant and predictable: at the ray start lambda = m;
+ *                after a point x with density mu, lambda =
+ *                max(m - mu, f m); entering a segment with majorant m'
+ *                after the last evaluated density mu_last, lambda =
+ *                max(m' - mu_last, f m') (m' if nothing evaluated yet).
+ *                Weight: exp(-(m - lambda) dt) for every piece dt of the
+ *                ray walked at rate lambda inside a segment of majorant m,
+ *                times (m - mu(x))/lambda at each point x.
+ *                Unbiased for ANY positive predictable lambda and any mu
+ *                (Y(t) = W(t) exp(int mu) is a martingale), so changing
+ *                m and lambda at segment boundaries keeps it exact.
+ *
+ * *estimate gets the estimate (0 on error). rng advances.
+ * Errors: INVALID_ARGUMENT (tracker, NULL pointers, bad estimator, ray
+ * input as for pnt_segment_iterator_init), MISMATCH.
+ */
+typedef enum pnt_transmittance_estimator {
+  PNT_ESTIMATOR_RATIO = 0,
+  PNT_ESTIMATOR_TRACK_LENGTH = 1,
+  PNT_ESTIMATOR_RESIDUAL_RATIO = 2,
+  PNT_ESTIMATOR_ADAPTIVE_RATIO = 3
+} pnt_transmittance_estimator;
+#define PNT_ESTIMATOR_COUNT 4
+
+/* Short constant name ("ratio", "track-length", ...), "unknown" else. */
+PNT_API const char *pnt_estimator_name(pnt_transmittance_estimator est);
+/* "fixed", "clamped", "progressive", "unknown". */
+PNT_API const char *pnt_majorant_mode_name(pnt_majorant_mode mode);
+
+PNT_API pnt_status pnt_estimate_transmittance(
+    pnt_tracker *tracker, pnt_transmittance_estimator estimator,
+    const float origin[3], const float direction[3], float t_min, float t_max,
+    pnt_rng *rng, float *estimate);
+
+/* ======================================================================== */
+/* Free-flight (distance) sampling                                          */
+/* ======================================================================== */
+/*
+ * DELTA           rate m; at each tentative point a real collision with
+ *                 probability min(1, mu/m), weight 1. A clamped point
+ *                 (mu >= m in CLAMPED/PROGRESSIVE) is always a real
+ *                 collision. In FIXED mode with mu > m: biased (implicit
+ *                 clamp), as DESIGN.md section 1 says.
+ * WEIGHTED_DELTA  rate m; real with probability q = mu / (mu + |m - mu|),
+ *                 weight *= mu / (m q) if real, (m - mu) / (m (1 - q)) if
+ *                 null. Identical to DELTA when mu <= m (all weights 1);
+ *                 unbiased with signed weights when mu > m (FIXED mode).
+ *
+ * Unbiasedness means: E[weight * 1{collided, t in A}] = int_A mu T dt and
+ * E[weight * 1{escaped}] = T(t_min, t_max). The renderer scatters or absorbs
+ * at a real collision with its albedo (pnt keeps the albedo; the clamped
+ * extinction scales both, DESIGN.md section 2).
+ */
+typedef enum pnt_free_flight_method {
+  PNT_FREE_FLIGHT_DELTA = 0,
+  PNT_FREE_FLIGHT_WEIGHTED_DELTA = 1
+} pnt_free_flight_method;
+
+typedef struct pnt_collision {
+  int collided;     /* 1: real collision at t; 0: escaped to t_max         */
+  int clamped;      /* 1: the collision density was at/above the majorant */
+  float t;          /* collision parameter, or t_max when escaped          */
+  float point[3];   /* origin + t * direction (collisions only)            */
+  float weight;     /* throughput factor (1 for DELTA)                     */
+  float density;    /* extinction used at the collision (clamped value in
+                       CLAMPED/PROGRESSIVE)                                */
+  float majorant;   /* the segment majorant at the collision               */
+  uint32_t cell;    /* its cell                                            */
+} pnt_collision;
+
+/* Short constant name ("delta", "weighted-delta"), "unknown" else. */
+PNT_API const char *pnt_free_flight_name(pnt_free_flight_method method);
+
+/* Samples the first real collision in [t_min, t_max]. Errors as for
+ * pnt_estimate_transmittance; on error *out says "escaped, weight 0". */
+PNT_API pnt_status pnt_sample_free_flight(pnt_tracker *tracker,
+                                          pnt_free_flight_method method,
+                                          const float origin[3],
+                                          const float direction[3],
+                                          float t_min, float t_max,
+                                          pnt_rng *rng, pnt_collision *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* PNT_TRACKERS_H */
