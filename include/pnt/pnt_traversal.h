@@ -45,8 +45,8 @@ typedef struct pnt_segment_iterator {
  * t_max may be +INFINITY. A ray that misses the box, or an empty range
  * (t_min == t_max), is valid and yields nothing.
  * Errors: INVALID_ARGUMENT for NULL pointers, a NaN or infinite origin or
- * direction component, a NaN t_min/t_max, t_min = +Inf or t_max < t_min;
- * the iterator then yields nothing. */
+ * direction component, a t_min that is not finite, a NaN t_max or
+ * t_max < t_min; the iterator then yields nothing. */
 PNT_API pnt_status pnt_segment_iterator_init(pnt_segment_iterator *iterator,
                                              const pnt_grid *grid,
                                              const float origin[3],

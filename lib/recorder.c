@@ -1,0 +1,189 @@
+/* Recorders: the clamp query and the sparse per-thread max-density map. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "pnt_internal.h"
+
+/* ---- Sparse max map ----------------------------------------------------- */
+
+static uint32_t hash_cell(uint32_t cell, uint32_t mask) {
+  return (cell * 0x9E3779B1u) & mask; /* Fibonacci hashing: spreads runs */
+}
+
+static void map_insert_unchecked(pnt_excess_slot *slots, uint32_t mask,
+                                 uint32_t cell, float density) {
+  uint32_t i = hash_cell(cell, mask);
+  while (slots[i].density != 0.0f) i = (i + 1) & mask;
+  slots[i].cell = cell;
+  slots[i].density = density;
+}
+
+static int map_grow(pnt_excess_map *map, uint32_t capacity) {
+  pnt_excess_slot *slots = (pnt_excess_slot *)calloc(capacity, sizeof *slots);
+  if (!slots) return 0;
+  for (uint32_t i = 0; i < map->capacity; ++i)
+    if (map->slots[i].density != 0.0f)
+      map_insert_unchecked(slots, capacity - 1, map->slots[i].cell,
+                           map->slots[i].density);
+  free(map->slots);
+  map->slots = slots;
+  map->capacity = capacity;
+  return 1;
+}
+
+int pnt_excess_map_reserve(pnt_excess_map *map, uint32_t n) {
+  uint64_t want = 16;
+  while (want < 2ull * n) want *= 2;
+  if (want > (1ull << 31)) return 0;
+  if (want <= map->capacity) return 1;
+  return map_grow(map, (uint32_t)want);
+}
+
+int pnt_excess_map_update(pnt_excess_map *map, uint32_t cell, float density) {
+  if (map->capacity) {
+    const uint32_t mask = map->capacity - 1;
+    for (uint32_t i = hash_cell(cell, mask);; i = (i + 1) & mask) {
+      pnt_excess_slot *slot = &map->slots[i];
+      if (slot->density == 0.0f) break;
+      if (slot->cell == cell) {
+        if (density > slot->density) slot->density = density;
+        return 1;
+      }
+    }
+  }
+  /* New cell: keep the load at most 1/2 so probes stay short. */
+  if (2ull * (map->size + 1) > map->capacity &&
+      !pnt_excess_map_reserve(map, map->size + 1))
+    return 0;
+  map_insert_unchecked(map->slots, map->capacity - 1, cell, density);
+  map->size++;
+  return 1;
+}
+
+float pnt_excess_map_find(const pnt_excess_map *map, uint32_t cell) {
+  if (!map->capacity) return 0.0f;
+  const uint32_t mask = map->capacity - 1;
+  for (uint32_t i = hash_cell(cell, mask);; i = (i + 1) & mask) {
+    const pnt_excess_slot *slot = &map->slots[i];
+    if (slot->density == 0.0f) return 0.0f;
+    if (slot->cell == cell) return slot->density;
+  }
+}
+
+void pnt_excess_map_clear(pnt_excess_map *map) {
+  /* A map that grew for one unusual pass gives its memory back. */
+  if (map->capacity > 4096 && map->size < map->capacity / 16) {
+    free(map->slots);
+    map->slots = NULL;
+    map->capacity = 0;
+  } else if (map->capacity) {
+    memset(map->slots, 0, (size_t)map->capacity * sizeof *map->slots);
+  }
+  map->size = 0;
+}
+
+void pnt_excess_map_free(pnt_excess_map *map) {
+  free(map->slots);
+  memset(map, 0, sizeof *map);
+}
+
+/* ---- Recorder ----------------------------------------------------------- */
+
+pnt_status pnt_recorder_create(const pnt_grid *grid, pnt_recorder **out) {
+  if (!out) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "output pointer is NULL");
+  *out = NULL;
+  if (!grid) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "grid is NULL");
+  pnt_recorder *rec = (pnt_recorder *)calloc(1, sizeof *rec);
+  if (!rec) return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate recorder");
+  rec->grid = grid;
+  rec->majorants = grid->majorants;
+  rec->cell_count = grid->cell_count;
+  *out = rec;
+  return PNT_OK;
+}
+
+void pnt_recorder_destroy(pnt_recorder *recorder) {
+  if (!recorder) return;
+  pnt_excess_map_free(&recorder->map);
+  free(recorder);
+}
+
+static void record_exceeded(pnt_recorder *rec, uint32_t cell, float density) {
+  if (!pnt_excess_map_update(&rec->map, cell, density)) rec->counts.dropped++;
+}
+
+/* Everything but the common case: invalid values, bad cells, excess. */
+static float clamp_slow(pnt_recorder *rec, uint32_t cell, float density) {
+  if (cell >= rec->cell_count || isnan(density) || density < 0.0f) {
+    rec->counts.invalid++;
+    return 0.0f;
+  }
+  const float majorant = rec->majorants[cell];
+  if (isinf(density)) {
+    rec->counts.invalid++;
+    return majorant;
+  }
+  rec->counts.clamps++;
+  record_exceeded(rec, cell, density);
+  return majorant;
+}
+
+float pnt_clamp(pnt_recorder *recorder, uint32_t cell, float density) {
+  if (!recorder) return 0.0f;
+  recorder->counts.evaluations++;
+  /* Hot path: a valid cell whose majorant bounds a valid density. NaN fails
+   * both comparisons and takes the slow path. */
+  if (cell < recorder->cell_count) {
+    const float majorant = recorder->majorants[cell];
+    if (density <= majorant && density >= 0.0f) return density;
+  }
+  return clamp_slow(recorder, cell, density);
+}
+
+void pnt_clamp_n(pnt_recorder *recorder, const uint32_t *cells, float *densities,
+                 size_t n) {
+  if (!recorder || !cells || !densities) return;
+  for (size_t i = 0; i < n; ++i)
+    densities[i] = pnt_clamp(recorder, cells[i], densities[i]);
+}
+
+void pnt_recorder_record(pnt_recorder *recorder, uint32_t cell, float density) {
+  if (!recorder) return;
+  if (cell >= recorder->cell_count || !isfinite(density) || density < 0.0f) {
+    recorder->counts.invalid++;
+    return;
+  }
+  if (density > recorder->majorants[cell]) record_exceeded(recorder, cell, density);
+}
+
+void pnt_recorder_add_counts(pnt_recorder *recorder, uint64_t evaluations,
+                             uint64_t clamps) {
+  if (!recorder) return;
+  recorder->counts.evaluations += evaluations;
+  recorder->counts.clamps += clamps;
+}
+
+void pnt_recorder_get_counts(const pnt_recorder *recorder,
+                             pnt_recorder_counts *counts) {
+  if (!recorder || !counts) return;
+  *counts = recorder->counts;
+}
+
+uint32_t pnt_recorder_exceeded_cells(const pnt_recorder *recorder) {
+  return recorder ? recorder->map.size : 0;
+}
+
+float pnt_recorder_max_density(const pnt_recorder *recorder, uint32_t cell) {
+  return recorder ? pnt_excess_map_find(&recorder->map, cell) : 0.0f;
+}
+
+void pnt_recorder_reset(pnt_recorder *recorder) {
+  if (!recorder) return;
+  pnt_excess_map_clear(&recorder->map);
+  memset(&recorder->counts, 0, sizeof recorder->counts);
+}
+
+const pnt_grid *pnt_recorder_grid(const pnt_recorder *recorder) {
+  return recorder ? recorder->grid : NULL;
+}
