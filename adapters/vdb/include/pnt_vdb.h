@@ -1,0 +1,66 @@
+/*
+ * pnt_vdb.h — density sources from OpenVDB (.vdb) and NanoVDB (.nvdb) files.
+ *
+ * A pnt_vdb_volume is one float grid (a fog volume: density per voxel),
+ * sampled trilinearly in the file's world space. Both formats end up as an
+ * in-memory NanoVDB grid: .nvdb files are read directly (header-only NanoVDB),
+ * .vdb files are read with OpenVDB and converted once at load time. OpenVDB's
+ * slow-to-compile templates live in one translation unit (vdb_openvdb.cpp),
+ * behind this small C interface, so the renderer never includes them.
+ *
+ * Threading: after loading, a volume is read-only; any number of threads may
+ * call pnt_vdb_density() at once.
+ * Errors: functions that can fail return 0 on success and a non-zero value on
+ * failure, with a message copied into the caller's `err` buffer.
+ */
+#ifndef PNT_VDB_H
+#define PNT_VDB_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct pnt_vdb_volume pnt_vdb_volume;
+
+/* 1 if this build reads .vdb files (OpenVDB found), else 0. .nvdb always. */
+int pnt_vdb_has_openvdb(void);
+
+/* Loads the float grid `grid_name` (NULL or "": the first float grid) from a
+ * .vdb or .nvdb file (chosen by the extension). *out owns the volume. */
+int pnt_vdb_load(const char *path, const char *grid_name,
+                 pnt_vdb_volume **out, char *err, size_t err_size);
+
+/* Frees a volume; NULL is a no-op. */
+void pnt_vdb_destroy(pnt_vdb_volume *volume);
+
+/* World-space box that holds every non-zero density (active voxels padded
+ * by one voxel for the trilinear footprint). */
+void pnt_vdb_bounds(const pnt_vdb_volume *volume, float lo[3], float hi[3]);
+
+/* Largest voxel value of the grid (the global majorant of the unscaled
+ * density). */
+float pnt_vdb_max_value(const pnt_vdb_volume *volume);
+
+/* Number of voxels in the grid's index bounding box, and its voxel size. */
+uint64_t pnt_vdb_voxel_count(const pnt_vdb_volume *volume);
+float pnt_vdb_voxel_size(const pnt_vdb_volume *volume);
+
+/* Trilinearly interpolated density at a world-space point (0 outside). */
+float pnt_vdb_density(const pnt_vdb_volume *volume, const float p[3]);
+
+/* The oracle majorant: for each cell of a res[0] x res[1] x res[2] lattice
+ * over the box [lo, hi] (x fastest), the largest voxel value that can enter
+ * a trilinear sample inside the cell. out has res[0]*res[1]*res[2] floats;
+ * cells with no density get 0. */
+int pnt_vdb_cell_maxima(const pnt_vdb_volume *volume, const float lo[3],
+                        const float hi[3], const uint32_t res[3], float *out,
+                        char *err, size_t err_size);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* PNT_VDB_H */

@@ -1,0 +1,230 @@
+// vdb_volume.cpp — a float fog volume held as an in-memory NanoVDB grid:
+// loading (.nvdb here, .vdb through vdb_openvdb.cpp), trilinear sampling,
+// bounds, and the per-cell voxel maxima of the oracle majorant.
+#include "pnt_vdb.h"
+#include "vdb_internal.h"
+
+#include <nanovdb/NanoVDB.h>
+#include <nanovdb/util/IO.h>
+#include <nanovdb/util/SampleFromVoxels.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+
+struct pnt_vdb_volume {
+  nanovdb::GridHandle<nanovdb::HostBuffer> handle;
+  const nanovdb::NanoGrid<float> *grid = nullptr;
+  float lo[3], hi[3];
+  float max_value = 0.0f;
+};
+
+namespace {
+
+void set_err(char *err, size_t size, const std::string &msg) {
+  if (err && size) std::snprintf(err, size, "%s", msg.c_str());
+}
+
+bool ends_with(const std::string &s, const char *suffix) {
+  size_t n = std::strlen(suffix);
+  return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
+}
+
+bool read_nanovdb(const std::string &path, const std::string &grid_name,
+                  nanovdb::GridHandle<nanovdb::HostBuffer> *out,
+                  std::string *err) {
+  try {
+    if (grid_name.empty()) {
+      // First float grid of the file.
+      std::vector<nanovdb::io::GridMetaData> meta =
+          nanovdb::io::readGridMetaData(path);
+      for (size_t i = 0; i < meta.size(); ++i)
+        if (meta[i].gridType == nanovdb::GridType::Float) {
+          *out = nanovdb::io::readGrid<nanovdb::HostBuffer>(path, i);
+          return true;
+        }
+      *err = path + ": no float grid in the file";
+      return false;
+    }
+    *out = nanovdb::io::readGrid<nanovdb::HostBuffer>(path, grid_name);
+    if (!*out) {
+      *err = path + ": no grid named \"" + grid_name + "\"";
+      return false;
+    }
+    return true;
+  } catch (const std::exception &e) {
+    *err = path + ": " + e.what();
+    return false;
+  }
+}
+
+// World-space bounds of an index-space box, conservative for any affine map.
+void index_box_to_world(const nanovdb::NanoGrid<float> *grid,
+                        const nanovdb::Vec3f &a, const nanovdb::Vec3f &b,
+                        float lo[3], float hi[3]) {
+  for (int k = 0; k < 3; ++k) { lo[k] = INFINITY; hi[k] = -INFINITY; }
+  for (int c = 0; c < 8; ++c) {
+    nanovdb::Vec3f p((c & 1) ? b[0] : a[0], (c & 2) ? b[1] : a[1],
+                     (c & 4) ? b[2] : a[2]);
+    nanovdb::Vec3f w = grid->indexToWorldF(p);
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], w[k]);
+      hi[k] = std::max(hi[k], w[k]);
+    }
+  }
+}
+
+}  // namespace
+
+extern "C" int pnt_vdb_load(const char *path, const char *grid_name,
+                            pnt_vdb_volume **out, char *err, size_t err_size) {
+  if (!out) return 1;
+  *out = nullptr;
+  if (!path) {
+    set_err(err, err_size, "pnt_vdb_load: NULL path");
+    return 1;
+  }
+  std::string p(path), name(grid_name ? grid_name : ""), msg;
+  nanovdb::GridHandle<nanovdb::HostBuffer> handle;
+  bool ok;
+  if (ends_with(p, ".vdb"))
+    ok = pnt_vdb_detail::read_openvdb(p, name, &handle, &msg);
+  else if (ends_with(p, ".nvdb"))
+    ok = read_nanovdb(p, name, &handle, &msg);
+  else {
+    msg = p + ": unknown volume format (expected .vdb or .nvdb)";
+    ok = false;
+  }
+  if (!ok) {
+    set_err(err, err_size, msg);
+    return 1;
+  }
+  const nanovdb::NanoGrid<float> *grid = handle.grid<float>();
+  if (!grid) {
+    set_err(err, err_size, p + ": the grid is not a float grid");
+    return 1;
+  }
+  if (grid->isLevelSet()) {
+    set_err(err, err_size, p + ": the grid is a level set, not a fog volume");
+    return 1;
+  }
+  pnt_vdb_volume *v = new (std::nothrow) pnt_vdb_volume;
+  if (!v) {
+    set_err(err, err_size, "out of memory");
+    return 1;
+  }
+  v->handle = std::move(handle);
+  v->grid = v->handle.grid<float>();
+  const nanovdb::CoordBBox &ib = v->grid->indexBBox();
+  if (ib.empty() || v->grid->activeVoxelCount() == 0) {
+    set_err(err, err_size, p + ": the grid has no active voxels");
+    delete v;
+    return 1;
+  }
+  // A trilinear sample at index x reads voxels floor(x) and floor(x)+1, so a
+  // voxel at i contributes on (i-1, i+1): pad the active box by one voxel.
+  nanovdb::Vec3f a(float(ib.min()[0] - 1), float(ib.min()[1] - 1),
+                   float(ib.min()[2] - 1));
+  nanovdb::Vec3f b(float(ib.max()[0] + 1), float(ib.max()[1] + 1),
+                   float(ib.max()[2] + 1));
+  index_box_to_world(v->grid, a, b, v->lo, v->hi);
+  // The root's statistics hold the largest value when the writer computed
+  // them (OpenVDB->NanoVDB does by default); otherwise scan the voxels.
+  float mx = v->grid->tree().root().maximum();
+  if (!v->grid->hasMinMax()) {
+    auto acc = v->grid->getAccessor();
+    mx = 0.0f;
+    for (auto it = ib.begin(); it; ++it) mx = std::max(mx, acc.getValue(*it));
+  }
+  v->max_value = std::max(0.0f, mx);
+  *out = v;
+  return 0;
+}
+
+extern "C" void pnt_vdb_destroy(pnt_vdb_volume *volume) { delete volume; }
+
+extern "C" void pnt_vdb_bounds(const pnt_vdb_volume *v, float lo[3],
+                               float hi[3]) {
+  for (int k = 0; k < 3; ++k) { lo[k] = v->lo[k]; hi[k] = v->hi[k]; }
+}
+
+extern "C" float pnt_vdb_max_value(const pnt_vdb_volume *v) {
+  return v->max_value;
+}
+
+extern "C" uint64_t pnt_vdb_voxel_count(const pnt_vdb_volume *v) {
+  return v->grid->indexBBox().volume();
+}
+
+extern "C" float pnt_vdb_voxel_size(const pnt_vdb_volume *v) {
+  return float(v->grid->voxelSize()[0]);
+}
+
+extern "C" float pnt_vdb_density(const pnt_vdb_volume *v, const float p[3]) {
+  // A fresh accessor per call keeps the volume shareable by all threads.
+  auto acc = v->grid->getAccessor();
+  auto sampler = nanovdb::createSampler<1>(acc);
+  nanovdb::Vec3f ip = v->grid->worldToIndexF(nanovdb::Vec3f(p[0], p[1], p[2]));
+  float d = sampler(ip);
+  return d > 0.0f ? d : 0.0f;  // fog volumes are non-negative
+}
+
+extern "C" int pnt_vdb_cell_maxima(const pnt_vdb_volume *v, const float lo[3],
+                                   const float hi[3], const uint32_t res[3],
+                                   float *out, char *err, size_t err_size) {
+  if (!v || !lo || !hi || !res || !out) {
+    set_err(err, err_size, "pnt_vdb_cell_maxima: NULL argument");
+    return 1;
+  }
+  for (int k = 0; k < 3; ++k)
+    if (!(hi[k] > lo[k]) || res[k] == 0) {
+      set_err(err, err_size, "pnt_vdb_cell_maxima: empty box or resolution");
+      return 1;
+    }
+  auto acc = v->grid->getAccessor();
+  const nanovdb::CoordBBox &ib = v->grid->indexBBox();
+  for (uint32_t z = 0; z < res[2]; ++z)
+    for (uint32_t y = 0; y < res[1]; ++y)
+      for (uint32_t x = 0; x < res[0]; ++x) {
+        const uint32_t c[3] = {x, y, z};
+        float wlo[3], whi[3];
+        for (int k = 0; k < 3; ++k) {
+          float s = (hi[k] - lo[k]) / float(res[k]);
+          wlo[k] = lo[k] + s * float(c[k]);
+          whi[k] = (c[k] + 1 == res[k]) ? hi[k] : lo[k] + s * float(c[k] + 1);
+        }
+        // The cell's index-space box (conservative for any affine map) ...
+        float ilo[3] = {INFINITY, INFINITY, INFINITY};
+        float ihi[3] = {-INFINITY, -INFINITY, -INFINITY};
+        for (int corner = 0; corner < 8; ++corner) {
+          nanovdb::Vec3f w((corner & 1) ? whi[0] : wlo[0],
+                           (corner & 2) ? whi[1] : wlo[1],
+                           (corner & 4) ? whi[2] : wlo[2]);
+          nanovdb::Vec3f i = v->grid->worldToIndexF(w);
+          for (int k = 0; k < 3; ++k) {
+            ilo[k] = std::min(ilo[k], i[k]);
+            ihi[k] = std::max(ihi[k], i[k]);
+          }
+        }
+        // ... and every voxel a trilinear sample inside it can read,
+        // clipped to the active box (outside it is the background).
+        int32_t a[3], b[3];
+        bool empty = false;
+        for (int k = 0; k < 3; ++k) {
+          a[k] = std::max(int32_t(std::floor(ilo[k])), ib.min()[k]);
+          b[k] = std::min(int32_t(std::floor(ihi[k])) + 1, ib.max()[k]);
+          if (a[k] > b[k]) empty = true;
+        }
+        float m = 0.0f;
+        if (!empty)
+          for (int32_t k = a[2]; k <= b[2]; ++k)
+            for (int32_t j = a[1]; j <= b[1]; ++j)
+              for (int32_t i = a[0]; i <= b[0]; ++i)
+                m = std::max(m, acc.getValue(nanovdb::Coord(i, j, k)));
+        out[x + res[0] * (y + res[1] * size_t(z))] = m;
+      }
+  return 0;
+}
