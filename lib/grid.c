@@ -39,7 +39,10 @@ pnt_status pnt_validate_desc(const pnt_grid_desc *desc) {
       return pnt_fail(PNT_ERROR_TOO_LARGE,
                       "grid resolution axis %d is %u (limit %u)", a, r,
                       PNT_MAX_RESOLUTION);
-    if (!((hi - lo) / (float)r > 0.0f))
+    /* A cell must be wider than the float spacing at the box's corners, or
+     * points could not be told apart from their neighbours' cells. */
+    const float size = (hi - lo) / (float)r;
+    if (!(lo + size > lo) || !(hi - size < hi))
       return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                       "grid cells on axis %d are too small for float precision", a);
     cells *= r;

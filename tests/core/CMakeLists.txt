@@ -1,0 +1,24 @@
+# Unit tests of the pnt core C API.
+add_executable(pnt_core_tests
+  test_version_errors.cpp
+  test_grid.cpp
+  test_traversal.cpp
+  test_recorder.cpp
+  test_pass.cpp
+  test_io.cpp)
+target_link_libraries(pnt_core_tests PRIVATE pnt::pnt GTest::gtest_main)
+target_compile_options(pnt_core_tests PRIVATE -Wall -Wextra)
+gtest_discover_tests(pnt_core_tests DISCOVERY_MODE PRE_TEST
+  PROPERTIES ENVIRONMENT "PNT_TEST_TMPDIR=${CMAKE_CURRENT_BINARY_DIR}")
+
+# The threaded merge test also runs under ThreadSanitizer.
+add_executable(pnt_core_threaded_tests test_threaded.cpp)
+target_link_libraries(pnt_core_threaded_tests PRIVATE pnt::pnt GTest::gtest_main)
+gtest_discover_tests(pnt_core_threaded_tests DISCOVERY_MODE PRE_TEST
+  PROPERTIES LABELS threaded)
+
+# The public headers must compile as strict C11 (and C++17 above).
+add_executable(pnt_c11_header_test test_c11_header.c)
+target_link_libraries(pnt_c11_header_test PRIVATE pnt::pnt)
+target_compile_options(pnt_c11_header_test PRIVATE -Wall -Wextra -pedantic -Werror)
+add_test(NAME pnt_c11_header_test COMMAND pnt_c11_header_test)
