@@ -12,7 +12,8 @@
 
 typedef struct dda_state {
   const pnt_grid *grid;
-  double origin[3];
+  double origin[3]; /* relative to the box's min corner */
+  double cell_size[3];
   double inv_dir[3];
   double t, t_end;
   double next_t[3];
@@ -24,13 +25,6 @@ typedef struct dda_state {
 _Static_assert(sizeof(dda_state) <= sizeof(((pnt_segment_iterator *)0)->opaque_),
                "pnt_segment_iterator storage too small");
 
-static double face_position(const pnt_grid *grid, int axis, int32_t index) {
-  const double lo = grid->desc.box_min[axis], hi = grid->desc.box_max[axis];
-  const uint32_t res = grid->desc.resolution[axis];
-  if (index <= 0) return lo;
-  if ((uint32_t)index >= res) return hi;
-  return lo + (hi - lo) * ((double)index / (double)res);
-}
 
 static int ray_is_valid(const float origin[3], const float direction[3],
                         float t_min, float t_max) {
@@ -86,8 +80,12 @@ static void update_next_crossing(dda_state *s, int axis) {
     return;
   }
   const int32_t face = s->step[axis] > 0 ? s->cell[axis] + 1 : s->cell[axis];
-  s->next_t[axis] =
-      (face_position(s->grid, axis, face) - s->origin[axis]) * s->inv_dir[axis];
+  /* The last face is the box face itself, exactly. */
+  const pnt_grid_desc *d = &s->grid->desc;
+  const double position = (uint32_t)face >= d->resolution[axis]
+                              ? (double)d->box_max[axis] - (double)d->box_min[axis]
+                              : face * s->cell_size[axis];
+  s->next_t[axis] = (position - s->origin[axis]) * s->inv_dir[axis];
 }
 
 pnt_status pnt_segment_iterator_init(pnt_segment_iterator *iterator,
@@ -115,7 +113,7 @@ pnt_status pnt_segment_iterator_init(pnt_segment_iterator *iterator,
   s->t_end = t1;
   for (int a = 0; a < 3; ++a) {
     const double d = direction[a];
-    s->origin[a] = origin[a];
+    s->origin[a] = (double)origin[a] - (double)grid->desc.box_min[a];
     s->inv_dir[a] = d != 0.0 ? 1.0 / d : 0.0;
     s->step[a] = d > 0.0 ? 1 : (d < 0.0 ? -1 : 0);
     /* Entry cell from the entry point; for an unbounded start (all-zero
@@ -123,6 +121,7 @@ pnt_status pnt_segment_iterator_init(pnt_segment_iterator *iterator,
     const double p = isfinite(t0) ? (double)origin[a] + t0 * d : (double)origin[a];
     const double lo = grid->desc.box_min[a], hi = grid->desc.box_max[a];
     const int32_t res = (int32_t)grid->desc.resolution[a];
+    s->cell_size[a] = (hi - lo) / res;
     double f = (p - lo) / (hi - lo) * res;
     int32_t c = f <= 0.0 ? 0 : (f >= res ? res - 1 : (int32_t)f);
     s->cell[a] = c;
