@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# The test command: installs dependencies, then builds and runs every test
+#   1. release build (RelWithDebInfo), all tests
+#   2. AddressSanitizer + UndefinedBehaviorSanitizer build, all tests but `nosan`
+#   3. ThreadSanitizer build, the `threaded` tests
+#   4. short libFuzzer runs of every fuzz target (scripts/fuzz-short.sh)
+# Usage: scripts/test.sh [stage...]   stages: release asan tsan fuzz (default: all)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+jobs=${PNT_JOBS:-$(nproc)}
+stages=("$@")
+[ ${#stages[@]} -gt 0 ] || stages=(release asan tsan fuzz)
+
+scripts/setup.sh
+
+want() { local s; for s in "${stages[@]}"; do [ "$s" = "$1" ] && return 0; done; return 1; }
+
+stage_start=0
+begin() { stage_start=$(date +%s); echo; echo "=== $1"; }
+end() { echo "=== $1 done in $(( $(date +%s) - stage_start )) s"; }
+
+# configure_build DIR [cmake args...]
+configure_build() {
+  local dir=$1; shift
+  cmake -S "$root" -B "$dir" -G Ninja "$@" > "$dir.configure.log" 2>&1 ||
+    { cat "$dir.configure.log"; return 1; }
+  grep -E "^-- pnt" "$dir.configure.log" || true
+  cmake --build "$dir" -j "$jobs"
+}
+
+run_ctest() {
+  local dir=$1; shift
+  (cd "$dir" && ctest --output-on-failure --timeout 900 -j "$jobs" "$@")
+}
+
+mkdir -p build
+export POCL_CACHE_DIR="$root/build/pocl-cache"
+
+if want release; then
+  begin "release build + all tests"
+  configure_build build/ci-release -DCMAKE_BUILD_TYPE=RelWithDebInfo
+  run_ctest build/ci-release
+  end release
+fi
+
+if want asan; then
+  begin "ASan + UBSan build + tests (label nosan skipped)"
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  configure_build build/ci-asan -DCMAKE_BUILD_TYPE=Debug -DPNT_SANITIZE=address,undefined \
+    -DPNT_BUILD_BENCH=OFF
+  run_ctest build/ci-asan -LE nosan
+  end asan
+fi
+
+if want tsan; then
+  begin "TSan build + threaded tests"
+  export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
+  configure_build build/ci-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPNT_SANITIZE=thread \
+    -DPNT_BUILD_BENCH=OFF
+  run_ctest build/ci-tsan -L threaded -LE nosan
+  end tsan
+fi
+
+if want fuzz && [ -x scripts/fuzz-short.sh ]; then
+  begin "short fuzz runs"
+  scripts/fuzz-short.sh
+  end fuzz
+fi
+
+echo
+echo "all requested stages passed: ${stages[*]}"
