@@ -178,6 +178,10 @@ PNT_API void pnt_tracker_init(pnt_tracker *tracker, const pnt_grid *grid,
  * grid), with the message set. Every entry point below checks this. */
 PNT_API pnt_status pnt_tracker_validate(const pnt_tracker *tracker);
 
+/* The message of the last failing tracker call on this thread ("" if none).
+ * (pnt's own pnt_last_error_message() covers core calls only.) */
+PNT_API const char *pnt_trackers_last_error(void);
+
 /* Zeroes tracker->counts. */
 PNT_API void pnt_tracker_reset_counts(pnt_tracker *tracker);
 
@@ -238,8 +242,8 @@ PNT_API pnt_status pnt_estimate_transmittance(
 /*
  * DELTA           rate m; at each tentative point a real collision with
  *                 probability min(1, mu/m), weight 1. A clamped point
- *                 (mu >= m in CLAMPED/PROGRESSIVE) is always a real
- *                 collision. In FIXED mode with mu > m: biased (implicit
+ *                 (mu > m in CLAMPED/PROGRESSIVE: its density becomes m)
+ *                 is always a real collision. In FIXED mode with mu > m: biased (implicit
  *                 clamp), as DESIGN.md section 1 says.
  * WEIGHTED_DELTA  rate m; real with probability q = mu / (mu + |m - mu|),
  *                 weight *= mu / (m q) if real, (m - mu) / (m (1 - q)) if
@@ -258,7 +262,8 @@ typedef enum pnt_free_flight_method {
 
 typedef struct pnt_collision {
   int collided;     /* 1: real collision at t; 0: escaped to t_max         */
-  int clamped;      /* 1: the collision density was at/above the majorant */
+  int clamped;      /* 1: the density exceeded the segment majorant (it was
+                       clamped in CLAMPED/PROGRESSIVE)                    */
   float t;          /* collision parameter, or t_max when escaped          */
   float point[3];   /* origin + t * direction (collisions only)            */
   float weight;     /* throughput factor (1 for DELTA)                     */

@@ -1,0 +1,94 @@
+/* trackers_common.c — tracker set-up, checks, names and error messages. */
+#include "trackers_internal.h"
+
+#include <string.h>
+
+static _Thread_local const char *pnt_tr_last_message = "";
+
+pnt_status pnt_tr_fail(pnt_status status, const char *message) {
+  pnt_tr_last_message = message;
+  return status;
+}
+
+const char *pnt_trackers_last_error(void) { return pnt_tr_last_message; }
+
+void pnt_tracker_init(pnt_tracker *tracker, const pnt_grid *grid,
+                      pnt_density_fn density, void *density_user) {
+  if (!tracker) return;
+  memset(tracker, 0, sizeof *tracker);
+  tracker->grid = grid;
+  tracker->density = density;
+  tracker->density_user = density_user;
+  tracker->mode = PNT_MAJORANT_FIXED;
+  tracker->recorder = NULL;
+  tracker->walk_on = 1;
+  tracker->adaptive_floor = 0.1f;
+  tracker->control = NULL;
+  tracker->control_user = NULL;
+}
+
+pnt_status pnt_tracker_validate(const pnt_tracker *tracker) {
+  if (!tracker) return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "tracker is NULL");
+  if (!tracker->grid)
+    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no grid");
+  if (!tracker->density)
+    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no density callback");
+  if (tracker->mode != PNT_MAJORANT_FIXED && tracker->mode != PNT_MAJORANT_CLAMPED &&
+      tracker->mode != PNT_MAJORANT_PROGRESSIVE)
+    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
+  if (!(tracker->adaptive_floor > 0.0f && tracker->adaptive_floor <= 1.0f))
+    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
+  if (tracker->mode == PNT_MAJORANT_PROGRESSIVE) {
+    if (!tracker->recorder)
+      return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT,
+                         "progressive mode needs the thread's recorder");
+    if (pnt_recorder_grid(tracker->recorder) != tracker->grid)
+      return pnt_tr_fail(PNT_ERROR_MISMATCH, "recorder is bound to another grid");
+  }
+  return PNT_OK;
+}
+
+void pnt_tracker_reset_counts(pnt_tracker *tracker) {
+  if (tracker) memset(&tracker->counts, 0, sizeof tracker->counts);
+}
+
+pnt_status pnt_tr_begin(pnt_tracker *tracker, pnt_segment_iterator *it,
+                        const float origin[3], const float direction[3],
+                        float t_min, float t_max, const pnt_rng *rng) {
+  pnt_status st = pnt_tracker_validate(tracker);
+  if (st != PNT_OK) return st;
+  if (!origin || !direction || !rng)
+    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL ray or rng");
+  st = pnt_segment_iterator_init(it, tracker->grid, origin, direction, t_min, t_max);
+  if (st != PNT_OK)
+    return pnt_tr_fail(st, "invalid ray (NaN/Inf origin or direction, or bad t range)");
+  tracker->counts.calls += 1;
+  return PNT_OK;
+}
+
+const char *pnt_estimator_name(pnt_transmittance_estimator est) {
+  switch (est) {
+  case PNT_ESTIMATOR_RATIO: return "ratio";
+  case PNT_ESTIMATOR_TRACK_LENGTH: return "track-length";
+  case PNT_ESTIMATOR_RESIDUAL_RATIO: return "residual-ratio";
+  case PNT_ESTIMATOR_ADAPTIVE_RATIO: return "adaptive-ratio";
+  }
+  return "unknown";
+}
+
+const char *pnt_majorant_mode_name(pnt_majorant_mode mode) {
+  switch (mode) {
+  case PNT_MAJORANT_FIXED: return "fixed";
+  case PNT_MAJORANT_CLAMPED: return "clamped";
+  case PNT_MAJORANT_PROGRESSIVE: return "progressive";
+  }
+  return "unknown";
+}
+
+const char *pnt_free_flight_name(pnt_free_flight_method method) {
+  switch (method) {
+  case PNT_FREE_FLIGHT_DELTA: return "delta";
+  case PNT_FREE_FLIGHT_WEIGHTED_DELTA: return "weighted-delta";
+  }
+  return "unknown";
+}

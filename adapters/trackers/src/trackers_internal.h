@@ -1,0 +1,77 @@
+/* trackers_internal.h — what the estimators and free-flight samplers share:
+ * tracker checks, exponential steps and the mode-dependent density lookup. */
+#ifndef PNT_TRACKERS_INTERNAL_H
+#define PNT_TRACKERS_INTERNAL_H
+
+#include "pnt_trackers.h"
+
+#include <math.h>
+
+/* Sets the thread's message through a failing core call is not possible from
+ * an adapter, so adapters keep their own last message (see
+ * pnt_trackers_last_error). */
+pnt_status pnt_tr_fail(pnt_status status, const char *message);
+
+/* Validates the tracker and starts the segment walk; PNT_OK or an error. */
+pnt_status pnt_tr_begin(pnt_tracker *tracker, pnt_segment_iterator *it,
+                        const float origin[3], const float direction[3],
+                        float t_min, float t_max, const pnt_rng *rng);
+
+/* Exponential step of rate `rate` (> 0): -ln(1 - u) / rate, u in [0,1). */
+static inline float pnt_tr_step(pnt_rng *rng, float rate) {
+  float u = pnt_rng_next_float(rng);
+  return -logf(1.0f - u) / rate;
+}
+
+/* t + dt, always strictly greater than t (so a walk ends even when dt is
+ * below the float spacing at t). */
+static inline float pnt_tr_advance(float t, float dt) {
+  float next = t + dt;
+  return next > t ? next : nextafterf(t, INFINITY);
+}
+
+/* Result of one density lookup. */
+typedef struct pnt_tr_sample {
+  float mu;     /* the density the estimator uses (clamped unless FIXED) */
+  int exceeded; /* the density was above the segment majorant            */
+} pnt_tr_sample;
+
+/* Evaluates the density at origin + t * direction in the tracker's mode:
+ * counts, sanitises (NaN/negative -> 0, +Inf -> majorant), clamps
+ * (CLAMPED), or clamps + records through pnt_clamp (PROGRESSIVE). */
+static inline pnt_tr_sample pnt_tr_density(pnt_tracker *tr,
+                                           const pnt_segment *seg,
+                                           const float origin[3],
+                                           const float direction[3],
+                                           float t) {
+  float p[3] = {origin[0] + t * direction[0], origin[1] + t * direction[1],
+                origin[2] + t * direction[2]};
+  float raw = tr->density(tr->density_user, p);
+  float value = raw;
+  pnt_tr_sample s;
+  tr->counts.evaluations += 1;
+  if (!(raw >= 0.0f)) { /* NaN or negative */
+    value = 0.0f;
+    tr->counts.invalid += 1;
+  } else if (raw == INFINITY) {
+    value = seg->majorant;
+    tr->counts.invalid += 1;
+  }
+  s.exceeded = value > seg->majorant;
+  tr->counts.exceeded += (uint64_t)s.exceeded;
+  switch (tr->mode) {
+  case PNT_MAJORANT_CLAMPED:
+    s.mu = s.exceeded ? seg->majorant : value;
+    break;
+  case PNT_MAJORANT_PROGRESSIVE:
+    /* pnt_clamp applies the same invalid-value rules and records. */
+    s.mu = pnt_clamp(tr->recorder, seg->cell, raw);
+    break;
+  default:
+    s.mu = value;
+    break;
+  }
+  return s;
+}
+
+#endif /* PNT_TRACKERS_INTERNAL_H */

@@ -1,0 +1,144 @@
+/* transmittance.c — the four transmittance estimators (formulas in
+ * pnt_trackers.h). Each walks the ray's majorant segments; exponential
+ * steps restart at every segment boundary (memorylessness). */
+#include "trackers_internal.h"
+
+/* Ratio tracking: rate m, weight *= 1 - mu/m. */
+static float ratio_tracking(pnt_tracker *tr, pnt_segment_iterator *it,
+                            const float o[3], const float d[3], pnt_rng *rng) {
+  float w = 1.0f;
+  pnt_segment seg;
+  while (pnt_segment_iterator_next(it, &seg)) {
+    tr->counts.segments += 1;
+    const float m = seg.majorant;
+    float t = seg.t0;
+    for (;;) {
+      t = pnt_tr_advance(t, pnt_tr_step(rng, m));
+      if (t >= seg.t1) break;
+      pnt_tr_sample s = pnt_tr_density(tr, &seg, o, d, t);
+      w *= 1.0f - s.mu / m;
+      if (w == 0.0f && !tr->walk_on) return 0.0f;
+    }
+  }
+  return w;
+}
+
+/* Track-length (delta, binary) tracking: 0 at the first real collision. */
+static float track_length(pnt_tracker *tr, pnt_segment_iterator *it,
+                          const float o[3], const float d[3], pnt_rng *rng) {
+  pnt_segment seg;
+  while (pnt_segment_iterator_next(it, &seg)) {
+    tr->counts.segments += 1;
+    const float m = seg.majorant;
+    float t = seg.t0;
+    for (;;) {
+      t = pnt_tr_advance(t, pnt_tr_step(rng, m));
+      if (t >= seg.t1) break;
+      pnt_tr_sample s = pnt_tr_density(tr, &seg, o, d, t);
+      if (pnt_rng_next_float(rng) * m < s.mu) return 0.0f;
+    }
+  }
+  return 1.0f;
+}
+
+/* The segment's control density: the callback's value when it is a finite
+ * number >= 0, else half the majorant. */
+static float control_density(const pnt_tracker *tr, const pnt_segment *seg) {
+  if (tr->control) {
+    float c = tr->control(tr->control_user, seg);
+    if (c >= 0.0f && c < INFINITY) return c;
+  }
+  return 0.5f * seg->majorant;
+}
+
+/* Residual ratio tracking: exp(-c L) per segment, rate r = max(m - c, c),
+ * weight *= 1 - (mu - c)/r per point. */
+static float residual_ratio(pnt_tracker *tr, pnt_segment_iterator *it,
+                            const float o[3], const float d[3], pnt_rng *rng) {
+  float w = 1.0f;
+  pnt_segment seg;
+  while (pnt_segment_iterator_next(it, &seg)) {
+    tr->counts.segments += 1;
+    const float m = seg.majorant;
+    const float c = control_density(tr, &seg);
+    const float r = fmaxf(m - c, c);
+    w *= expf(-c * (seg.t1 - seg.t0));
+    if (!(r > 0.0f)) continue; /* c = 0 = m cannot happen (m > 0) */
+    float t = seg.t0;
+    for (;;) {
+      t = pnt_tr_advance(t, pnt_tr_step(rng, r));
+      if (t >= seg.t1) break;
+      pnt_tr_sample s = pnt_tr_density(tr, &seg, o, d, t);
+      w *= 1.0f - (s.mu - c) / r;
+      if (w == 0.0f && !tr->walk_on) return 0.0f;
+    }
+  }
+  return w;
+}
+
+/* Adaptive ratio tracking (Misso et al. 2023). lambda is predictable: it is
+ * fixed before each step from the last evaluated density, so
+ * W(t) exp(int_0^t mu) is a martingale for any positive lambda and any mu,
+ * and the estimator is unbiased also where m changes (segment boundaries)
+ * or mu > m (FIXED mode). lambda <= m always, so exp(-(m - lambda) dt) <= 1. */
+static float adaptive_ratio(pnt_tracker *tr, pnt_segment_iterator *it,
+                            const float o[3], const float d[3], pnt_rng *rng) {
+  const float f = tr->adaptive_floor;
+  float w = 1.0f;
+  int have_mu = 0;
+  float mu_last = 0.0f;
+  pnt_segment seg;
+  while (pnt_segment_iterator_next(it, &seg)) {
+    tr->counts.segments += 1;
+    const float m = seg.majorant;
+    float lambda = have_mu ? fmaxf(m - mu_last, f * m) : m;
+    float t = seg.t0;
+    for (;;) {
+      float next = pnt_tr_advance(t, pnt_tr_step(rng, lambda));
+      if (next >= seg.t1) {
+        w *= expf(-(m - lambda) * (seg.t1 - t));
+        break;
+      }
+      w *= expf(-(m - lambda) * (next - t));
+      t = next;
+      pnt_tr_sample s = pnt_tr_density(tr, &seg, o, d, t);
+      w *= (m - s.mu) / lambda;
+      mu_last = s.mu;
+      have_mu = 1;
+      lambda = fmaxf(m - s.mu, f * m);
+      if (w == 0.0f && !tr->walk_on) return 0.0f;
+    }
+  }
+  return w;
+}
+
+pnt_status pnt_estimate_transmittance(pnt_tracker *tracker,
+                                      pnt_transmittance_estimator estimator,
+                                      const float origin[3],
+                                      const float direction[3], float t_min,
+                                      float t_max, pnt_rng *rng,
+                                      float *estimate) {
+  if (!estimate)
+    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "estimate is NULL");
+  *estimate = 0.0f;
+  if (estimator < PNT_ESTIMATOR_RATIO || estimator > PNT_ESTIMATOR_ADAPTIVE_RATIO)
+    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown transmittance estimator");
+  pnt_segment_iterator it;
+  pnt_status st = pnt_tr_begin(tracker, &it, origin, direction, t_min, t_max, rng);
+  if (st != PNT_OK) return st;
+  switch (estimator) {
+  case PNT_ESTIMATOR_RATIO:
+    *estimate = ratio_tracking(tracker, &it, origin, direction, rng);
+    break;
+  case PNT_ESTIMATOR_TRACK_LENGTH:
+    *estimate = track_length(tracker, &it, origin, direction, rng);
+    break;
+  case PNT_ESTIMATOR_RESIDUAL_RATIO:
+    *estimate = residual_ratio(tracker, &it, origin, direction, rng);
+    break;
+  case PNT_ESTIMATOR_ADAPTIVE_RATIO:
+    *estimate = adaptive_ratio(tracker, &it, origin, direction, rng);
+    break;
+  }
+  return PNT_OK;
+}
