@@ -1,0 +1,90 @@
+# Fuzz targets of pnt (issue 6). Two ways in:
+#
+# 1. Inside the pnt build (tests/CMakeLists.txt adds this folder): every
+#    target is built with replay_main.c instead of libFuzzer and a CTest test
+#    fuzz_replay_<target> runs it over corpus/<target> and regressions/<target>
+#    (works with any compiler, and under the ASan/UBSan and TSan builds).
+#
+# 2. Standalone, with clang (scripts/fuzz-short.sh, scripts/fuzz-long.sh):
+#      cmake -S tests/fuzz -B build/fuzz -DCMAKE_C_COMPILER=clang
+#    builds the core from lib/*.c with coverage instrumentation and one
+#    libFuzzer binary fuzz_<target> per target (-fsanitize=fuzzer,address,
+#    undefined), plus the replay binaries and make_seeds.
+#
+# Targets: grid_api (the C API driven by bytes), deserialize (the majorant
+# file loader). Slot for later: the pbrt scene parser (adapters/render)
+# joins with one pnt_add_fuzz_target(pbrt_parser SOURCES fuzz_pbrt_parser.cc
+# LIBS <parser target>) call below, guarded by if(TARGET <parser target>), and
+# a corpus/pbrt_parser/ folder of small scenes.
+cmake_minimum_required(VERSION 3.20)
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  project(pnt_fuzz LANGUAGES C)
+  set(CMAKE_C_STANDARD 11)
+  set(CMAKE_C_STANDARD_REQUIRED ON)
+  set(PNT_FUZZ_STANDALONE ON)
+  enable_testing()
+else()
+  set(PNT_FUZZ_STANDALONE OFF)
+  # Added from tests/packaging until tests/CMakeLists.txt lists "fuzz": the
+  # second inclusion (other binary dir) does nothing.
+  get_property(_pnt_fuzz_added GLOBAL PROPERTY PNT_FUZZ_TESTS_ADDED)
+  if(_pnt_fuzz_added)
+    return()
+  endif()
+  set_property(GLOBAL PROPERTY PNT_FUZZ_TESTS_ADDED ON)
+endif()
+
+get_filename_component(PNT_FUZZ_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
+set(PNT_FUZZ_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+
+if(PNT_FUZZ_STANDALONE)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "the libFuzzer build needs clang (-DCMAKE_C_COMPILER=clang)")
+  endif()
+  set(PNT_FUZZ_SANITIZERS "address,undefined" CACHE STRING "sanitizers besides fuzzer")
+  set(_san -fsanitize=${PNT_FUZZ_SANITIZERS} -fno-sanitize-recover=all
+           -fno-omit-frame-pointer -g -O1)
+  file(GLOB _core_sources CONFIGURE_DEPENDS "${PNT_FUZZ_ROOT}/lib/*.c")
+  # Coverage-instrumented core for the fuzzers...
+  add_library(pnt_fuzz_core STATIC ${_core_sources})
+  target_include_directories(pnt_fuzz_core PUBLIC "${PNT_FUZZ_ROOT}/include")
+  target_compile_options(pnt_fuzz_core PRIVATE ${_san} -fsanitize=fuzzer-no-link)
+  target_link_libraries(pnt_fuzz_core PUBLIC m)
+  # ...and a plain one for make_seeds and the replays.
+  add_library(pnt_replay_core STATIC ${_core_sources})
+  target_include_directories(pnt_replay_core PUBLIC "${PNT_FUZZ_ROOT}/include")
+  target_compile_options(pnt_replay_core PRIVATE ${_san})
+  target_link_options(pnt_replay_core PUBLIC -fsanitize=${PNT_FUZZ_SANITIZERS})
+  target_link_libraries(pnt_replay_core PUBLIC m)
+  set(_replay_core pnt_replay_core)
+  set(_warn -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion)
+else()
+  set(_replay_core pnt::pnt)
+  set(_warn ${PNT_WARNINGS})
+endif()
+
+# pnt_add_fuzz_target(<name> SOURCES <files> [LIBS <targets>])
+function(pnt_add_fuzz_target name)
+  cmake_parse_arguments(F "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(fuzz_replay_${name} ${F_SOURCES} ${PNT_FUZZ_DIR}/replay_main.c)
+  target_link_libraries(fuzz_replay_${name} PRIVATE ${_replay_core} ${F_LIBS})
+  target_compile_options(fuzz_replay_${name} PRIVATE ${_warn})
+  add_test(NAME fuzz_replay_${name}
+           COMMAND fuzz_replay_${name} ${PNT_FUZZ_DIR}/corpus/${name}
+                   ${PNT_FUZZ_DIR}/regressions/${name})
+  set_tests_properties(fuzz_replay_${name} PROPERTIES LABELS fuzz TIMEOUT 120)
+  if(PNT_FUZZ_STANDALONE)
+    add_executable(fuzz_${name} ${F_SOURCES})
+    target_link_libraries(fuzz_${name} PRIVATE pnt_fuzz_core ${F_LIBS})
+    target_compile_options(fuzz_${name} PRIVATE ${_san} -fsanitize=fuzzer ${_warn})
+    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,${PNT_FUZZ_SANITIZERS})
+  endif()
+endfunction()
+
+pnt_add_fuzz_target(grid_api SOURCES ${PNT_FUZZ_DIR}/fuzz_grid_api.c)
+pnt_add_fuzz_target(deserialize SOURCES ${PNT_FUZZ_DIR}/fuzz_deserialize.c)
+# pbrt scene parser: see the header comment (adapters/render, later).
+
+add_executable(pnt_fuzz_make_seeds ${PNT_FUZZ_DIR}/make_seeds.c)
+target_link_libraries(pnt_fuzz_make_seeds PRIVATE ${_replay_core})
+target_compile_options(pnt_fuzz_make_seeds PRIVATE ${_warn})
