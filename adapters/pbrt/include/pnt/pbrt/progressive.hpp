@@ -1,0 +1,258 @@
+// progressive.hpp — one progressive medium: its pnt grid, the per-thread
+// recorders, the pass history; and the registry of all of them that a
+// renderer's pass boundary ends at once.
+//
+//   ProgressiveMajorants  grid + ThreadRecorders + per-pass statistics
+//   Registry              owns every ProgressiveMajorants of a render;
+//                         EndPassAll() is the renderer's pass boundary
+//   Settings              the per-medium parameters (progressive,
+//                         initialmajorant, majorantres, deltas, files)
+#ifndef PNT_PBRT_PROGRESSIVE_HPP
+#define PNT_PBRT_PROGRESSIVE_HPP
+
+#include "handles.hpp"
+#include "thread_recorders.hpp"
+
+#include <pnt/pnt.h>
+
+#include <cinttypes>
+#include <cstdio>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace pnt {
+
+// Per-medium settings. Defaults are the paper code's (0.01, delta 0.2).
+struct Settings {
+  bool progressive = false;       // "bool progressive"
+  float initial_majorant = 0.01f; // "float initialmajorant"
+  uint32_t resolution[3] = {16, 16, 16}; // "integer majorantres" (1 or 3)
+  float delta_absolute = 0.2f;    // "float majorantdelta"
+  float delta_relative = 0.f;     // "float majorantdeltarelative"
+  std::string save_path;          // "string majorantfile": save at the end
+                                  // (relative: beside the image)
+  std::string load_path;          // "string loadmajorants": warm start
+};
+
+// Reads Settings from a pbrt-v4 ParameterDictionary (or anything with its
+// GetOneBool/GetOneFloat/GetIntArray/GetOneString). Every parameter is read
+// even when progressive is off, so pbrt never warns that one is unused.
+// Returns "" or a message for a bad majorantres.
+template <typename Params>
+std::string ReadSettings(const Params &params, int default_resolution,
+                         Settings *out) {
+  Settings s;
+  s.progressive = params.GetOneBool("progressive", false);
+  s.initial_majorant =
+      static_cast<float>(params.GetOneFloat("initialmajorant", 0.01f));
+  s.delta_absolute = static_cast<float>(params.GetOneFloat("majorantdelta", 0.2f));
+  s.delta_relative =
+      static_cast<float>(params.GetOneFloat("majorantdeltarelative", 0.f));
+  s.save_path = params.GetOneString("majorantfile", "");
+  s.load_path = params.GetOneString("loadmajorants", "");
+  std::vector<int> res = params.GetIntArray("majorantres");
+  if (res.empty()) res = {default_resolution};
+  if (res.size() != 1 && res.size() != 3)
+    return "\"majorantres\" takes 1 or 3 integers";
+  for (int axis = 0; axis < 3; ++axis) {
+    int r = res[res.size() == 1 ? 0 : axis];
+    if (r < 1 || r > static_cast<int>(PNT_MAX_RESOLUTION))
+      return "\"majorantres\" must be in [1, " +
+             std::to_string(PNT_MAX_RESOLUTION) + "]";
+    s.resolution[axis] = static_cast<uint32_t>(r);
+  }
+  *out = s;
+  return "";
+}
+
+// One pass as it ended: the merge's statistics and the grid afterwards.
+struct PassRecord {
+  pnt_pass_stats stats;
+  pnt_grid_summary after;
+};
+
+// The state of one progressive medium.
+class ProgressiveMajorants {
+ public:
+  // Creates the grid over [box_min, box_max] (the medium's own space) at
+  // settings.initial_majorant, then warm-starts from load_path if given.
+  // Returns nullptr and sets *error on failure.
+  static std::unique_ptr<ProgressiveMajorants> Create(
+      std::string name, const float box_min[3], const float box_max[3],
+      const Settings &settings, std::string *error) {
+    pnt_grid_desc desc;
+    pnt_grid_desc_init(&desc);
+    for (int a = 0; a < 3; ++a) {
+      desc.box_min[a] = box_min[a];
+      desc.box_max[a] = box_max[a];
+      desc.resolution[a] = settings.resolution[a];
+    }
+    desc.initial_majorant = settings.initial_majorant;
+    desc.delta_absolute = settings.delta_absolute;
+    desc.delta_relative = settings.delta_relative;
+    Grid grid;
+    pnt_status status = Grid::Create(desc, &grid);
+    if (status == PNT_OK && !settings.load_path.empty())
+      status = grid.LoadMajorants(settings.load_path);
+    if (status != PNT_OK) {
+      *error = name + ": " + ErrorString(status);
+      return nullptr;
+    }
+    return std::unique_ptr<ProgressiveMajorants>(
+        new ProgressiveMajorants(std::move(name), std::move(grid), settings));
+  }
+
+  const std::string &name() const { return name_; }
+  const Settings &settings() const { return settings_; }
+  const Grid &grid() const { return grid_; }
+
+  // The calling thread's recorder (see ThreadRecorders::Local).
+  pnt_recorder *LocalRecorder() { return recorders_->Local(); }
+
+  // Pass boundary for this medium (ThreadRecorders' contract).
+  pnt_status EndPass(PassRecord *record = nullptr) {
+    PassRecord r{};
+    pnt_status status = recorders_->EndPass(grid_.get(), &r.stats);
+    if (status != PNT_OK) return status;
+    r.after = grid_.summary();
+    history_.push_back(r);
+    if (record) *record = r;
+    return PNT_OK;
+  }
+
+  const std::vector<PassRecord> &history() const { return history_; }
+
+ private:
+  ProgressiveMajorants(std::string name, Grid grid, const Settings &settings)
+      : name_(std::move(name)),
+        settings_(settings),
+        grid_(std::move(grid)),
+        recorders_(new ThreadRecorders(grid_.get())) {}
+
+  std::string name_;
+  Settings settings_;
+  Grid grid_;
+  std::unique_ptr<ThreadRecorders> recorders_;  // stable address
+  std::vector<PassRecord> history_;
+};
+
+// Owns every progressive medium of a render. Thread-safe registration (pbrt
+// may create media from several threads); EndPassAll, Print and SaveAll are
+// pass-boundary calls (one thread, workers stopped).
+class Registry {
+ public:
+  // The process-wide registry the pbrt-v4 patch uses.
+  static Registry &Global() {
+    static Registry registry;
+    return registry;
+  }
+
+  ProgressiveMajorants *Add(std::unique_ptr<ProgressiveMajorants> media) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    media_.push_back(std::move(media));
+    return media_.back().get();
+  }
+
+  size_t size() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return media_.size();
+  }
+  ProgressiveMajorants *at(size_t i) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return media_[i].get();
+  }
+
+  // The pass boundary: ends the pass of every registered medium. Returns the
+  // first failure (the others still end; a failed one can be retried).
+  pnt_status EndPassAll() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    pnt_status first = PNT_OK;
+    for (auto &m : media_) {
+      pnt_status s = m->EndPass();
+      if (s != PNT_OK && first == PNT_OK) first = s;
+    }
+    return first;
+  }
+
+  // Per-medium, per-pass statistics as text. Passes 0..15, then powers of
+  // two, then the last one, so a 4096-pass wavefront render stays short.
+  std::string Report() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::string out;
+    char line[512];
+    for (size_t i = 0; i < media_.size(); ++i) {
+      const ProgressiveMajorants &m = *media_[i];
+      const pnt_grid_desc d = m.grid().desc();
+      std::snprintf(line, sizeof line,
+                    "pnt progressive majorants: medium %zu \"%s\", grid %ux%ux%u,"
+                    " initial %g, delta %g + %g*d\n",
+                    i, m.name().c_str(), d.resolution[0], d.resolution[1],
+                    d.resolution[2], double(d.initial_majorant),
+                    double(d.delta_absolute), double(d.delta_relative));
+      out += line;
+      out += "  pass   evaluations        clamps  exceeded    raised"
+             "  max_excess  mean_majorant  majorant_integral\n";
+      uint64_t evaluations = 0, clamps = 0, invalid = 0, dropped = 0;
+      const auto &h = m.history();
+      for (size_t p = 0; p < h.size(); ++p) {
+        const pnt_pass_stats &s = h[p].stats;
+        evaluations += s.evaluations;
+        clamps += s.clamps;
+        invalid += s.invalid;
+        dropped += s.dropped;
+        bool shown = p < 16 || (p & (p + 1)) == 0 || p + 1 == h.size();
+        if (!shown) continue;
+        std::snprintf(line, sizeof line,
+                      "  %4" PRIu64 " %13" PRIu64 " %13" PRIu64
+                      " %9u %9u %11.4g %14.6g %18.6g\n",
+                      s.pass_index, s.evaluations, s.clamps, s.cells_exceeded,
+                      s.cells_raised, double(s.max_excess),
+                      h[p].after.mean_majorant, h[p].after.majorant_integral);
+        out += line;
+      }
+      std::snprintf(line, sizeof line,
+                    "  total: %zu passes, %" PRIu64 " evaluations, %" PRIu64
+                    " clamps, %" PRIu64 " invalid, %" PRIu64 " dropped\n",
+                    h.size(), evaluations, clamps, invalid, dropped);
+      out += line;
+      if (h.empty())
+        out += "  warning: no pass ever ended: this integrator has no pass"
+               " boundary, so the majorants were never raised\n";
+    }
+    return out;
+  }
+
+  // Saves each medium that asked for it ("majorantfile"); a relative path is
+  // put beside `image_filename`. Returns "" or the messages of failures.
+  std::string SaveAll(const std::string &image_filename) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::string errors;
+    for (const auto &m : media_) {
+      std::string path = m->settings().save_path;
+      if (path.empty()) continue;
+      path = Beside(image_filename, path);
+      pnt_status s = m->grid().Save(path);
+      if (s != PNT_OK) errors += path + ": " + ErrorString(s) + "\n";
+    }
+    return errors;
+  }
+
+  // `name` in the directory of `file` unless `name` is absolute.
+  static std::string Beside(const std::string &file, const std::string &name) {
+    if (!name.empty() && name[0] == '/') return name;
+    size_t slash = file.find_last_of('/');
+    if (slash == std::string::npos) return name;
+    return file.substr(0, slash + 1) + name;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<std::unique_ptr<ProgressiveMajorants>> media_;
+};
+
+}  // namespace pnt
+
+#endif  // PNT_PBRT_PROGRESSIVE_HPP
