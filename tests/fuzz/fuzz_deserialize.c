@@ -3,7 +3,8 @@
  * Each input is tried twice: as is, and with its last 4 bytes replaced by
  * the right CRC-32 of the rest, so mutations get past the checksum and reach
  * the header and majorant checks. Invariants:
- *   - a refused input returns a loader status with a message and *out NULL;
+ *   - a refused input returns a loader status with a readable message (not
+ *     formatted from itself) and *out NULL;
  *   - an accepted one is a valid grid (validate OK, cell count = product of
  *     the resolution, every majorant finite and > 0) that serializes to the
  *     same number of bytes, round-trips unchanged, and survives one pass
@@ -71,7 +72,14 @@ static void try_load(const uint8_t *data, size_t size) {
     FUZZ_CHECK(st == PNT_ERROR_CORRUPT_DATA || st == PNT_ERROR_UNSUPPORTED_VERSION ||
                    st == PNT_ERROR_TOO_LARGE || st == PNT_ERROR_OUT_OF_MEMORY,
                "unexpected loader status %d", st);
-    FUZZ_CHECK(pnt_last_error_message()[0] != '\0', "status %d without a message", st);
+    const char *msg = pnt_last_error_message();
+    FUZZ_CHECK(msg[0] != '\0', "status %d without a message", st);
+    /* A message that repeats its own start was formatted from itself (an
+     * overlapping vsnprintf: undefined behaviour, garbled text). */
+    char head[25];
+    snprintf(head, sizeof head, "%s", msg);
+    FUZZ_CHECK(strlen(msg) < 24 || strstr(msg + 1, head) == NULL,
+               "garbled error message: \"%s\"", msg);
     return;
   }
   pnt_grid_desc d;
