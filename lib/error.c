@@ -1,6 +1,7 @@
 /* Status strings and the per-thread last-error message. */
 #include <stdarg.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "pnt_internal.h"
 
@@ -29,9 +30,13 @@ const char *pnt_last_error_message(void) { return pnt_last_message; }
 void pnt_clear_last_error(void) { pnt_last_message[0] = '\0'; }
 
 pnt_status pnt_fail(pnt_status status, const char *format, ...) {
+  /* Format into a local buffer first: an argument may be the current
+   * message itself (a wrapper adding context to an inner error). */
+  char message[PNT_MESSAGE_CAPACITY];
   va_list args;
   va_start(args, format);
-  vsnprintf(pnt_last_message, sizeof pnt_last_message, format, args);
+  vsnprintf(message, sizeof message, format, args);
   va_end(args);
+  memcpy(pnt_last_message, message, sizeof message);
   return status;
 }
