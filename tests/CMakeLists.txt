@@ -4,11 +4,18 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Core unit tests (C API driven from C++ GoogleTest).
-add_subdirectory(core)
-
-foreach(part trackers simd opencl vdb render pbrt packaging)
+# The core's own tests, fuzz-corpus replays and packaging checks.
+foreach(part core fuzz packaging)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
   endif()
 endforeach()
+
+# Adapter tests, only when the adapters are built.
+if(PNT_BUILD_ADAPTERS)
+  foreach(part trackers simd opencl vdb render pbrt)
+    if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
+      add_subdirectory(${part})
+    endif()
+  endforeach()
+endif()
