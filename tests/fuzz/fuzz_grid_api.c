@@ -668,6 +668,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   pnt_grid_desc desc;
   fuzz_desc(&in, &desc);
 
+  /* PNT_FUZZ_TRACE=1 prints the descriptor and each operation (debugging a
+   * replayed input). */
+  static int trace = -1;
+  if (trace < 0) trace = getenv("PNT_FUZZ_TRACE") != NULL;
+  if (trace)
+    fprintf(stderr, "desc box (%.9g %.9g %.9g)-(%.9g %.9g %.9g) res %u %u %u init %.9g "
+            "delta %.9g + %.9g d, max %.9g\n", desc.box_min[0], desc.box_min[1],
+            desc.box_min[2], desc.box_max[0], desc.box_max[1], desc.box_max[2],
+            desc.resolution[0], desc.resolution[1], desc.resolution[2],
+            desc.initial_majorant, desc.delta_absolute, desc.delta_relative,
+            desc.max_majorant);
   const pnt_status valid = pnt_grid_desc_validate(&desc);
   FUZZ_CHECK(status_allowed(&desc, valid), "validate = %d (%s) for box (%g %g %g)-(%g %g %g) "
              "res %u %u %u", valid, pnt_last_error_message(), desc.box_min[0],
@@ -700,7 +711,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   check_grid_matches_model("create");
 
   for (int op = 0; op < FUZZ_MAX_OPS && !fuzz_done(&in); ++op) {
-    switch (fuzz_u8(&in) % 12) {
+    const unsigned code = fuzz_u8(&in) % 12u;
+    if (trace) fprintf(stderr, "op %d: %u\n", op, code);
+    switch (code) {
     case 0: case 1: op_ray(&in); break;
     case 2: case 3: op_clamp(&in); break;
     case 4: op_clamp_n(&in); break;
