@@ -25,13 +25,6 @@ if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
   enable_testing()
 else()
   set(PNT_FUZZ_STANDALONE OFF)
-  # Added from tests/packaging until tests/CMakeLists.txt lists "fuzz": the
-  # second inclusion (other binary dir) does nothing.
-  get_property(_pnt_fuzz_added GLOBAL PROPERTY PNT_FUZZ_TESTS_ADDED)
-  if(_pnt_fuzz_added)
-    return()
-  endif()
-  set_property(GLOBAL PROPERTY PNT_FUZZ_TESTS_ADDED ON)
 endif()
 
 get_filename_component(PNT_FUZZ_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)

@@ -47,10 +47,3 @@ if(Python3_FOUND AND PNT_NM AND PNT_READELF)
 else()
   message(STATUS "pnt: ABI check skipped (needs python3, nm, readelf)")
 endif()
-
-# The fuzz corpus replays (tests/fuzz) until tests/CMakeLists.txt lists
-# "fuzz" itself; tests/fuzz/CMakeLists.txt ignores a second inclusion.
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/../fuzz/CMakeLists.txt")
-  add_subdirectory("${CMAKE_CURRENT_SOURCE_DIR}/../fuzz"
-                   "${CMAKE_CURRENT_BINARY_DIR}/fuzz-from-packaging")
-endif()
