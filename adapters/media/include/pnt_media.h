@@ -105,8 +105,9 @@ typedef struct pnt_medium {
 /* How an answer was obtained. */
 typedef enum pnt_media_accuracy {
   PNT_MEDIA_EXACT = 0,      /* closed form (double precision)               */
-  PNT_MEDIA_QUADRATURE = 1, /* adaptive Gauss-Kronrod (7/15), relative
-                               tolerance ~1e-9 of the float density          */
+  PNT_MEDIA_QUADRATURE = 1, /* adaptive Gauss-Kronrod (7/15) of the
+                               formula in double precision, relative
+                               tolerance 1e-10 (cloud 1e-8)                  */
   PNT_MEDIA_BOUND = 2,      /* branch and bound: >= the true maximum and
                                within 1e-6 relative of it                    */
   PNT_MEDIA_ESTIMATE = 3    /* dense sampling: NOT a bound (cloud maximum)  */

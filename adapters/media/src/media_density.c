@@ -259,3 +259,57 @@ const char *pnt_medium_kind_name(pnt_medium_kind kind) {
   }
   return "unknown";
 }
+
+/* ---- Double-precision twin of the cloud, for the quadrature reference ----
+ * Same lattice hashing and gradients; only the arithmetic is double, so the
+ * reference integrand is smooth at the scale of float rounding. */
+
+static double fade_d(double f) { return f * f * f * (f * (f * 6.0 - 15.0) + 10.0); }
+
+static double noise_d(const double q[3], uint32_t seed) {
+  int32_t i[3];
+  double f[3], u[3];
+  for (int k = 0; k < 3; ++k) {
+    double fl = floor(q[k]);
+    i[k] = (int32_t)fl;
+    f[k] = q[k] - fl;
+    u[k] = fade_d(f[k]);
+  }
+  double corner[8];
+  for (int c = 0; c < 8; ++c) {
+    const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
+    uint32_t h = ((uint32_t)(i[0] + dx) * 0x8da6b343u) ^
+                 ((uint32_t)(i[1] + dy) * 0xd8163841u) ^
+                 ((uint32_t)(i[2] + dz) * 0xcb1ab31fu) ^ seed;
+    const float *g = pnt_media_gradients[pnt_media_hash32(h) & 15u];
+    corner[c] = g[0] * (f[0] - dx) + g[1] * (f[1] - dy) + g[2] * (f[2] - dz);
+  }
+  double x00 = corner[0] + u[0] * (corner[1] - corner[0]);
+  double x10 = corner[2] + u[0] * (corner[3] - corner[2]);
+  double x01 = corner[4] + u[0] * (corner[5] - corner[4]);
+  double x11 = corner[6] + u[0] * (corner[7] - corner[6]);
+  double y0 = x00 + u[1] * (x10 - x00), y1 = x01 + u[1] * (x11 - x01);
+  return y0 + u[2] * (y1 - y0);
+}
+
+double pnt_media_cloud_at(const pnt_medium *m, const double p[3]) {
+  double q[3], e = 1.0;
+  for (int k = 0; k < 3; ++k) {
+    if (!(p[k] >= m->box_min[k] && p[k] <= m->box_max[k])) return 0.0;
+    const double size = (double)m->box_max[k] - m->box_min[k];
+    const double center = 0.5 * ((double)m->box_min[k] + m->box_max[k]);
+    const double r = 2.0 * (p[k] - center) / size;
+    e -= r * r;
+    q[k] = (double)m->cloud_frequency * (p[k] - m->box_min[k]);
+  }
+  double fbm = 0.0, amplitude = 1.0;
+  for (uint32_t o = 0; o < m->cloud_octaves; ++o) {
+    fbm += amplitude * noise_d(q, m->cloud_seed + o);
+    amplitude *= 0.5;
+    q[0] *= 2.0;
+    q[1] *= 2.0;
+    q[2] *= 2.0;
+  }
+  const double d = e - m->cloud_threshold + (double)m->cloud_noise_amplitude * fbm;
+  return d > 0.0 ? m->cloud_scale * d : 0.0;
+}

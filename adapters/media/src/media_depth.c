@@ -7,11 +7,10 @@
 
 #define PI_D 3.14159265358979323846
 
-/* Tolerances of the quadrature: double integrands converge far below
- * 1e-10; the cloud is integrated through its float density, whose rounding
- * (~1e-7 relative) sets the floor, so it gets 1e-6. */
+/* Relative tolerances of the quadrature (double-precision integrands; the
+ * cloud's many kinks, where max(0, .) switches, get a looser one). */
 #define REL_TOL_DOUBLE 1e-10
-#define REL_TOL_FLOAT 1e-6
+#define REL_TOL_CLOUD 1e-8
 
 typedef struct ray_d {
   double o[3], d[3];
@@ -250,13 +249,12 @@ static double gaussian_integrand(void *user, double t) {
   return q->cap < 0.0 ? v : fmin(v, q->cap);
 }
 
-/* The float density itself (the cloud has no double twin). */
-static double float_density_integrand(void *user, double t) {
+/* The cloud through its double-precision twin. */
+static double cloud_integrand(void *user, double t) {
   const quad_ray *q = (const quad_ray *)user;
   double p[3];
   at(q->r, t, p);
-  const float pf[3] = {(float)p[0], (float)p[1], (float)p[2]};
-  const double v = pnt_medium_density(q->m, pf);
+  const double v = pnt_media_cloud_at(q->m, p);
   return q->cap < 0.0 ? v : fmin(v, q->cap);
 }
 
@@ -318,8 +316,7 @@ static pnt_status depth(const pnt_medium *m, const float origin[3],
     result = voxels_depth(m, &r, t0, t1, cap, &how);
     break;
   case PNT_MEDIUM_CLOUD:
-    result = pnt_media_integrate(float_density_integrand, &q, t0, t1, REL_TOL_FLOAT,
-                                 1e-9 * len * (m->cloud_scale > 0.0f ? m->cloud_scale : 1.0f));
+    result = pnt_media_integrate(cloud_integrand, &q, t0, t1, REL_TOL_CLOUD, 1e-12 * len);
     how = PNT_MEDIA_QUADRATURE;
     break;
   }

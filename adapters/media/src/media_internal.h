@@ -22,4 +22,7 @@ double pnt_media_integrate(pnt_media_integrand f, void *user, double a,
 double pnt_media_voxel_at(const pnt_medium *m, double gx, double gy,
                           double gz);
 
+/* The cloud density in double precision (same formula and hashing). */
+double pnt_media_cloud_at(const pnt_medium *m, const double p[3]);
+
 #endif /* PNT_MEDIA_INTERNAL_H */

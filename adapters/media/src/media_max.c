@@ -78,9 +78,47 @@ static void gaussian_lower(const pnt_medium *m, const double lo[3], const double
   }
 }
 
-#define BB_REL_TOL 1e-7
+/* phi(u) = (u - 1) exp(-u/2), u = |p - c|^2 / s^2: the largest Hessian
+ * eigenvalue of a Gaussian is (a / s^2) max(phi(u), -exp(-u/2)); phi peaks
+ * at u = 3. Largest value of max(phi, 0) over [u_lo, u_hi]. */
+static double phi_max(double u_lo, double u_hi) {
+  if (u_hi <= 1.0) return 0.0;
+  double u = u_hi < 3.0 ? u_hi : (u_lo > 3.0 ? u_lo : 3.0);
+  return (u - 1.0) * exp(-0.5 * u);
+}
+
+/* Second-order upper bound on the box: f(c) + sum_k |df/dx_k(c)| h_k +
+ * (K/2) |h|^2 with K >= the largest Hessian eigenvalue of the sum anywhere
+ * in the box. Its gap to the maximum shrinks like h^2 near the maximiser,
+ * so branch and bound needs few boxes. */
+static double gaussian_upper2(const pnt_medium *m, const double lo[3], const double hi[3]) {
+  double c[3], h[3], grad[3] = {0, 0, 0}, f = 0.0, K = 0.0, h2 = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    c[k] = 0.5 * (lo[k] + hi[k]);
+    h[k] = 0.5 * (hi[k] - lo[k]);
+    h2 += h[k] * h[k];
+  }
+  for (uint32_t j = 0; j < m->gaussian_count; ++j) {
+    const pnt_gaussian *g = &m->gaussians[j];
+    const double s2 = (double)g->sigma * g->sigma;
+    double r2 = 0.0, far2 = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double r = c[k] - g->center[k];
+      r2 += r * r;
+      const double far = fmax(fabs(lo[k] - g->center[k]), fabs(hi[k] - g->center[k]));
+      far2 += far * far;
+    }
+    const double v = g->amplitude * exp(-r2 / (2.0 * s2));
+    f += v;
+    for (int k = 0; k < 3; ++k) grad[k] += -v * (c[k] - g->center[k]) / s2;
+    K += g->amplitude / s2 * phi_max(box_distance2(lo, hi, g->center) / s2, far2 / s2);
+  }
+  return f + fabs(grad[0]) * h[0] + fabs(grad[1]) * h[1] + fabs(grad[2]) * h[2] + 0.5 * K * h2;
+}
+
+#define BB_REL_TOL 1e-6
 #define BB_STACK 256
-#define BB_BUDGET 400000
+#define BB_BUDGET 200000
 
 /* Branch and bound: returns a value >= the maximum, within BB_REL_TOL of
  * it (or, if the budget runs out, the largest open upper bound). */
@@ -99,7 +137,7 @@ static double gaussian_max(const pnt_medium *m, const double lo[3], const double
   while (top > 0) {
     double *b = stack[--top];
     double blo[3] = {b[0], b[1], b[2]}, bhi[3] = {b[3], b[4], b[5]};
-    const double ub = gaussian_upper(m, blo, bhi);
+    const double ub = fmin(gaussian_upper(m, blo, bhi), gaussian_upper2(m, blo, bhi));
     if (ub <= best * (1.0 + BB_REL_TOL)) continue;
     gaussian_lower(m, blo, bhi, &best);
     if (ub <= best * (1.0 + BB_REL_TOL)) continue;
