@@ -1,0 +1,126 @@
+/*
+ * pnt_opencl.h — pnt's trackers as OpenCL C 1.2 kernels (PoCL on a CPU, or
+ * any GPU OpenCL driver), host API in C.
+ *
+ * Three objects, mirroring the core:
+ *   pnt_cl_context   an OpenCL device + queue and the kernel programs built
+ *                    for it. Programs are built once, on first use, and
+ *                    cached in the context; build errors come back as a
+ *                    status + the compiler's log (pnt_cl_context_build_log).
+ *   pnt_cl_recorder  the device side of one pass for one pnt_grid: the
+ *                    grid's majorants uploaded from pnt_grid_majorants(), a
+ *                    per-cell largest-density buffer the kernels fill (work-
+ *                    group local tables merged with atomic_max on the float
+ *                    bits) and the evaluation/clamp/invalid counts. At the
+ *                    pass boundary pnt_cl_recorder_end_pass() reads it back
+ *                    and hands it to pnt_grid_end_pass_dense().
+ *   pnt_cl_medium    a density uploaded to the device (pnt_cl_tracker.h).
+ *
+ * A pass on the device:
+ *   pnt_cl_recorder_begin_pass(rec);            // uploads the majorants
+ *   pnt_cl_transmittance(ctx, medium, rec, ...) // any number of batches
+ *   pnt_cl_recorder_end_pass(rec, &stats);      // merge + raise, on the host
+ *
+ * Threading: a context, and everything made from it, is used by one host
+ * thread at a time. Errors: every call returns a pnt_status; the message is
+ * in pnt_cl_last_error_message() (per host thread).
+ */
+#ifndef PNT_OPENCL_H
+#define PNT_OPENCL_H
+
+#include <pnt/pnt.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct pnt_cl_context pnt_cl_context;
+typedef struct pnt_cl_recorder pnt_cl_recorder;
+
+/* Which device to open. Fill with pnt_cl_context_desc_init(). */
+typedef struct pnt_cl_context_desc {
+  int prefer_gpu;                /* 1 (default): a GPU if there is one      */
+  const char *platform_contains; /* NULL or a substring of the platform name*/
+  const char *device_contains;   /* NULL or a substring of the device name  */
+  const char *build_options;     /* NULL or extra options for every build   */
+} pnt_cl_context_desc;
+
+/* Defaults: prefer a GPU, any platform and device; the environment
+ * variables PNT_CL_PLATFORM / PNT_CL_DEVICE, if set, fill the substrings. */
+void pnt_cl_context_desc_init(pnt_cl_context_desc *desc);
+
+/* Opens a device. Errors: INVALID_ARGUMENT, UNSUPPORTED_VERSION (no OpenCL
+ * platform or no matching device), OUT_OF_MEMORY. */
+pnt_status pnt_cl_context_create(const pnt_cl_context_desc *desc,
+                                 pnt_cl_context **out);
+
+/* Frees the context and its cached programs; NULL is a no-op. Destroy its
+ * recorders and media first. */
+void pnt_cl_context_destroy(pnt_cl_context *ctx);
+
+/* The device's name and the platform's name (static per context). */
+const char *pnt_cl_context_device_name(const pnt_cl_context *ctx);
+const char *pnt_cl_context_platform_name(const pnt_cl_context *ctx);
+
+/* 1 if the device is a GPU. */
+int pnt_cl_context_is_gpu(const pnt_cl_context *ctx);
+
+/* The log of the last failed program build ("" if none failed). */
+const char *pnt_cl_context_build_log(const pnt_cl_context *ctx);
+
+/* Number of program builds done so far (to check the cache). */
+unsigned pnt_cl_context_build_count(const pnt_cl_context *ctx);
+
+/* Builds a program from the caller's OpenCL C source (plus the context's
+ * build options) and discards it: a way to check extra device code, and the
+ * path the tests use to see a build error come back as a status. Errors:
+ * INVALID_ARGUMENT, CORRUPT_DATA (the compiler rejected the source; the log
+ * is in pnt_cl_context_build_log). */
+pnt_status pnt_cl_context_check_source(pnt_cl_context *ctx, const char *source,
+                                       const char *options);
+
+/* ---- Device recorder ---------------------------------------------------- */
+
+/* Creates the device side of passes over `grid` (which must outlive it).
+ * Errors: INVALID_ARGUMENT, OUT_OF_MEMORY (device allocation). */
+pnt_status pnt_cl_recorder_create(pnt_cl_context *ctx, const pnt_grid *grid,
+                                  pnt_cl_recorder **out);
+void pnt_cl_recorder_destroy(pnt_cl_recorder *rec);
+
+/* Starts a pass: uploads the grid's majorants, clears the per-cell buffer
+ * and counts. Kernels called without it start a pass themselves. */
+pnt_status pnt_cl_recorder_begin_pass(pnt_cl_recorder *rec);
+
+/* Ends the pass: reads the per-cell largest densities and the counts back
+ * and calls pnt_grid_end_pass_dense() on the grid (so the raised majorants
+ * are exactly those CPU recorders would give for the same densities). The
+ * grid must not be in use by CPU recorders meanwhile. stats may be NULL. */
+pnt_status pnt_cl_recorder_end_pass(pnt_cl_recorder *rec,
+                                    pnt_pass_stats *stats);
+
+/* Counts of the pass so far (evaluations, clamps, invalid; dropped is 0:
+ * the device never drops a record). */
+void pnt_cl_recorder_get_counts(const pnt_cl_recorder *rec,
+                                pnt_recorder_counts *counts);
+
+/* Copies the pass's per-cell largest densities so far (cell_count floats,
+ * 0 = not exceeded) into out. */
+pnt_status pnt_cl_recorder_read_max_densities(pnt_cl_recorder *rec, float *out,
+                                              uint64_t n_cells);
+
+/* Runs the device clamp on n given (cell, density) pairs — pnt_clamp_n on
+ * the device — writing the clamped values to `clamped` (may be NULL). For
+ * tests and for renderers that evaluate densities elsewhere. */
+pnt_status pnt_cl_recorder_clamp_values(pnt_cl_recorder *rec,
+                                        const uint32_t *cells,
+                                        const float *densities, size_t n,
+                                        float *clamped);
+
+/* The calling thread's message for the last failing pnt_cl_* call. */
+const char *pnt_cl_last_error_message(void);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* PNT_OPENCL_H */

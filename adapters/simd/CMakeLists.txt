@@ -1,0 +1,18 @@
+# pnt_simd: the SIMD CPU tracker (Google Highway, run-time dispatch across
+# AVX-512 / AVX2 / SSE4 / SSSE3 / scalar). Needs the scalar trackers' and
+# media's headers (same formulas, same random streams).
+find_package(hwy CONFIG QUIET)
+if(NOT hwy_FOUND OR NOT TARGET pnt_trackers OR NOT TARGET pnt_media)
+  message(STATUS "pnt: Highway or trackers/media missing, skipping adapters/simd")
+  return()
+endif()
+add_library(pnt_simd STATIC src/simd_api.cc src/simd_kernels.cc)
+target_include_directories(pnt_simd PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(pnt_simd PUBLIC pnt::pnt pnt::trackers pnt::media
+  PRIVATE hwy::hwy)
+# No FMA contraction: the lanes round like the scalar tracker's C code.
+target_compile_options(pnt_simd PRIVATE ${PNT_WARNINGS} -ffp-contract=off
+  -Wno-conversion -Wno-shadow)
+set_target_properties(pnt_simd PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_library(pnt::simd ALIAS pnt_simd)

@@ -1,0 +1,105 @@
+/*
+ * pnt_simd.h — the SIMD CPU tracker: pnt's scalar trackers (pnt_trackers.h)
+ * over packets of rays, vectorised with Google Highway and dispatched at run
+ * time to the best of AVX-512 / AVX2 / SSE4 / SSSE3 / scalar.
+ *
+ * Drop-in semantics: the same grid, the same majorant modes, the same
+ * formulas and the same random streams as the scalar tracker. Each lane of a
+ * packet follows one ray through pnt's majorant segments (a vectorised
+ * 3D-DDA), draws exponential steps restarting at every segment boundary, and
+ * evaluates the density of a pnt_medium (pnt_media.h: constant, ramp,
+ * gaussians, sine, voxels = the dense trilinear grid, cloud = the procedural
+ * cloud) at its tentative points. Lanes diverge (different numbers of
+ * segments and collisions): they are handled with masks, and a lane whose
+ * ray ends takes the next ray of the batch at once, so the vector stays
+ * full. In PROGRESSIVE mode the vector code clamps min(density, majorant)
+ * itself and hands only the (rare) exceeded or invalid lanes to
+ * pnt_recorder_record(), plus the counts to pnt_recorder_add_counts(): the
+ * recorder ends up exactly as if every evaluation had gone through
+ * pnt_clamp().
+ *
+ * Results agree with the scalar tracker statistically and, since both draw
+ * the same random numbers from the same streams, nearly ray by ray (they
+ * differ where float rounding of a segment end or of log/exp flips a
+ * decision; the DDA and the transcendental functions are not bit-identical).
+ *
+ * Threading: one pnt_simd_tracker per thread (it holds the thread's
+ * recorder), any number of them on one grid during a pass.
+ */
+#ifndef PNT_SIMD_H
+#define PNT_SIMD_H
+
+#include <pnt/pnt.h>
+
+#include "pnt_media.h"
+#include "pnt_trackers.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* A batch of rays, r_i(t) = origins[3i..3i+2] + t directions[3i..3i+2],
+ * t in [t_min[i], t_max[i]] (t_min NULL: 0; t_max NULL: +INFINITY). */
+typedef struct pnt_ray_batch {
+  const float *origins;
+  const float *directions;
+  const float *t_min;
+  const float *t_max;
+  size_t count;
+} pnt_ray_batch;
+
+/* The SIMD tracker of one thread. Fill with pnt_simd_tracker_init. */
+typedef struct pnt_simd_tracker {
+  const pnt_grid *grid;
+  const pnt_medium *medium;  /* validated with pnt_medium_validate       */
+  pnt_majorant_mode mode;    /* default FIXED                            */
+  pnt_recorder *recorder;    /* PROGRESSIVE: this thread's recorder      */
+  int walk_on;               /* as pnt_tracker.walk_on, default 1        */
+  float adaptive_floor;      /* as pnt_tracker.adaptive_floor, 0.1       */
+  pnt_tracker_counts counts; /* accumulated by every call                */
+} pnt_simd_tracker;
+
+void pnt_simd_tracker_init(pnt_simd_tracker *tracker, const pnt_grid *grid,
+                           const pnt_medium *medium);
+
+/* Estimates the transmittance of every ray of the batch with one estimator
+ * (RATIO, TRACK_LENGTH = delta tracking, RESIDUAL_RATIO with the default
+ * control m/2, ADAPTIVE_RATIO), like pnt_estimate_transmittance. rngs[i] is
+ * ray i's stream and advances exactly as the scalar tracker's would.
+ * Errors: INVALID_ARGUMENT (NULL, bad estimator/mode/floor, a ray with
+ * NaN/Inf; that ray's estimate is 0 and the others are computed),
+ * MISMATCH (recorder of another grid). */
+pnt_status pnt_simd_estimate_transmittance(pnt_simd_tracker *tracker,
+                                           pnt_transmittance_estimator est,
+                                           const pnt_ray_batch *rays,
+                                           pnt_rng *rngs, float *estimates);
+
+/* Delta-tracking free flights for the batch, like pnt_sample_free_flight
+ * with PNT_FREE_FLIGHT_DELTA: out[i] gets ray i's first real collision. */
+pnt_status pnt_simd_sample_free_flight(pnt_simd_tracker *tracker,
+                                       const pnt_ray_batch *rays,
+                                       pnt_rng *rngs, pnt_collision *out);
+
+/* ---- Run-time dispatch ---------------------------------------------------*/
+
+/* Names of the targets compiled into the library, best first, separated by
+ * spaces ("AVX3 AVX2 SSE4 SSSE3 SCALAR"). Static storage. */
+const char *pnt_simd_compiled_targets(void);
+/* Name of the target the next call will use ("AVX3", ...). */
+const char *pnt_simd_chosen_target(void);
+/* Lanes per packet of the chosen target (16 for AVX3, 8 AVX2, 4 SSE4...). */
+unsigned pnt_simd_lanes(void);
+/* Restricts dispatch to the compiled target named `name` (for benchmarks
+ * and tests; NULL or "" restores the automatic choice). Returns 0 when that
+ * target is not compiled or not supported by this CPU. Process-wide: call it
+ * while no tracker runs. */
+int pnt_simd_force_target(const char *name);
+
+/* The calling thread's message for the last failing pnt_simd_* call. */
+const char *pnt_simd_last_error(void);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* PNT_SIMD_H */

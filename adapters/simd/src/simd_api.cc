@@ -1,0 +1,258 @@
+// simd_api.cc — the C API of the SIMD tracker: checks, grid view, ray set-up
+// and the Highway target controls. The vector code is in simd_kernels.cc.
+#include <hwy/highway.h>
+#include <hwy/targets.h>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "simd_internal.h"
+
+namespace pnt_simd {
+namespace {
+
+thread_local const char *g_message = "";
+
+pnt_status Fail(pnt_status status, const char *message) {
+  g_message = message;
+  return status;
+}
+
+// Face positions per axis, float, from the same formula as pnt's DDA.
+struct FaceTable {
+  std::vector<float> faces[3];
+};
+
+void BuildView(const pnt_grid *grid, GridView *view, FaceTable *table) {
+  pnt_grid_desc d;
+  pnt_grid_get_desc(grid, &d);
+  for (int a = 0; a < 3; ++a) {
+    view->box_min[a] = d.box_min[a];
+    view->box_max[a] = d.box_max[a];
+    view->res[a] = (int32_t)d.resolution[a];
+    table->faces[a].resize(d.resolution[a] + 1u);
+    const double lo = d.box_min[a], hi = d.box_max[a];
+    for (uint32_t i = 0; i <= d.resolution[a]; ++i)
+      table->faces[a][i] = (float)(i == 0 ? lo : i >= d.resolution[a]
+                                     ? hi : lo + (hi - lo) * ((double)i / (double)d.resolution[a]));
+    view->faces[a] = table->faces[a].data();
+  }
+  view->majorants = pnt_grid_majorants(grid);
+  view->cell_count = pnt_grid_cell_count(grid);
+}
+
+// The cloud's gradient table as +1/-1 bit masks per component.
+void GradientMasks(Job *job) {
+  for (int k = 0; k < 3; ++k) {
+    job->grad_pos[k] = job->grad_neg[k] = 0;
+    for (int h = 0; h < 16; ++h) {
+      if (pnt_media_gradients[h][k] > 0.0f) job->grad_pos[k] |= (uint16_t)(1u << h);
+      if (pnt_media_gradients[h][k] < 0.0f) job->grad_neg[k] |= (uint16_t)(1u << h);
+    }
+  }
+}
+
+int RayIsValid(const float o[3], const float d[3], float t_min, float t_max) {
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(o[a]) || !std::isfinite(d[a])) return 0;
+  return std::isfinite(t_min) && !std::isnan(t_max) && t_max >= t_min;
+}
+
+pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
+                   pnt_rng *rngs, void *out, Job *job, FaceTable *table,
+                   std::vector<uint8_t> *valid) {
+  if (!tr || !rays || !rngs || !out)
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
+  if (!tr->grid || !tr->medium)
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no grid or medium");
+  if (rays->count && (!rays->origins || !rays->directions))
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "ray batch without origins/directions");
+  if (pnt_medium_validate(tr->medium) != PNT_OK)
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, pnt_media_last_error());
+  if (tr->mode != PNT_MAJORANT_FIXED && tr->mode != PNT_MAJORANT_CLAMPED &&
+      tr->mode != PNT_MAJORANT_PROGRESSIVE)
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
+  if (!(tr->adaptive_floor > 0.0f && tr->adaptive_floor <= 1.0f))
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
+  if (tr->mode == PNT_MAJORANT_PROGRESSIVE) {
+    if (!tr->recorder)
+      return Fail(PNT_ERROR_INVALID_ARGUMENT, "progressive mode needs the thread's recorder");
+    if (pnt_recorder_grid(tr->recorder) != tr->grid)
+      return Fail(PNT_ERROR_MISMATCH, "recorder is bound to another grid");
+  }
+  std::memset(job, 0, sizeof *job);
+  job->mode = tr->mode;
+  job->walk_on = tr->walk_on;
+  job->adaptive_floor = tr->adaptive_floor;
+  job->recorder = tr->recorder;
+  job->medium = tr->medium;
+  GradientMasks(job);
+  BuildView(tr->grid, &job->grid, table);
+  job->rays = rays;
+  job->rngs = rngs;
+  valid->assign(rays->count, 1);
+  pnt_status st = PNT_OK;
+  for (size_t i = 0; i < rays->count; ++i) {
+    const float tmin = rays->t_min ? rays->t_min[i] : 0.0f;
+    const float tmax = rays->t_max ? rays->t_max[i] : INFINITY;
+    if (!RayIsValid(rays->origins + 3 * i, rays->directions + 3 * i, tmin, tmax)) {
+      (*valid)[i] = 0;
+      st = Fail(PNT_ERROR_INVALID_ARGUMENT,
+                "invalid ray (NaN/Inf origin or direction, or bad t range)");
+    }
+  }
+  job->valid = valid->data();
+  return st;
+}
+
+void AddCounts(pnt_simd_tracker *tr, const Job &job, size_t calls) {
+  tr->counts.evaluations += job.counts.evaluations;
+  tr->counts.exceeded += job.counts.exceeded;
+  tr->counts.invalid += job.counts.invalid;
+  tr->counts.segments += job.counts.segments;
+  tr->counts.calls += calls;
+}
+
+std::string g_compiled;
+
+}  // namespace
+
+int StartRay(const GridView &g, const float o[3], const float d[3], float t_min,
+             float t_max, RayStart *out) {
+  // The clip and the entry cell exactly as pnt's DDA (double precision).
+  double lo_t = t_min, hi_t = t_max;
+  for (int a = 0; a < 3; ++a) {
+    const double oa = o[a], da = d[a], lo = g.box_min[a], hi = g.box_max[a];
+    if (da == 0.0) {
+      if (oa < lo || oa > hi) return 0;
+      continue;
+    }
+    double ta = (lo - oa) / da, tb = (hi - oa) / da;
+    if (ta > tb) std::swap(ta, tb);
+    if (ta > lo_t) lo_t = ta;
+    if (tb < hi_t) hi_t = tb;
+  }
+  if (!(hi_t > lo_t)) return 0;
+  out->t0 = (float)lo_t;
+  out->t1 = (float)hi_t;
+  for (int a = 0; a < 3; ++a) {
+    const double da = d[a];
+    out->inv_dir[a] = da != 0.0 ? (float)(1.0 / da) : 0.0f;
+    out->step[a] = da > 0.0 ? 1 : (da < 0.0 ? -1 : 0);
+    const double p = std::isfinite(lo_t) ? (double)o[a] + lo_t * da : (double)o[a];
+    const double lo = g.box_min[a], hi = g.box_max[a];
+    const int32_t res = g.res[a];
+    const double f = (p - lo) / (hi - lo) * res;
+    const int32_t c = f <= 0.0 ? 0 : (f >= res ? res - 1 : (int32_t)f);
+    out->cell[a] = c;
+    if (out->step[a] == 0) {
+      out->next_t[a] = INFINITY;
+    } else {
+      const int32_t face = out->step[a] > 0 ? c + 1 : c;
+      out->next_t[a] = (float)(((double)g.faces[a][face] - (double)o[a]) * (1.0 / da));
+    }
+  }
+  return 1;
+}
+
+}  // namespace pnt_simd
+
+using namespace pnt_simd;
+
+extern "C" {
+
+void pnt_simd_tracker_init(pnt_simd_tracker *tracker, const pnt_grid *grid,
+                           const pnt_medium *medium) {
+  if (!tracker) return;
+  std::memset(tracker, 0, sizeof *tracker);
+  tracker->grid = grid;
+  tracker->medium = medium;
+  tracker->mode = PNT_MAJORANT_FIXED;
+  tracker->walk_on = 1;
+  tracker->adaptive_floor = 0.1f;
+}
+
+pnt_status pnt_simd_estimate_transmittance(pnt_simd_tracker *tracker,
+                                           pnt_transmittance_estimator est,
+                                           const pnt_ray_batch *rays,
+                                           pnt_rng *rngs, float *estimates) {
+  if (est < PNT_ESTIMATOR_RATIO || est > PNT_ESTIMATOR_ADAPTIVE_RATIO)
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "unknown transmittance estimator");
+  Job job;
+  FaceTable table;
+  std::vector<uint8_t> valid;
+  pnt_status st = Prepare(tracker, rays, rngs, estimates, &job, &table, &valid);
+  if (st != PNT_OK && valid.empty()) return st;
+  for (size_t i = 0; i < rays->count; ++i)
+    if (!valid[i]) estimates[i] = 0.0f;
+  job.task = kTransmittance;
+  job.estimator = est;
+  job.estimates = estimates;
+  RunJob(&job);
+  AddCounts(tracker, job, rays->count);
+  return st;
+}
+
+pnt_status pnt_simd_sample_free_flight(pnt_simd_tracker *tracker,
+                                       const pnt_ray_batch *rays,
+                                       pnt_rng *rngs, pnt_collision *out) {
+  Job job;
+  FaceTable table;
+  std::vector<uint8_t> valid;
+  pnt_status st = Prepare(tracker, rays, rngs, out, &job, &table, &valid);
+  if (st != PNT_OK && valid.empty()) return st;
+  for (size_t i = 0; i < rays->count; ++i)
+    if (!valid[i]) {
+      std::memset(&out[i], 0, sizeof out[i]);
+      out[i].t = rays->t_max ? rays->t_max[i] : INFINITY;
+    }
+  job.task = kFreeFlight;
+  job.estimator = PNT_ESTIMATOR_TRACK_LENGTH;
+  job.collisions = out;
+  RunJob(&job);
+  AddCounts(tracker, job, rays->count);
+  return st;
+}
+
+const char *pnt_simd_compiled_targets(void) {
+  if (g_compiled.empty()) {
+    for (int64_t t = HWY_TARGETS; t; t &= t - 1) {
+      if (!g_compiled.empty()) g_compiled += ' ';
+      g_compiled += hwy::TargetName(t & ~(t - 1));
+    }
+  }
+  return g_compiled.c_str();
+}
+
+const char *pnt_simd_chosen_target(void) {
+  const int64_t supported = hwy::SupportedTargets() & HWY_TARGETS;
+  return hwy::TargetName(supported & ~(supported - 1)); // best = lowest bit
+}
+
+unsigned pnt_simd_lanes(void) { return ChosenLanes(); }
+
+int pnt_simd_force_target(const char *name) {
+  if (!name || !*name) {
+    hwy::SetSupportedTargetsForTest(0);
+    hwy::GetChosenTarget().Update(hwy::SupportedTargets());
+    return 1;
+  }
+  hwy::SetSupportedTargetsForTest(0);
+  const int64_t cpu = hwy::SupportedTargets();
+  for (int64_t t = HWY_TARGETS; t; t &= t - 1) {
+    const int64_t bit = t & ~(t - 1);
+    if (std::strcmp(hwy::TargetName(bit), name) == 0) {
+      if (!(cpu & bit)) return 0;
+      hwy::SetSupportedTargetsForTest(bit);
+      hwy::GetChosenTarget().Update(hwy::SupportedTargets());
+      return 1;
+    }
+  }
+  return 0;
+}
+
+const char *pnt_simd_last_error(void) { return g_message; }
+
+}  // extern "C"

@@ -1,0 +1,59 @@
+// Private to the SIMD adapter: one tracker call as plain data, handed to
+// the per-target kernel chosen by Highway's dynamic dispatch.
+#ifndef PNT_SIMD_INTERNAL_H
+#define PNT_SIMD_INTERNAL_H
+
+#include <cstddef>
+#include <cstdint>
+
+#include "pnt/pnt_simd.h"
+
+namespace pnt_simd {
+
+// What the kernels need of the grid, read once per call.
+struct GridView {
+  float box_min[3], box_max[3];
+  int32_t res[3];
+  const float *majorants;
+  uint32_t cell_count;
+  const float *faces[3]; // res[a] + 1 face positions per axis (float)
+};
+
+enum Task { kTransmittance = 0, kFreeFlight = 1 };
+
+struct Job {
+  Task task;
+  pnt_transmittance_estimator estimator;
+  pnt_majorant_mode mode;
+  int walk_on;
+  float adaptive_floor;
+  pnt_recorder *recorder; // PROGRESSIVE only
+  const pnt_medium *medium;
+  uint16_t grad_pos[3], grad_neg[3]; // cloud gradients as bit masks
+  GridView grid;
+  const pnt_ray_batch *rays;
+  pnt_rng *rngs;
+  float *estimates;     // kTransmittance
+  pnt_collision *collisions; // kFreeFlight
+  const uint8_t *valid; // per ray: 1 = trace it
+  pnt_tracker_counts counts; // filled by the kernel
+};
+
+// Scalar set-up of one ray (the same double-precision clip and entry cell as
+// pnt's own DDA). Returns 0 if the ray yields no segment.
+struct RayStart {
+  float t0, t1;
+  int32_t cell[3];
+  float next_t[3];
+  float inv_dir[3];
+  int32_t step[3];
+};
+int StartRay(const GridView &g, const float o[3], const float d[3], float t_min,
+             float t_max, RayStart *out);
+
+void RunJob(Job *job);       // dispatches
+unsigned ChosenLanes();
+
+} // namespace pnt_simd
+
+#endif

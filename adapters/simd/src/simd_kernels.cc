@@ -1,0 +1,551 @@
+// simd_kernels.cc — the vectorised trackers, compiled once per Highway target
+// (foreach_target.h re-includes this file) and picked at run time.
+//
+// Each lane follows one ray. The state of all lanes lives in small SoA
+// arrays; every iteration of the main loop
+//   1. walks the DDA for lanes that need a segment (masked; a lane whose ray
+//      is done stores its result and takes the next ray of the batch),
+//   2. draws one exponential step for every active lane,
+//   3. evaluates the density (vector) for the lanes whose step stayed inside
+//      their segment, clamps and records (rare exceeded lanes go one by one
+//      to pnt_recorder_record) and updates the estimator;
+// lanes whose step left the segment go back to 1. The formulas and the order
+// in which random numbers are drawn are those of adapters/trackers.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "simd_kernels.cc"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+
+#include <hwy/highway.h>
+#include <hwy/contrib/math/math-inl.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "simd_internal.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace pnt_simd {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using DF = hn::ScalableTag<float>;
+using DI = hn::RebindToSigned<DF>;
+using DU = hn::RebindToUnsigned<DF>;
+using VF = hn::Vec<DF>;
+using VI = hn::Vec<DI>;
+using VU = hn::Vec<DU>;
+using MF = hn::Mask<DF>;
+
+constexpr size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
+
+// ---- Random numbers: pnt_rng (pnt_trackers.h) lane by lane ---------------
+HWY_INLINE VU Hash32(DU du, VU x) {
+  x = hn::Xor(x, hn::ShiftRight<17>(x));
+  x = hn::Mul(x, hn::Set(du, 0xed5ad4bbu));
+  x = hn::Xor(x, hn::ShiftRight<11>(x));
+  x = hn::Mul(x, hn::Set(du, 0xac4c1b51u));
+  x = hn::Xor(x, hn::ShiftRight<15>(x));
+  x = hn::Mul(x, hn::Set(du, 0x31848babu));
+  x = hn::Xor(x, hn::ShiftRight<14>(x));
+  return x;
+}
+
+// u_i = H(H(i ^ key0) ^ key1) as a float in [0,1); counter advances in the
+// lanes of `m` only.
+HWY_INLINE VF NextFloat(DF df, MF m, uint32_t *key0, uint32_t *key1,
+                        uint32_t *counter) {
+  const DU du;
+  const DI di;
+  const VU ctr = hn::Load(du, counter);
+  VU x = Hash32(du, hn::Xor(ctr, hn::Load(du, key0)));
+  x = Hash32(du, hn::Xor(x, hn::Load(du, key1)));
+  const auto mu = hn::RebindMask(du, m);
+  hn::Store(hn::IfThenElse(mu, hn::Add(ctr, hn::Set(du, 1u)), ctr), du, counter);
+  const VF f = hn::ConvertTo(df, hn::BitCast(di, hn::ShiftRight<8>(x)));
+  return hn::Mul(f, hn::Set(df, 0x1p-24f));
+}
+
+// t + dt, strictly greater than t (pnt_tr_advance): nextafterf(t, +inf).
+HWY_INLINE VF Advance(DF df, VF t, VF dt) {
+  const DI di;
+  const VF next = hn::Add(t, dt);
+  const VI bits = hn::BitCast(di, t);
+  // t > 0: bits + 1; t < 0: bits - 1; t == +-0: the smallest denormal.
+  VI up = hn::IfThenElse(hn::RebindMask(di, hn::Gt(t, hn::Zero(df))),
+                         hn::Add(bits, hn::Set(di, 1)), hn::Sub(bits, hn::Set(di, 1)));
+  up = hn::IfThenElse(hn::RebindMask(di, hn::Eq(t, hn::Zero(df))), hn::Set(di, 1), up);
+  return hn::IfThenElse(hn::Gt(next, t), next, hn::BitCast(df, up));
+}
+
+// ---- Densities: pnt_medium_density (pnt_media.h) lane by lane ------------
+HWY_INLINE VF Lerp(VF a, VF b, VF t) { return hn::Add(a, hn::Mul(t, hn::Sub(b, a))); }
+
+HWY_INLINE VF Fade(DF df, VF f) {
+  const VF inner = hn::Add(hn::Mul(f, hn::Sub(hn::Mul(f, hn::Set(df, 6.0f)),
+                                               hn::Set(df, 15.0f))),
+                           hn::Set(df, 10.0f));
+  return hn::Mul(hn::Mul(hn::Mul(f, f), f), inner);
+}
+
+// One gradient component from its +1 / -1 bit masks over h & 15.
+HWY_INLINE VF GradComponent(DF df, VU h15, uint16_t pos, uint16_t neg) {
+  const DU du;
+  const DI di;
+  const VU one = hn::Set(du, 1u);
+  const VU p = hn::And(hn::Set(du, pos) >> h15, one);
+  const VU n = hn::And(hn::Set(du, neg) >> h15, one);
+  return hn::ConvertTo(df, hn::Sub(hn::BitCast(di, p), hn::BitCast(di, n)));
+}
+
+HWY_INLINE VF Noise(DF df, const Job &job, VF qx, VF qy, VF qz, uint32_t seed) {
+  const DI di;
+  const DU du;
+  const VF flx = hn::Floor(qx), fly = hn::Floor(qy), flz = hn::Floor(qz);
+  const VI ix = hn::ConvertTo(di, flx), iy = hn::ConvertTo(di, fly),
+           iz = hn::ConvertTo(di, flz);
+  const VF fx = hn::Sub(qx, flx), fy = hn::Sub(qy, fly), fz = hn::Sub(qz, flz);
+  const VF ux = Fade(df, fx), uy = Fade(df, fy), uz = Fade(df, fz);
+  VF corner[8];
+  for (int c = 0; c < 8; ++c) {
+    const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
+    const VU hx = hn::Mul(hn::BitCast(du, hn::Add(ix, hn::Set(di, dx))), hn::Set(du, 0x8da6b343u));
+    const VU hy = hn::Mul(hn::BitCast(du, hn::Add(iy, hn::Set(di, dy))), hn::Set(du, 0xd8163841u));
+    const VU hz = hn::Mul(hn::BitCast(du, hn::Add(iz, hn::Set(di, dz))), hn::Set(du, 0xcb1ab31fu));
+    const VU h = hn::Xor(hn::Xor(hn::Xor(hx, hy), hz), hn::Set(du, seed));
+    const VU h15 = hn::And(Hash32(du, h), hn::Set(du, 15u));
+    const VF gx = GradComponent(df, h15, job.grad_pos[0], job.grad_neg[0]);
+    const VF gy = GradComponent(df, h15, job.grad_pos[1], job.grad_neg[1]);
+    const VF gz = GradComponent(df, h15, job.grad_pos[2], job.grad_neg[2]);
+    const VF ax = hn::Sub(fx, hn::Set(df, (float)dx));
+    const VF ay = hn::Sub(fy, hn::Set(df, (float)dy));
+    const VF az = hn::Sub(fz, hn::Set(df, (float)dz));
+    corner[c] = hn::Add(hn::Add(hn::Mul(gx, ax), hn::Mul(gy, ay)), hn::Mul(gz, az));
+  }
+  const VF x00 = Lerp(corner[0], corner[1], ux), x10 = Lerp(corner[2], corner[3], ux);
+  const VF x01 = Lerp(corner[4], corner[5], ux), x11 = Lerp(corner[6], corner[7], ux);
+  return Lerp(Lerp(x00, x10, uy), Lerp(x01, x11, uy), uz);
+}
+
+template <int kKind>
+HWY_INLINE VF Density(DF df, const Job &job, VF px, VF py, VF pz) {
+  const pnt_medium &m = *job.medium;
+  const DI di;
+  const VF zero = hn::Zero(df);
+  VF v = zero;
+  if (kKind == PNT_MEDIUM_CONSTANT) {
+    v = hn::Set(df, m.constant);
+  } else if (kKind == PNT_MEDIUM_RAMP) {
+    v = hn::Set(df, m.ramp_base);
+    v = hn::Add(v, hn::Mul(hn::Set(df, m.ramp_gradient[0]), hn::Sub(px, hn::Set(df, m.box_min[0]))));
+    v = hn::Add(v, hn::Mul(hn::Set(df, m.ramp_gradient[1]), hn::Sub(py, hn::Set(df, m.box_min[1]))));
+    v = hn::Add(v, hn::Mul(hn::Set(df, m.ramp_gradient[2]), hn::Sub(pz, hn::Set(df, m.box_min[2]))));
+    v = hn::IfThenElseZero(hn::Gt(v, zero), v);
+  } else if (kKind == PNT_MEDIUM_GAUSSIANS) {
+    for (uint32_t j = 0; j < m.gaussian_count; ++j) {
+      const pnt_gaussian &g = m.gaussians[j];
+      const VF x = hn::Sub(px, hn::Set(df, g.center[0]));
+      const VF y = hn::Sub(py, hn::Set(df, g.center[1]));
+      const VF z = hn::Sub(pz, hn::Set(df, g.center[2]));
+      const VF r2 = hn::Add(hn::Add(hn::Mul(x, x), hn::Mul(y, y)), hn::Mul(z, z));
+      const VF e = hn::Div(hn::Neg(r2), hn::Set(df, 2.0f * g.sigma * g.sigma));
+      v = hn::Add(v, hn::Mul(hn::Set(df, g.amplitude), hn::Exp(df, e)));
+    }
+  } else if (kKind == PNT_MEDIUM_SINE) {
+    VF phase = hn::Set(df, m.sine_phase);
+    phase = hn::Add(phase, hn::Mul(hn::Set(df, m.sine_wavevector[0]), px));
+    phase = hn::Add(phase, hn::Mul(hn::Set(df, m.sine_wavevector[1]), py));
+    phase = hn::Add(phase, hn::Mul(hn::Set(df, m.sine_wavevector[2]), pz));
+    v = hn::Add(hn::Set(df, m.sine_mean), hn::Mul(hn::Set(df, m.sine_amplitude), hn::Sin(df, phase)));
+    v = hn::IfThenElseZero(hn::Gt(v, zero), v);
+  } else if (kKind == PNT_MEDIUM_VOXELS) {
+    const VF p[3] = {px, py, pz};
+    VI idx[3];
+    VF f[3];
+    for (int k = 0; k < 3; ++k) {
+      const float scale = (float)(m.voxel_res[k] - 1u);
+      const VF g = hn::Mul(hn::Div(hn::Sub(p[k], hn::Set(df, m.box_min[k])),
+                                   hn::Set(df, m.box_max[k] - m.box_min[k])),
+                           hn::Set(df, scale));
+      VF fl = hn::Floor(g);
+      fl = hn::Max(fl, zero);
+      fl = hn::Min(fl, hn::Set(df, (float)(m.voxel_res[k] - 2u)));
+      idx[k] = hn::ConvertTo(di, fl);
+      f[k] = hn::Sub(g, fl);
+    }
+    const int32_t sy = (int32_t)m.voxel_res[0];
+    const int32_t sz = (int32_t)(m.voxel_res[0] * m.voxel_res[1]);
+    const VI b = hn::Add(hn::Add(idx[0], hn::Mul(idx[1], hn::Set(di, sy))),
+                         hn::Mul(idx[2], hn::Set(di, sz)));
+    const float *vox = m.voxels;
+    auto at = [&](int32_t off) { return hn::GatherIndex(df, vox, hn::Add(b, hn::Set(di, off))); };
+    const VF x00 = Lerp(at(0), at(1), f[0]);
+    const VF x10 = Lerp(at(sy), at(sy + 1), f[0]);
+    const VF x01 = Lerp(at(sz), at(sz + 1), f[0]);
+    const VF x11 = Lerp(at(sz + sy), at(sz + sy + 1), f[0]);
+    v = Lerp(Lerp(x00, x10, f[1]), Lerp(x01, x11, f[1]), f[2]);
+  } else if (kKind == PNT_MEDIUM_CLOUD) {
+    const VF p[3] = {px, py, pz};
+    VF e = hn::Set(df, 1.0f), q[3];
+    for (int k = 0; k < 3; ++k) {
+      const float size = m.box_max[k] - m.box_min[k];
+      const float center = 0.5f * (m.box_min[k] + m.box_max[k]);
+      const VF r = hn::Div(hn::Mul(hn::Set(df, 2.0f), hn::Sub(p[k], hn::Set(df, center))),
+                           hn::Set(df, size));
+      e = hn::Sub(e, hn::Mul(r, r));
+      q[k] = hn::Mul(hn::Set(df, m.cloud_frequency), hn::Sub(p[k], hn::Set(df, m.box_min[k])));
+    }
+    VF fbm = zero;
+    float amplitude = 1.0f;
+    const VF two = hn::Set(df, 2.0f);
+    for (uint32_t o = 0; o < m.cloud_octaves; ++o) {
+      fbm = hn::Add(fbm, hn::Mul(hn::Set(df, amplitude), Noise(df, job, q[0], q[1], q[2], m.cloud_seed + o)));
+      amplitude *= 0.5f;
+      q[0] = hn::Mul(q[0], two);
+      q[1] = hn::Mul(q[1], two);
+      q[2] = hn::Mul(q[2], two);
+    }
+    const VF d = hn::Add(hn::Sub(e, hn::Set(df, m.cloud_threshold)),
+                         hn::Mul(hn::Set(df, m.cloud_noise_amplitude), fbm));
+    v = hn::IfThenElseZero(hn::Gt(d, zero), hn::Mul(hn::Set(df, m.cloud_scale), d));
+  }
+  // 0 outside the closed support box (NaN points too).
+  const MF inside = hn::And(
+      hn::And(hn::And(hn::Ge(px, hn::Set(df, m.box_min[0])), hn::Le(px, hn::Set(df, m.box_max[0]))),
+              hn::And(hn::Ge(py, hn::Set(df, m.box_min[1])), hn::Le(py, hn::Set(df, m.box_max[1])))),
+      hn::And(hn::Ge(pz, hn::Set(df, m.box_min[2])), hn::Le(pz, hn::Set(df, m.box_max[2]))));
+  return hn::IfThenElseZero(inside, v);
+}
+
+// ---- Lane state ----------------------------------------------------------
+struct alignas(64) LaneState {
+  float ox[kMaxLanes], oy[kMaxLanes], oz[kMaxLanes];
+  float dx[kMaxLanes], dy[kMaxLanes], dz[kMaxLanes];
+  float inv[3][kMaxLanes];
+  int32_t step[3][kMaxLanes];
+  int32_t cell[3][kMaxLanes];
+  float next_t[3][kMaxLanes];
+  float t_dda[kMaxLanes], t_end[kMaxLanes];
+  float seg_t0[kMaxLanes], seg_t1[kMaxLanes], maj[kMaxLanes];
+  int32_t seg_cell[kMaxLanes];
+  float t[kMaxLanes], w[kMaxLanes], mu_last[kMaxLanes], lambda[kMaxLanes];
+  int32_t have_mu[kMaxLanes];
+  uint32_t key0[kMaxLanes], key1[kMaxLanes], counter[kMaxLanes];
+  int32_t ray[kMaxLanes];      // ray index, -1 idle
+  int32_t need_seg[kMaxLanes]; // -1: walk the DDA before the next step
+  int32_t dda_done[kMaxLanes]; // -1: the DDA has no more segments
+};
+
+struct Runner {
+  Job &job;
+  LaneState &s;
+  size_t lanes;
+  size_t next_ray = 0;
+  uint64_t evaluations = 0, exceeded = 0, invalid = 0, segments = 0, clamps = 0;
+
+  // Stores lane i's result and loads the next ray (or idles the lane).
+  void Finish(size_t i) {
+    const int32_t r = s.ray[i];
+    if (r >= 0) {
+      pnt_rng &rng = job.rngs[r];
+      rng.counter = s.counter[i];
+      if (job.task == kTransmittance) {
+        job.estimates[r] = s.w[i];
+      }
+    }
+    Load(i);
+  }
+
+  void Load(size_t i) {
+    s.ray[i] = -1;
+    s.need_seg[i] = 0;
+    s.dda_done[i] = -1;
+    while (next_ray < job.rays->count) {
+      const size_t r = next_ray++;
+      if (!job.valid[r]) continue;
+      const pnt_ray_batch &b = *job.rays;
+      const float *o = b.origins + 3 * r, *d = b.directions + 3 * r;
+      const float tmin = b.t_min ? b.t_min[r] : 0.0f;
+      const float tmax = b.t_max ? b.t_max[r] : INFINITY;
+      if (job.task == kTransmittance) {
+        job.estimates[r] = 1.0f;
+      } else {
+        std::memset(&job.collisions[r], 0, sizeof(pnt_collision));
+        job.collisions[r].t = tmax;
+        job.collisions[r].weight = 1.0f;
+      }
+      RayStart st;
+      if (!StartRay(job.grid, o, d, tmin, tmax, &st)) continue; // no segment
+      s.ray[i] = (int32_t)r;
+      s.ox[i] = o[0]; s.oy[i] = o[1]; s.oz[i] = o[2];
+      s.dx[i] = d[0]; s.dy[i] = d[1]; s.dz[i] = d[2];
+      for (int a = 0; a < 3; ++a) {
+        s.inv[a][i] = st.inv_dir[a];
+        s.step[a][i] = st.step[a];
+        s.cell[a][i] = st.cell[a];
+        s.next_t[a][i] = st.next_t[a];
+      }
+      s.t_dda[i] = st.t0;
+      s.t_end[i] = st.t1;
+      s.w[i] = 1.0f;
+      s.have_mu[i] = 0;
+      s.mu_last[i] = 0.0f;
+      s.t[i] = st.t0;
+      s.key0[i] = job.rngs[r].key0;
+      s.key1[i] = job.rngs[r].key1;
+      s.counter[i] = job.rngs[r].counter;
+      s.need_seg[i] = -1;
+      s.dda_done[i] = 0;
+      return;
+    }
+  }
+
+  // Walks the DDA one cell for the lanes in `want`; returns the lanes that
+  // got a segment.
+  HWY_INLINE MF DdaStep(DF df, MF want) {
+    const DI di;
+    const VF nt0 = hn::Load(df, s.next_t[0]), nt1 = hn::Load(df, s.next_t[1]),
+             nt2 = hn::Load(df, s.next_t[2]);
+    const MF m1 = hn::Lt(nt1, nt0);
+    const VF best01 = hn::IfThenElse(m1, nt1, nt0);
+    const MF m2 = hn::Lt(nt2, best01);
+    const VF crossing = hn::IfThenElse(m2, nt2, best01);
+    const MF ax1 = hn::AndNot(m2, m1), ax2 = m2;
+    const MF ax0 = hn::Not(hn::Or(ax1, ax2));
+    const VF t_end = hn::Load(df, s.t_end), t_dda = hn::Load(df, s.t_dda);
+    const VF t_next = hn::Min(crossing, t_end);
+    VI c[3] = {hn::Load(di, s.cell[0]), hn::Load(di, s.cell[1]), hn::Load(di, s.cell[2])};
+    const VI cell = hn::Add(c[0], hn::Mul(hn::Set(di, job.grid.res[0]),
+                                          hn::Add(c[1], hn::Mul(hn::Set(di, job.grid.res[1]), c[2]))));
+    const MF emitted = hn::And(want, hn::Gt(t_next, t_dda));
+    // Segment fields for the emitted lanes.
+    const VI safe_cell = hn::IfThenElseZero(hn::RebindMask(di, want), cell);
+    const VF maj = hn::GatherIndex(df, job.grid.majorants, safe_cell);
+    hn::Store(hn::IfThenElse(emitted, t_dda, hn::Load(df, s.seg_t0)), df, s.seg_t0);
+    hn::Store(hn::IfThenElse(emitted, t_next, hn::Load(df, s.seg_t1)), df, s.seg_t1);
+    hn::Store(hn::IfThenElse(emitted, maj, hn::Load(df, s.maj)), df, s.maj);
+    hn::Store(hn::IfThenElse(hn::RebindMask(di, emitted), cell, hn::Load(di, s.seg_cell)), di, s.seg_cell);
+    // Advance the walk.
+    const MF ends = hn::And(want, hn::Ge(crossing, t_end));
+    const MF moves = hn::AndNot(ends, want);
+    const MF axis[3] = {ax0, ax1, ax2};
+    MF out = ends;
+    for (int a = 0; a < 3; ++a) {
+      const MF ma = hn::And(moves, axis[a]);
+      const auto mai = hn::RebindMask(di, ma);
+      const VI st = hn::Load(di, s.step[a]);
+      c[a] = hn::IfThenElse(mai, hn::Add(c[a], st), c[a]);
+      const MF outside = hn::RebindMask(df, hn::Or(hn::Lt(c[a], hn::Zero(di)),
+                                                   hn::Gt(c[a], hn::Set(di, job.grid.res[a] - 1))));
+      out = hn::Or(out, hn::And(ma, outside));
+      // Next crossing on this axis from the absolute face position.
+      const VI face = hn::IfThenElse(hn::Gt(st, hn::Zero(di)), hn::Add(c[a], hn::Set(di, 1)), c[a]);
+      const VI safe_face = hn::Min(hn::Max(face, hn::Zero(di)), hn::Set(di, job.grid.res[a]));
+      const VF fp = hn::GatherIndex(df, job.grid.faces[a], safe_face);
+      const VF o = hn::Load(df, a == 0 ? s.ox : a == 1 ? s.oy : s.oz);
+      const VF nt = hn::Mul(hn::Sub(fp, o), hn::Load(df, s.inv[a]));
+      const VF old = a == 0 ? nt0 : a == 1 ? nt1 : nt2;
+      hn::Store(hn::IfThenElse(ma, nt, old), df, s.next_t[a]);
+      hn::Store(c[a], di, s.cell[a]);
+    }
+    hn::Store(hn::IfThenElse(want, hn::Max(t_dda, t_next), t_dda), df, s.t_dda);
+    const VI done = hn::Load(di, s.dda_done);
+    hn::Store(hn::Or(done, hn::VecFromMask(di, hn::RebindMask(di, out))), di, s.dda_done);
+    return emitted;
+  }
+
+  // Gives every active lane a segment (or finishes its ray).
+  void EnsureSegments(DF df) {
+    const DI di;
+    for (;;) {
+      const MF want = hn::RebindMask(df, hn::Ne(hn::Load(di, s.need_seg), hn::Zero(di)));
+      if (hn::AllFalse(df, want)) return;
+      // Lanes whose walk is over: their ray is finished.
+      const MF over = hn::And(want, hn::RebindMask(df, hn::Ne(hn::Load(di, s.dda_done), hn::Zero(di))));
+      if (!hn::AllFalse(df, over)) {
+        for (size_t i = 0; i < lanes; ++i)
+          if (s.need_seg[i] && s.dda_done[i]) Finish(i);
+        continue;
+      }
+      const MF got = DdaStep(df, want);
+      const size_t n_got = hn::CountTrue(df, got);
+      if (n_got == 0) continue;
+      segments += n_got;
+      const auto goti = hn::RebindMask(di, got);
+      hn::Store(hn::IfThenElseZero(hn::Not(goti), hn::Load(di, s.need_seg)), di, s.need_seg);
+      const VF m = hn::Load(df, s.maj), t0 = hn::Load(df, s.seg_t0);
+      hn::Store(hn::IfThenElse(got, t0, hn::Load(df, s.t)), df, s.t);
+      if (job.estimator == PNT_ESTIMATOR_ADAPTIVE_RATIO && job.task == kTransmittance) {
+        const VF f = hn::Set(df, job.adaptive_floor);
+        const MF have = hn::RebindMask(df, hn::Ne(hn::Load(di, s.have_mu), hn::Zero(di)));
+        const VF adapted = hn::Max(hn::Sub(m, hn::Load(df, s.mu_last)), hn::Mul(f, m));
+        const VF lambda = hn::IfThenElse(have, adapted, m);
+        hn::Store(hn::IfThenElse(got, lambda, hn::Load(df, s.lambda)), df, s.lambda);
+      } else if (job.estimator == PNT_ESTIMATOR_RESIDUAL_RATIO && job.task == kTransmittance) {
+        const VF c = hn::Mul(hn::Set(df, 0.5f), m);
+        const VF len = hn::Sub(hn::Load(df, s.seg_t1), t0);
+        const VF w = hn::Load(df, s.w);
+        hn::Store(hn::IfThenElse(got, hn::Mul(w, hn::Exp(df, hn::Neg(hn::Mul(c, len)))), w), df, s.w);
+      }
+    }
+  }
+
+  template <int kKind>
+  void Run() {
+    const DF df;
+    const DI di;
+    for (size_t i = 0; i < lanes; ++i) Load(i);
+    const VF f = hn::Set(df, job.adaptive_floor);
+    const pnt_transmittance_estimator est = job.estimator;
+    const bool free_flight = job.task == kFreeFlight;
+    const bool ratio_like = !free_flight && est != PNT_ESTIMATOR_TRACK_LENGTH;
+    const bool can_stop = ratio_like && !job.walk_on;
+    alignas(64) int32_t flags[kMaxLanes];
+    for (;;) {
+      EnsureSegments(df);
+      const MF active = hn::RebindMask(df, hn::Gt(hn::Load(di, s.ray), hn::Set(di, -1)));
+      if (hn::AllFalse(df, active)) break;
+      const VF m = hn::Load(df, s.maj);
+      VF rate = m;
+      if (!free_flight && est == PNT_ESTIMATOR_ADAPTIVE_RATIO) rate = hn::Load(df, s.lambda);
+      if (!free_flight && est == PNT_ESTIMATOR_RESIDUAL_RATIO) rate = hn::Mul(hn::Set(df, 0.5f), m);
+      const VF u = NextFloat(df, active, s.key0, s.key1, s.counter);
+      const VF dt = hn::Div(hn::Neg(hn::Log(df, hn::Sub(hn::Set(df, 1.0f), u))), rate);
+      const VF t = hn::Load(df, s.t);
+      const VF next = Advance(df, t, dt);
+      const VF t1 = hn::Load(df, s.seg_t1);
+      const MF hit = hn::And(active, hn::Lt(next, t1));
+      const MF leave = hn::AndNot(hit, active);
+      VF w = hn::Load(df, s.w);
+      if (!free_flight && est == PNT_ESTIMATOR_ADAPTIVE_RATIO) {
+        const VF lambda = rate;
+        const VF end = hn::IfThenElse(hit, next, t1);
+        const VF factor = hn::Exp(df, hn::Neg(hn::Mul(hn::Sub(m, lambda), hn::Sub(end, t))));
+        w = hn::IfThenElse(active, hn::Mul(w, factor), w);
+      }
+      // Lanes that left their segment walk the DDA next.
+      hn::Store(hn::Or(hn::Load(di, s.need_seg), hn::VecFromMask(di, hn::RebindMask(di, leave))), di, s.need_seg);
+      if (hn::AllFalse(df, hit)) {
+        hn::Store(w, df, s.w);
+        continue;
+      }
+      hn::Store(hn::IfThenElse(hit, next, t), df, s.t);
+      const VF px = hn::Add(hn::Load(df, s.ox), hn::Mul(next, hn::Load(df, s.dx)));
+      const VF py = hn::Add(hn::Load(df, s.oy), hn::Mul(next, hn::Load(df, s.dy)));
+      const VF pz = hn::Add(hn::Load(df, s.oz), hn::Mul(next, hn::Load(df, s.dz)));
+      const VF raw = Density<kKind>(df, job, px, py, pz);
+      // Sanitise like pnt_tr_density: NaN/negative -> 0, +Inf -> majorant.
+      const MF nonneg = hn::Ge(raw, hn::Zero(df)); // false for NaN
+      const MF is_inf = hn::Eq(raw, hn::Set(df, INFINITY));
+      const MF bad = hn::And(hit, hn::Or(hn::Not(nonneg), is_inf));
+      VF value = hn::IfThenElseZero(nonneg, raw);
+      value = hn::IfThenElse(is_inf, m, value);
+      const MF exc = hn::And(hit, hn::Gt(value, m));
+      const size_t n_hit = hn::CountTrue(df, hit), n_exc = hn::CountTrue(df, exc);
+      evaluations += n_hit;
+      exceeded += n_exc;
+      const size_t n_bad = hn::CountTrue(df, bad);
+      invalid += n_bad;
+      VF mu = value;
+      if (job.mode != PNT_MAJORANT_FIXED) mu = hn::Min(value, m);
+      if (job.mode == PNT_MAJORANT_PROGRESSIVE && (n_exc | n_bad)) {
+        // Rare: hand the raw densities of exceeded/invalid lanes to the
+        // recorder, which keeps the per-cell maximum (and counts invalid).
+        alignas(64) float raw_a[kMaxLanes];
+        hn::Store(raw, df, raw_a);
+        hn::Store(hn::VecFromMask(di, hn::RebindMask(di, hn::Or(exc, bad))), di, flags);
+        for (size_t i = 0; i < lanes; ++i)
+          if (flags[i]) pnt_recorder_record(job.recorder, (uint32_t)s.seg_cell[i], raw_a[i]);
+        clamps += n_exc;
+      }
+      // Estimator updates for the lanes that hit a tentative point.
+      MF stop = hn::FirstN(df, 0); // all false
+      if (free_flight || est == PNT_ESTIMATOR_TRACK_LENGTH) {
+        const VF u2 = NextFloat(df, hit, s.key0, s.key1, s.counter);
+        const MF real = hn::And(hit, hn::Lt(hn::Mul(u2, m), mu));
+        if (free_flight) {
+          if (!hn::AllFalse(df, real)) {
+            alignas(64) float mu_a[kMaxLanes], t_a[kMaxLanes];
+            alignas(64) int32_t exc_a[kMaxLanes];
+            hn::Store(mu, df, mu_a);
+            hn::Store(next, df, t_a);
+            hn::Store(hn::VecFromMask(di, hn::RebindMask(di, exc)), di, exc_a);
+            hn::Store(hn::VecFromMask(di, hn::RebindMask(di, real)), di, flags);
+            for (size_t i = 0; i < lanes; ++i) {
+              if (!flags[i]) continue;
+              pnt_collision &c = job.collisions[s.ray[i]];
+              c.collided = 1;
+              c.clamped = exc_a[i] != 0;
+              c.t = t_a[i];
+              c.point[0] = s.ox[i] + t_a[i] * s.dx[i];
+              c.point[1] = s.oy[i] + t_a[i] * s.dy[i];
+              c.point[2] = s.oz[i] + t_a[i] * s.dz[i];
+              c.weight = 1.0f;
+              c.density = mu_a[i];
+              c.majorant = s.maj[i];
+              c.cell = (uint32_t)s.seg_cell[i];
+            }
+          }
+        } else {
+          w = hn::IfThenElseZero(hn::Not(real), w);
+        }
+        stop = real;
+      } else if (est == PNT_ESTIMATOR_RATIO) {
+        w = hn::IfThenElse(hit, hn::Mul(w, hn::Sub(hn::Set(df, 1.0f), hn::Div(mu, m))), w);
+      } else if (est == PNT_ESTIMATOR_RESIDUAL_RATIO) {
+        const VF c = hn::Mul(hn::Set(df, 0.5f), m);
+        const VF r = hn::Max(hn::Sub(m, c), c);
+        w = hn::IfThenElse(hit, hn::Mul(w, hn::Sub(hn::Set(df, 1.0f), hn::Div(hn::Sub(mu, c), r))), w);
+      } else { // adaptive ratio
+        const VF lambda = rate;
+        w = hn::IfThenElse(hit, hn::Mul(w, hn::Div(hn::Sub(m, mu), lambda)), w);
+        hn::Store(hn::IfThenElse(hit, mu, hn::Load(df, s.mu_last)), df, s.mu_last);
+        hn::Store(hn::IfThenElse(hn::RebindMask(di, hit), hn::Set(di, 1), hn::Load(di, s.have_mu)), di, s.have_mu);
+        hn::Store(hn::IfThenElse(hit, hn::Max(hn::Sub(m, mu), hn::Mul(f, m)), lambda), df, s.lambda);
+      }
+      if (can_stop) stop = hn::And(hit, hn::Eq(w, hn::Zero(df)));
+      hn::Store(w, df, s.w);
+      if (!hn::AllFalse(df, stop)) {
+        hn::Store(hn::VecFromMask(di, hn::RebindMask(di, stop)), di, flags);
+        for (size_t i = 0; i < lanes; ++i)
+          if (flags[i]) Finish(i);
+      }
+    }
+  }
+};
+
+void RunJobImpl(Job *job) {
+  const DF df;
+  LaneState state;
+  std::memset(&state, 0, sizeof state);
+  Runner runner{*job, state, hn::Lanes(df)};
+  switch (job->medium->kind) {
+    case PNT_MEDIUM_CONSTANT: runner.Run<PNT_MEDIUM_CONSTANT>(); break;
+    case PNT_MEDIUM_RAMP: runner.Run<PNT_MEDIUM_RAMP>(); break;
+    case PNT_MEDIUM_GAUSSIANS: runner.Run<PNT_MEDIUM_GAUSSIANS>(); break;
+    case PNT_MEDIUM_SINE: runner.Run<PNT_MEDIUM_SINE>(); break;
+    case PNT_MEDIUM_VOXELS: runner.Run<PNT_MEDIUM_VOXELS>(); break;
+    case PNT_MEDIUM_CLOUD: runner.Run<PNT_MEDIUM_CLOUD>(); break;
+  }
+  job->counts.evaluations = runner.evaluations;
+  job->counts.exceeded = runner.exceeded;
+  job->counts.invalid = runner.invalid;
+  job->counts.segments = runner.segments;
+  if (job->mode == PNT_MAJORANT_PROGRESSIVE)
+    pnt_recorder_add_counts(job->recorder, runner.evaluations, runner.clamps);
+}
+
+size_t LanesImpl() { return hn::Lanes(DF()); }
+
+}  // namespace HWY_NAMESPACE
+}  // namespace pnt_simd
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace pnt_simd {
+HWY_EXPORT(RunJobImpl);
+HWY_EXPORT(LanesImpl);
+
+void RunJob(Job *job) { HWY_DYNAMIC_DISPATCH(RunJobImpl)(job); }
+unsigned ChosenLanes() { return (unsigned)HWY_DYNAMIC_DISPATCH(LanesImpl)(); }
+}  // namespace pnt_simd
+#endif

@@ -1,0 +1,17 @@
+# Tests of the OpenCL tracker on PoCL (or whatever OpenCL device is found).
+if(NOT TARGET pnt_opencl)
+  return()
+endif()
+add_executable(pnt_opencl_tests test_cl_record.cpp test_cl_tracker.cpp)
+target_link_libraries(pnt_opencl_tests PRIVATE pnt::opencl GTest::gtest_main)
+if(TARGET pnt_trackers AND TARGET pnt_media)
+  target_link_libraries(pnt_opencl_tests PRIVATE pnt::trackers pnt::media)
+  target_compile_definitions(pnt_opencl_tests PRIVATE PNT_TEST_HAVE_SCALAR=1)
+endif()
+target_compile_options(pnt_opencl_tests PRIVATE -Wall -Wextra)
+# PoCL compiles each kernel program once (~0.6 s) and caches the binary:
+# keep that cache in the build tree so test runs stay fast and hermetic.
+set(pocl_cache ${CMAKE_CURRENT_BINARY_DIR}/pocl-cache)
+file(MAKE_DIRECTORY ${pocl_cache})
+gtest_discover_tests(pnt_opencl_tests DISCOVERY_MODE PRE_TEST
+  PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache}" LABELS opencl)
