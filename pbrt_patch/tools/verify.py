@@ -1,0 +1,195 @@
+#!/usr/bin/python3
+"""verify.py - the outside-CI checks of pbrt_patch (stock vs patched pbrt-v4).
+
+Renders the scenes of ../scenes with a stock and a patched pbrt-v4 build,
+converts EXR to PFM with pbrt's imgtool and compares them with numpy:
+
+  identity   patched with "progressive" off is bit-identical to stock
+  abort      stock's code path on cloud-unclamped (majorant too low): the CPU
+             volpath aborts, the wavefront integrator biases
+  converge   per-tile mean difference, patched-progressive vs stock, in units
+             of the combined standard error from independent seeds
+  mse        MSE against a long stock reference at equal render time
+  evals      density evaluations per sample (pnt's --stats counters)
+
+usage: verify.py --stock DIR --patched DIR [--spp N] [--seeds K] [--out DIR]
+       [checks...]   (DIR: a pbrt-v4 build folder with pbrt and imgtool)
+"""
+import argparse
+import os
+import re
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SCENES = os.path.join(HERE, "..", "scenes")
+TILE = 8
+
+
+def load_pfm(path):
+    with open(path, "rb") as f:
+        kind = f.readline().strip()
+        w, h = map(int, f.readline().split())
+        scale = float(f.readline())
+        data = np.frombuffer(f.read(), dtype="<f4" if scale < 0 else ">f4")
+    channels = 3 if kind == b"PF" else 1
+    return data.reshape(h, w, channels)[::-1].astype(np.float64)
+
+
+class Runner:
+    def __init__(self, args):
+        self.args = args
+        os.makedirs(args.out, exist_ok=True)
+
+    def render(self, build, scene, spp, seed, tag, extra=()):
+        """Renders; returns (image or None, seconds, stdout+stderr, rc)."""
+        exr = os.path.join(self.args.out, "%s-s%d-n%d.exr" % (tag, seed, spp))
+        cmd = [os.path.join(build, "pbrt"), "--nthreads", str(self.args.threads),
+               "--spp", str(spp), "--seed", str(seed), "--outfile", exr,
+               "--quiet", *extra, os.path.join(SCENES, scene)]
+        t0 = time.time()
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        seconds = time.time() - t0
+        log = p.stdout + p.stderr
+        if p.returncode != 0 or not os.path.exists(exr):
+            return None, seconds, log, p.returncode
+        pfm = exr[:-4] + ".pfm"
+        subprocess.run([os.path.join(build, "imgtool"), "convert", "--outfile",
+                        pfm, exr], check=True, capture_output=True)
+        return load_pfm(pfm), seconds, log, 0
+
+    def seeds(self, build, scene, spp, tag, first_seed, extra=()):
+        images, seconds = [], 0.0
+        for k in range(self.args.seeds):
+            img, s, log, rc = self.render(build, scene, spp, first_seed + k, tag,
+                                          extra)
+            if img is None:
+                sys.exit("%s failed (rc %d):\n%s" % (tag, rc, log[-2000:]))
+            images.append(img)
+            seconds += s
+        return np.array(images), seconds / len(images)
+
+
+def tile_means(images):
+    """(K, H, W, 3) -> (K, H/T, W/T): per-tile mean over pixels and channels."""
+    k, h, w, _ = images.shape
+    t = images.mean(axis=3).reshape(k, h // TILE, TILE, w // TILE, TILE)
+    return t.mean(axis=(2, 4))
+
+
+def compare(a, b, label):
+    """Per-tile z-scores of mean(a) - mean(b), SE from the seeds of each."""
+    ta, tb = tile_means(a), tile_means(b)
+    ka, kb = len(ta), len(tb)
+    diff = ta.mean(0) - tb.mean(0)
+    se = np.sqrt(ta.var(0, ddof=1) / ka + tb.var(0, ddof=1) / kb)
+    z = diff / np.maximum(se, 1e-30)
+    ga, gb = ta.mean(axis=(1, 2)), tb.mean(axis=(1, 2))  # whole-image means
+    gz = (ga.mean() - gb.mean()) / np.sqrt(ga.var(ddof=1) / ka + gb.var(ddof=1) / kb)
+    row = {"label": label, "tiles": z.size,
+           "within2": float(np.mean(np.abs(z) < 2)),
+           "within3": float(np.mean(np.abs(z) < 3)),
+           "max_abs_z": float(np.abs(z).max()), "mean_z": float(z.mean()),
+           "image_mean_a": float(ga.mean()), "image_mean_b": float(gb.mean()),
+           "image_z": float(gz)}
+    print("  %-44s tiles %d  |z|<2: %5.1f%%  |z|<3: %5.1f%%  max|z| %5.2f  "
+          "mean z %+5.2f  image %.5f vs %.5f (z %+5.2f)" % (
+              label, row["tiles"], 100 * row["within2"], 100 * row["within3"],
+              row["max_abs_z"], row["mean_z"], row["image_mean_a"],
+              row["image_mean_b"], row["image_z"]))
+    return row
+
+
+def pnt_totals(log):
+    """Sums the 'total:' lines of pnt's --stats report."""
+    ev = cl = passes = 0
+    for m in re.finditer(r"total: (\d+) passes, (\d+) evaluations, (\d+) clamps",
+                         log):
+        passes += int(m.group(1))
+        ev += int(m.group(2))
+        cl += int(m.group(3))
+    return passes, ev, cl
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--stock", required=True)
+    ap.add_argument("--patched", required=True)
+    ap.add_argument("--spp", type=int, default=256)
+    ap.add_argument("--seeds", type=int, default=4)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--out", default="/tmp/pnt-pbrt-verify")
+    ap.add_argument("--scenes", default="cloud,uniformgrid,nanovdb")
+    ap.add_argument("checks", nargs="*",
+                    default=["identity", "abort", "converge", "mse", "evals"])
+    args = ap.parse_args()
+    r = Runner(args)
+    S, P = args.stock, args.patched
+    scenes = args.scenes.split(",")
+
+    if "identity" in args.checks:
+        print("identity: patched pbrt-v4, progressive off, vs stock (same seed)")
+        for sc in scenes:
+            a, _, _, _ = r.render(S, sc + ".pbrt", 16, 7, "id-stock-" + sc)
+            b, _, _, _ = r.render(P, sc + ".pbrt", 16, 7, "id-patched-" + sc)
+            print("  %-12s max |stock - patched| = %g" % (sc, np.abs(a - b).max()))
+
+    if "abort" in args.checks:
+        print("abort: cloud-unclamped (density up to 2, stock majorant sigma_t*1)")
+        img, s, log, rc = r.render(P, "cloud-unclamped.pbrt", 4, 1, "abort-cpu")
+        line = next((l for l in log.splitlines() if "Check" in l or "CHECK" in l), "")
+        print("  CPU volpath, progressive off: rc %d  %s" % (rc, line.strip()[:160]))
+        img, s, log, rc = r.render(P, "cloud-unclamped-progressive.pbrt", 4, 1,
+                                   "abort-pnt")
+        print("  CPU volpath, progressive from 0.01: rc %d, %s" % (
+            rc, "rendered" if img is not None else log[-300:]))
+        ref, _ = r.seeds(P, "cloud-unclamped-bound.pbrt", args.spp, "ub-bound", 100)
+        wav, _ = r.seeds(P, "cloud-unclamped.pbrt", args.spp, "ub-wavefront", 200,
+                         ("--wavefront",))
+        pro, _ = r.seeds(P, "cloud-unclamped-progressive.pbrt", args.spp, "ub-pnt",
+                         300)
+        compare(wav, ref, "wavefront stock path vs bounding majorant")
+        compare(pro, ref, "progressive from 0.01 vs bounding majorant")
+
+    if "converge" in args.checks or "mse" in args.checks:
+        print("converge: patched progressive (from 0.01) vs stock, %d spp x %d seeds"
+              % (args.spp, args.seeds))
+        for sc in scenes:
+            st, ts = r.seeds(S, sc + ".pbrt", args.spp, "cv-stock-" + sc, 1000)
+            pr, tp = r.seeds(P, sc + "-progressive.pbrt", args.spp, "cv-pnt-" + sc,
+                             2000)
+            compare(pr, st, "%s: progressive vs stock" % sc)
+            print("  %-12s seconds per render: stock %.2f, progressive %.2f" %
+                  (sc, ts, tp))
+            if "mse" in args.checks:
+                ref_spp = args.spp * 16
+                ref, _, _, _ = r.render(S, sc + ".pbrt", ref_spp, 9999, "ref-" + sc)
+                # equal time: scale the patched spp by the measured time ratio
+                spp_p = max(1, int(round(args.spp * ts / tp)))
+                eq, _ = r.seeds(P, sc + "-progressive.pbrt", spp_p, "eq-pnt-" + sc,
+                                3000)
+                mse_s = np.mean([(im - ref) ** 2 for im in st], axis=(1, 2, 3))
+                mse_p = np.mean([(im - ref) ** 2 for im in eq], axis=(1, 2, 3))
+                print("  %-12s MSE vs %d-spp stock reference at equal time: stock "
+                      "(%d spp) %.4g +- %.2g, progressive (%d spp) %.4g +- %.2g" % (
+                          sc, ref_spp, args.spp, mse_s.mean(),
+                          mse_s.std(ddof=1) / np.sqrt(len(mse_s)), spp_p,
+                          mse_p.mean(), mse_p.std(ddof=1) / np.sqrt(len(mse_p))))
+
+    if "evals" in args.checks:
+        print("evals: density evaluations per sample (pnt --stats counters)")
+        spp = args.spp
+        px = 64 * 64
+        for scene in ("cloud-homogeneous-counted.pbrt", "cloud-progressive.pbrt"):
+            img, s, log, rc = r.render(P, scene, spp, 5, "ev-" + scene[:-5],
+                                       ("--stats",))
+            passes, ev, cl = pnt_totals(log)
+            print("  %-34s %d spp: %.1f evaluations/sample, %d clamps, %d passes,"
+                  " %.2f s" % (scene, spp, ev / (px * spp), cl, passes, s))
+
+
+if __name__ == "__main__":
+    main()
