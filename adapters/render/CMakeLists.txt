@@ -1,0 +1,59 @@
+# adapters/render: pnt-render, a progressive volumetric path tracer on pnt.
+#   PNT_WITH_OPENEXR (ON when OpenEXR's CMake config is found): EXR output.
+#   PNT_WITH_PNG     (ON when libpng is found): the PNG preview.
+# Needs the scalar trackers (pnt_trackers) and test media (pnt_media); the
+# .vdb/.nvdb media come from adapters/vdb (pnt_vdb) when it was built.
+if(NOT TARGET pnt_trackers OR NOT TARGET pnt_media OR NOT TARGET pnt_vdb)
+  message(STATUS "pnt render: needs pnt_trackers, pnt_media and pnt_vdb -> pnt-render SKIPPED")
+  return()
+endif()
+find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
+
+find_package(OpenEXR CONFIG QUIET)
+if(OpenEXR_FOUND)
+  set(_pnt_exr_default ON)
+else()
+  set(_pnt_exr_default OFF)
+endif()
+option(PNT_WITH_OPENEXR "pnt-render writes OpenEXR images" ${_pnt_exr_default})
+find_package(PNG QUIET)
+if(PNG_FOUND)
+  set(_pnt_png_default ON)
+else()
+  set(_pnt_png_default OFF)
+endif()
+option(PNT_WITH_PNG "pnt-render writes PNG previews" ${_pnt_png_default})
+
+add_library(pnt_render_core STATIC
+  src/scene_parser.cpp
+  src/medium.cpp
+  src/render.cpp
+  src/progress.cpp
+)
+target_include_directories(pnt_render_core PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(pnt_render_core PUBLIC pnt_trackers pnt_media pnt_vdb pnt::pnt
+                      Threads::Threads ZLIB::ZLIB)
+target_compile_options(pnt_render_core PRIVATE ${PNT_WARNINGS})
+
+if(PNT_WITH_OPENEXR)
+  message(STATUS "pnt render: OpenEXR found -> EXR output enabled")
+  target_sources(pnt_render_core PRIVATE src/exr_io.cpp)
+  target_link_libraries(pnt_render_core PUBLIC OpenEXR::OpenEXR)
+else()
+  message(STATUS "pnt render: OpenEXR not found -> EXR output SKIPPED")
+  target_sources(pnt_render_core PRIVATE src/exr_stub.cpp)
+endif()
+if(PNT_WITH_PNG)
+  message(STATUS "pnt render: libpng found -> PNG preview enabled")
+  target_sources(pnt_render_core PRIVATE src/png_io.cpp)
+  target_link_libraries(pnt_render_core PUBLIC PNG::PNG)
+else()
+  message(STATUS "pnt render: libpng not found -> PNG preview SKIPPED")
+  target_sources(pnt_render_core PRIVATE src/png_stub.cpp)
+endif()
+
+add_executable(pnt-render src/main.cpp)
+target_link_libraries(pnt-render PRIVATE pnt_render_core)
+target_compile_options(pnt-render PRIVATE ${PNT_WARNINGS})

@@ -1,0 +1,37 @@
+// image_io.h — pnt-render's image files: OpenEXR (float RGB + named AOV
+// channels) and a tone-mapped 8-bit sRGB PNG preview. Both are written
+// atomically (temp file + rename).
+#ifndef PNT_RENDER_IMAGE_IO_H
+#define PNT_RENDER_IMAGE_IO_H
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace pntr {
+
+struct Channel {
+  std::string name;          // e.g. "aov.evaluations"
+  const std::vector<float> *data;  // width*height values
+};
+
+// 1 if this build writes EXR (OpenEXR found), else 0; likewise PNG.
+bool have_exr();
+bool have_png();
+
+bool write_exr(const std::string &path, int width, int height, const std::vector<float> &rgb,
+               const std::vector<Channel> &aovs, std::string *err);
+// Reads channels R, G, B (interleaved into rgb) and the named extra
+// channels of an EXR file.
+bool read_exr(const std::string &path, int *width, int *height, std::vector<float> *rgb,
+              const std::vector<std::string> &extra, std::vector<std::vector<float>> *extra_out,
+              std::string *err);
+// exposure in stops; values are clamped to [0,1] then sRGB-encoded.
+bool write_png(const std::string &path, int width, int height, const std::vector<float> &rgb,
+               float exposure, std::string *err);
+
+bool write_file_atomic(const std::string &path, const std::string &data, std::string *err);
+
+}  // namespace pntr
+
+#endif

@@ -1,0 +1,79 @@
+// medium.h — one heterogeneous medium as the renderer sees it: a black-box
+// extinction in medium space (what the trackers call), its albedo and phase,
+// the box the majorant grid covers, and the oracle (per-cell maxima).
+#ifndef PNT_RENDER_MEDIUM_H
+#define PNT_RENDER_MEDIUM_H
+
+#include "scene.h"
+
+#include <pnt/pnt.h>
+#include <pnt_media.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+struct pnt_vdb_volume;
+
+namespace pntr {
+
+class Medium {
+ public:
+  ~Medium();
+  // Builds the medium of `desc`, bounded by the scene's boundary shape (its
+  // box in medium space clips the grid box). Loads .vdb/.nvdb files.
+  static bool create(const MediumDesc &desc, const Boundary &boundary,
+                     std::unique_ptr<Medium> *out, std::string *err,
+                     std::vector<std::string> *warnings);
+  // An analytic pnt_media test medium (tests), extinction = density * k.
+  static bool create_analytic(const pnt_medium &m, float k, Rgb albedo, float g,
+                              const Boundary &boundary, std::unique_ptr<Medium> *out,
+                              std::string *err);
+
+  // Extinction (per unit of ray parameter of a unit-length render-space
+  // direction) at a medium-space point; the pnt_density_fn of the trackers.
+  static float extinction_fn(void *user, const float p[3]);
+  float extinction(const float p[3]) const;
+
+  // Oracle majorants for a res^3 grid over box(): per-cell maximum of the
+  // extinction. `exact` says whether it is a bound (false: an estimate).
+  bool oracle(const uint32_t res[3], std::vector<float> *out, bool *exact,
+              std::string *err) const;
+  // The largest extinction anywhere, if known (vdb, grid, analytic); else an
+  // estimate (cloud) and *exact = false.
+  float max_extinction(bool *exact) const;
+
+  const float *box_min() const { return lo_; }
+  const float *box_max() const { return hi_; }
+  Rgb albedo() const { return albedo_; }
+  float g() const { return g_; }
+  const Mat4 &medium_from_render() const { return medium_from_render_; }
+
+ private:
+  Medium() = default;
+  bool finish_box(const Boundary &boundary, const float support_lo[3],
+                  const float support_hi[3], std::string *err);
+  float unit_density(const float p[3]) const;
+
+  MediumType type_ = MediumType::Cloud;
+  bool analytic_ = false;
+  pnt_medium pm_{};                   // cloud and analytic media
+  pnt_vdb_volume *vdb_ = nullptr;     // vdb media
+  std::vector<float> grid_;           // uniformgrid samples
+  int n_[3] = {1, 1, 1};
+  float glo_[3] = {0, 0, 0}, ghi_[3] = {1, 1, 1};  // uniformgrid box
+  float k_ = 1.0f;                    // sigma_t * scale
+  Rgb albedo_{1, 1, 1};
+  float g_ = 0.0f;
+  float lo_[3], hi_[3];               // majorant grid box (medium space)
+  Mat4 medium_from_render_;
+};
+
+// Ray/boundary intersection in render space: the parameter range inside the
+// (convex) boundary, clipped to t >= 0. False when the ray misses it.
+bool intersect_boundary(const Boundary &b, const Mat4 &object_from_render, Vec3 o, Vec3 d,
+                        float *t0, float *t1);
+
+}  // namespace pntr
+
+#endif

@@ -1,0 +1,502 @@
+// render.cpp — passes, threads, the path tracer and checkpoints of pnt-render.
+#include "render.h"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <unistd.h>
+
+namespace pntr {
+
+const char *mode_name(MajorantMode m) {
+  switch (m) {
+    case MajorantMode::Progressive: return "progressive";
+    case MajorantMode::Oracle: return "oracle";
+    case MajorantMode::Constant: return "constant";
+    case MajorantMode::Fixed: return "fixed";
+  }
+  return "unknown";
+}
+
+// One worker thread's private state: its tracker (with the thread's pnt
+// recorder) — never shared, so the hot path has no shared writes.
+struct Renderer::Worker {
+  pnt_tracker tracker;
+  pnt_recorder *recorder = nullptr;
+  ~Worker() { pnt_recorder_destroy(recorder); }
+};
+
+Renderer::Renderer() = default;
+
+Renderer::~Renderer() {
+  workers_.clear();  // recorders before their grid
+  pnt_grid_destroy(grid_);
+}
+
+bool Renderer::setup(const Scene &scene, const RenderSettings &settings, std::string *err) {
+  if (!validate_scene(scene, err)) return false;
+  const MediumDesc *desc = nullptr;
+  for (const MediumDesc &m : scene.media)
+    if (m.name == scene.boundary.medium) desc = &m;
+  std::unique_ptr<Medium> medium;
+  if (!Medium::create(*desc, scene.boundary, &medium, err, &warnings_)) return false;
+  return setup_with_medium(scene, std::move(medium), settings, err);
+}
+
+bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> medium,
+                                 const RenderSettings &settings, std::string *err) {
+  scene_ = scene;
+  settings_ = settings;
+  medium_ = std::move(medium);
+  width_ = scene.width;
+  height_ = scene.height;
+  max_depth_ = settings.max_depth >= 0 ? settings.max_depth : scene.max_depth;
+  if (settings.spp < 1 || width_ < 1 || height_ < 1 || settings.grid_res < 1 ||
+      settings.grid_res > 1024) {
+    *err = "need spp >= 1, a non-empty image and a grid resolution in 1..1024";
+    return false;
+  }
+  if (!invert(scene.camera_from_world, &world_from_camera_) ||
+      !invert(scene.boundary.render_from_object, &object_from_render_)) {
+    *err = "singular camera or boundary transform";
+    return false;
+  }
+  tan_half_ = std::tan(scene.fov * 0.5f * 3.14159265f / 180.0f);
+
+  // The majorant grid over the medium's box, per mode.
+  pnt_grid_desc gd;
+  pnt_grid_desc_init(&gd);
+  for (int k = 0; k < 3; ++k) {
+    gd.box_min[k] = medium_->box_min()[k];
+    gd.box_max[k] = medium_->box_max()[k];
+  }
+  uint32_t res = settings.mode == MajorantMode::Constant ? 1u : settings.grid_res;
+  gd.resolution[0] = gd.resolution[1] = gd.resolution[2] = res;
+  gd.initial_majorant = settings.mode == MajorantMode::Constant ? settings.constant : settings.initial;
+  gd.delta_absolute = settings.delta;
+  gd.delta_relative = settings.delta_relative;
+  if (pnt_grid_create(&gd, &grid_) != PNT_OK) {
+    *err = std::string("majorant grid: ") + pnt_last_error_message();
+    return false;
+  }
+  if (settings.mode == MajorantMode::Oracle) {
+    std::vector<float> maxima;
+    bool exact = true;
+    if (!medium_->oracle(gd.resolution, &maxima, &exact, err)) return false;
+    float top = 0;
+    for (float v : maxima) top = std::max(top, v);
+    for (float &v : maxima) v = std::max(v * (1.0f + 1e-5f), std::max(1e-6f, 1e-7f * top));
+    if (pnt_grid_set_majorants(grid_, maxima.data(), maxima.size()) != PNT_OK) {
+      *err = std::string("oracle grid: ") + pnt_last_error_message();
+      return false;
+    }
+    if (!exact)
+      warnings_.push_back("oracle: this medium's maximum is unknown (procedural); the oracle "
+                          "grid is a dense-sampling ESTIMATE, not a bound");
+  }
+  if (!settings.warm_start.empty()) {
+    if (pnt_grid_load_majorants(grid_, settings.warm_start.c_str()) != PNT_OK) {
+      *err = "warm start " + settings.warm_start + ": " + pnt_last_error_message();
+      return false;
+    }
+  }
+  tracker_mode_ = settings.mode == MajorantMode::Progressive ? PNT_MAJORANT_PROGRESSIVE
+                                                            : PNT_MAJORANT_FIXED;
+
+  int n = settings.threads > 0 ? settings.threads
+                               : int(std::max(1u, std::thread::hardware_concurrency()));
+  workers_.clear();
+  for (int t = 0; t < n; ++t) {
+    std::unique_ptr<Worker> w(new Worker);
+    if (pnt_recorder_create(grid_, &w->recorder) != PNT_OK) {
+      *err = std::string("recorder: ") + pnt_last_error_message();
+      return false;
+    }
+    pnt_tracker_init(&w->tracker, grid_, &Medium::extinction_fn, medium_.get());
+    w->tracker.mode = tracker_mode_;
+    w->tracker.recorder = w->recorder;
+    w->tracker.walk_on = settings.walk_on ? 1 : 0;
+    if (pnt_tracker_validate(&w->tracker) != PNT_OK) {
+      *err = std::string("tracker: ") + pnt_last_error_message();
+      return false;
+    }
+    workers_.push_back(std::move(w));
+  }
+  size_t px = size_t(width_) * size_t(height_);
+  sum_.assign(3 * px, 0.0);
+  last_.assign(3 * px, 0.0f);
+  evals_.assign(px, 0);
+  exceeded_.assign(px, 0);
+  last_evals_.assign(px, 0);
+  last_exceeded_.assign(px, 0);
+  passes_ = total_evals_ = total_exceeded_ = 0;
+  return true;
+}
+
+Rgb Renderer::environment(Vec3 d) const {
+  Rgb sum(0.0f);
+  for (const Light &l : scene_.lights) {
+    if (l.type != LightType::Infinite) continue;
+    if (!l.sky) { sum = sum + l.L; continue; }
+    float c = dot(d, l.up);
+    Rgb col;
+    if (c >= 0) {
+      float t = std::sqrt(c);
+      col = l.horizon * (1 - t) + l.zenith * t;
+    } else {
+      float t = std::min(1.0f, std::sqrt(-c) * 3.0f);
+      col = l.horizon * (1 - t) + l.ground * t;
+    }
+    sum = sum + col * l.L;
+  }
+  return sum;
+}
+
+static float hg_phase(float cos_theta, float g) {
+  float denom = 1 + g * g - 2 * g * cos_theta;
+  return (1 - g * g) / (4.0f * 3.14159265f * denom * std::sqrt(std::max(denom, 1e-12f)));
+}
+
+// Samples a direction from Henyey-Greenstein around the propagation
+// direction d (cos = dot(d, d_new)); phase / pdf = 1.
+static Vec3 sample_hg(Vec3 d, float g, float u1, float u2) {
+  float cos_t;
+  if (std::fabs(g) < 1e-3f) {
+    cos_t = 1 - 2 * u1;
+  } else {
+    float s = (1 - g * g) / (1 - g + 2 * g * u1);
+    cos_t = (1 + g * g - s * s) / (2 * g);
+  }
+  cos_t = std::min(1.0f, std::max(-1.0f, cos_t));
+  float sin_t = std::sqrt(std::max(0.0f, 1 - cos_t * cos_t));
+  float phi = 2 * 3.14159265f * u2;
+  Vec3 a = std::fabs(d.x) > 0.9f ? Vec3(0, 1, 0) : Vec3(1, 0, 0);
+  Vec3 t1 = normalize(cross(a, d)), t2 = cross(d, t1);
+  return normalize(t1 * (sin_t * std::cos(phi)) + t2 * (sin_t * std::sin(phi)) + d * cos_t);
+}
+
+Rgb Renderer::trace(Worker &w, Vec3 o, Vec3 d, pnt_rng &rng) const {
+  const Mat4 &mfr = medium_->medium_from_render();
+  Rgb beta(1.0f), L(0.0f);
+  for (int depth = 0;;) {
+    float t0, t1;
+    if (!intersect_boundary(scene_.boundary, object_from_render_, o, d, &t0, &t1)) {
+      L = L + beta * environment(d);
+      break;
+    }
+    Vec3 om = mfr.point(o), dm = mfr.vector(d);
+    const float fo[3] = {om.x, om.y, om.z}, fd[3] = {dm.x, dm.y, dm.z};
+    pnt_collision c;
+    pnt_sample_free_flight(&w.tracker, settings_.free_flight, fo, fd, t0, t1, &rng, &c);
+    beta = beta * c.weight;
+    if (!c.collided) {  // the boundary is convex: the ray leaves for good
+      L = L + beta * environment(d);
+      break;
+    }
+    beta = beta * medium_->albedo();
+    if (depth++ >= max_depth_) break;
+    Vec3 p = o + d * c.t;
+    // Next-event estimation towards each distant light (a delta light, so
+    // no MIS); the environment is reached by phase sampling only.
+    for (const Light &l : scene_.lights) {
+      if (l.type != LightType::Distant) continue;
+      float s0, s1, T = 1.0f;
+      if (intersect_boundary(scene_.boundary, object_from_render_, p, l.to_light, &s0, &s1)) {
+        Vec3 pm = mfr.point(p), wm = mfr.vector(l.to_light);
+        const float po[3] = {pm.x, pm.y, pm.z}, pd[3] = {wm.x, wm.y, wm.z};
+        pnt_estimate_transmittance(&w.tracker, settings_.nee, po, pd, s0, s1, &rng, &T);
+      }
+      if (T != 0.0f)
+        L = L + beta * l.L * (hg_phase(dot(d, l.to_light), medium_->g()) * T);
+    }
+    float u1 = pnt_rng_next_float(&rng), u2 = pnt_rng_next_float(&rng);
+    d = sample_hg(d, medium_->g(), u1, u2);
+    o = p;
+    if (depth >= 3) {  // Russian roulette on the throughput
+      float q = std::max(std::fabs(beta.r), std::max(std::fabs(beta.g), std::fabs(beta.b)));
+      if (q < 1.0f) {
+        if (pnt_rng_next_float(&rng) >= q) break;
+        beta = beta * (1.0f / q);
+      }
+    }
+  }
+  return L;
+}
+
+void Renderer::render_rows(Worker &w, std::atomic<int> &next_row, const std::atomic<bool> *cancel,
+                           std::atomic<bool> &cancelled) {
+  const float aspect = float(width_) / float(height_);
+  const float sx0 = aspect > 1 ? -aspect : -1, sx1 = -sx0;
+  const float sy0 = aspect > 1 ? -1 : -1 / aspect, sy1 = -sy0;
+  const Vec3 origin = world_from_camera_.point(Vec3(0, 0, 0));
+  for (int y; (y = next_row.fetch_add(1)) < height_;) {
+    if (cancel && cancel->load(std::memory_order_relaxed)) {
+      cancelled = true;
+      return;
+    }
+    for (int x = 0; x < width_; ++x) {
+      const size_t i = size_t(y) * size_t(width_) + size_t(x);
+      const uint64_t e0 = w.tracker.counts.evaluations, x0 = w.tracker.counts.exceeded;
+      Rgb acc(0.0f);
+      for (int s = 0; s < settings_.spp; ++s) {
+        pnt_rng rng;
+        pnt_rng_init(&rng, settings_.seed, uint32_t(i), uint32_t(passes_), uint32_t(s));
+        float jx = 0.5f, jy = 0.5f;
+        if (settings_.jitter) {
+          jx = pnt_rng_next_float(&rng);
+          jy = pnt_rng_next_float(&rng);
+        }
+        float sx = sx0 + (float(x) + jx) / float(width_) * (sx1 - sx0);
+        float sy = sy1 - (float(y) + jy) / float(height_) * (sy1 - sy0);
+        Vec3 dc(sx * tan_half_, sy * tan_half_, 1.0f);
+        Vec3 d = normalize(world_from_camera_.vector(dc));
+        Rgb L = trace(w, origin, d, rng);
+        for (int c = 0; c < 3; ++c)
+          if (!std::isfinite(L[c])) L[c] = 0.0f;  // never let one NaN poison the average
+        acc = acc + L;
+      }
+      acc = acc * (1.0f / float(settings_.spp));
+      for (int c = 0; c < 3; ++c) last_[3 * i + size_t(c)] = acc[c];
+      last_evals_[i] = uint32_t(std::min<uint64_t>(w.tracker.counts.evaluations - e0, UINT32_MAX));
+      last_exceeded_[i] = uint32_t(std::min<uint64_t>(w.tracker.counts.exceeded - x0, UINT32_MAX));
+    }
+  }
+}
+
+bool Renderer::render_pass(PassReport *report, const std::atomic<bool> *cancel, std::string *err) {
+  auto start = std::chrono::steady_clock::now();
+  for (auto &w : workers_) pnt_tracker_reset_counts(&w->tracker);
+  std::atomic<int> next_row{0};
+  std::atomic<bool> cancelled{false};
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < workers_.size(); ++t)
+    pool.emplace_back([&, t] { render_rows(*workers_[t], next_row, cancel, cancelled); });
+  render_rows(*workers_[0], next_row, cancel, cancelled);
+  for (std::thread &t : pool) t.join();
+
+  std::vector<pnt_recorder *> recs;
+  for (auto &w : workers_) recs.push_back(w->recorder);
+  if (cancelled) {
+    for (pnt_recorder *r : recs) pnt_recorder_reset(r);  // drop the partial pass
+    *err = "cancelled";
+    return false;
+  }
+  PassReport r;
+  r.pass = passes_;
+  for (auto &w : workers_) {
+    r.evaluations += w->tracker.counts.evaluations;
+    r.exceeded += w->tracker.counts.exceeded;
+    r.invalid += w->tracker.counts.invalid;
+  }
+  if (tracker_mode_ == PNT_MAJORANT_PROGRESSIVE) {
+    pnt_pass_stats st;
+    if (pnt_grid_end_pass(grid_, recs.data(), recs.size(), &st) != PNT_OK) {
+      *err = std::string("end of pass: ") + pnt_last_error_message();
+      return false;
+    }
+    r.cells_exceeded = st.cells_exceeded;
+    r.cells_raised = st.cells_raised;
+  }
+  for (size_t i = 0; i < last_evals_.size(); ++i) {
+    for (int c = 0; c < 3; ++c) sum_[3 * i + size_t(c)] += double(last_[3 * i + size_t(c)]);
+    evals_[i] += last_evals_[i];
+    exceeded_[i] += last_exceeded_[i];
+  }
+  ++passes_;
+  total_evals_ += r.evaluations;
+  total_exceeded_ += r.exceeded;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (report) *report = r;
+  return true;
+}
+
+void Renderer::image(std::vector<float> *rgb) const {
+  rgb->resize(sum_.size());
+  double inv = passes_ ? 1.0 / double(passes_) : 0.0;
+  for (size_t i = 0; i < sum_.size(); ++i) (*rgb)[i] = float(sum_[i] * inv);
+}
+
+void Renderer::aov_evaluations(std::vector<float> *out) const {
+  out->resize(evals_.size());
+  for (size_t i = 0; i < evals_.size(); ++i)
+    (*out)[i] = passes_ ? float(double(evals_[i]) / double(passes_)) : 0.0f;
+}
+
+void Renderer::aov_clamp_rate_last(std::vector<float> *out) const {
+  out->resize(last_evals_.size());
+  for (size_t i = 0; i < last_evals_.size(); ++i)
+    (*out)[i] = last_evals_[i] ? float(last_exceeded_[i]) / float(last_evals_[i]) : 0.0f;
+}
+
+void Renderer::aov_clamp_rate_all(std::vector<float> *out) const {
+  out->resize(evals_.size());
+  for (size_t i = 0; i < evals_.size(); ++i)
+    (*out)[i] = evals_[i] ? float(double(exceeded_[i]) / double(evals_[i])) : 0.0f;
+}
+
+// ---- checkpoints ------------------------------------------------------------
+
+std::string Renderer::fingerprint() const {
+  std::ostringstream s;
+  s.precision(9);
+  const RenderSettings &r = settings_;
+  s << "w" << width_ << " h" << height_ << " spp" << r.spp << " seed" << r.seed << " mode "
+    << mode_name(r.mode) << " init" << r.initial << " delta" << r.delta << "/" << r.delta_relative
+    << " res" << r.grid_res << " const" << r.constant << " ff" << int(r.free_flight) << " nee"
+    << int(r.nee) << " walk" << r.walk_on << " depth" << max_depth_ << " jitter" << r.jitter
+    << " fov" << scene_.fov << " warm[" << r.warm_start << "]";
+  // The scene's content, hashed: camera, lights, medium box and response.
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void *p, size_t n) {
+    const unsigned char *b = static_cast<const unsigned char *>(p);
+    for (size_t i = 0; i < n; ++i) { h ^= b[i]; h *= 1099511628211ull; }
+  };
+  mix(&scene_.camera_from_world, sizeof(Mat4));
+  for (const Light &l : scene_.lights) { mix(&l.L, sizeof l.L); mix(&l.to_light, sizeof l.to_light); mix(&l.sky, 1); }
+  mix(medium_->box_min(), 12);
+  mix(medium_->box_max(), 12);
+  float probe[3] = {0, 0, 0};
+  for (int k = 0; k < 3; ++k) probe[k] = 0.5f * (medium_->box_min()[k] + medium_->box_max()[k]);
+  float e = medium_->extinction(probe);
+  mix(&e, sizeof e);
+  Rgb a = medium_->albedo();
+  mix(&a, sizeof a);
+  s << " scene" << std::hex << h;
+  return s.str();
+}
+
+namespace {
+struct Writer {
+  std::string buf;
+  void raw(const void *p, size_t n) { buf.append(static_cast<const char *>(p), n); }
+  template <class T> void put(const T &v) { raw(&v, sizeof v); }
+  template <class T> void vec(const std::vector<T> &v) { raw(v.data(), v.size() * sizeof(T)); }
+};
+struct Reader {
+  const std::string &buf;
+  size_t at = 0;
+  bool ok = true;
+  explicit Reader(const std::string &b) : buf(b) {}
+  void raw(void *p, size_t n) {
+    if (!ok || buf.size() - at < n) { ok = false; return; }
+    std::memcpy(p, buf.data() + at, n);
+    at += n;
+  }
+  template <class T> void get(T *v) { raw(v, sizeof *v); }
+  template <class T> void vec(std::vector<T> *v) { raw(v->data(), v->size() * sizeof(T)); }
+};
+const char kMagic[8] = {'P', 'N', 'T', 'R', 'C', 'K', 'P', '1'};
+}  // namespace
+
+bool write_file_atomic(const std::string &path, const std::string &data, std::string *err) {
+  std::string tmp = path + ".tmp" + std::to_string(getpid());
+  FILE *f = std::fopen(tmp.c_str(), "wb");
+  if (!f) { *err = "cannot write " + tmp; return false; }
+  bool ok = std::fwrite(data.data(), 1, data.size(), f) == data.size();
+  ok = std::fflush(f) == 0 && ok;
+  ok = fsync(fileno(f)) == 0 && ok;
+  ok = std::fclose(f) == 0 && ok;
+  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    *err = "cannot write " + path;
+    return false;
+  }
+  return true;
+}
+
+bool Renderer::save_checkpoint(const std::string &path, std::string *err) const {
+  Writer w;
+  w.raw(kMagic, 8);
+  w.put(uint32_t(1));
+  std::string fp = fingerprint();
+  w.put(uint32_t(fp.size()));
+  w.raw(fp.data(), fp.size());
+  w.put(uint32_t(width_));
+  w.put(uint32_t(height_));
+  w.put(passes_);
+  w.put(total_evals_);
+  w.put(total_exceeded_);
+  w.vec(sum_);
+  w.vec(evals_);
+  w.vec(exceeded_);
+  w.vec(last_evals_);
+  w.vec(last_exceeded_);
+  w.vec(last_);
+  uint64_t gsize = pnt_grid_serialized_size(grid_);
+  std::string g(gsize, '\0');
+  uint64_t written = 0;
+  if (pnt_grid_serialize(grid_, &g[0], gsize, &written) != PNT_OK) {
+    *err = std::string("checkpoint: ") + pnt_last_error_message();
+    return false;
+  }
+  w.put(written);
+  w.raw(g.data(), written);
+  uint32_t crc = uint32_t(crc32(0L, reinterpret_cast<const Bytef *>(w.buf.data()), uInt(w.buf.size())));
+  w.put(crc);
+  return write_file_atomic(path, w.buf, err);
+}
+
+bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) { *err = "cannot open checkpoint " + path; return false; }
+  std::string data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (data.size() < 16 || std::memcmp(data.data(), kMagic, 8) != 0) {
+    *err = path + ": not a pnt-render checkpoint";
+    return false;
+  }
+  uint32_t crc_stored;
+  std::memcpy(&crc_stored, data.data() + data.size() - 4, 4);
+  uint32_t crc = uint32_t(crc32(0L, reinterpret_cast<const Bytef *>(data.data()), uInt(data.size() - 4)));
+  if (crc != crc_stored) { *err = path + ": checksum mismatch (damaged checkpoint)"; return false; }
+  Reader r(data);
+  r.at = 8;
+  uint32_t version = 0, fplen = 0, w = 0, h = 0;
+  r.get(&version);
+  r.get(&fplen);
+  if (version != 1 || fplen > 4096) { *err = path + ": unsupported checkpoint version"; return false; }
+  std::string fp(fplen, '\0');
+  r.raw(&fp[0], fplen);
+  r.get(&w);
+  r.get(&h);
+  if (!r.ok || fp != fingerprint() || int(w) != width_ || int(h) != height_) {
+    *err = path + ": checkpoint is of another scene or settings\n  checkpoint: " + fp +
+           "\n  this run:   " + fingerprint();
+    return false;
+  }
+  uint64_t passes = 0, te = 0, tx = 0, gsize = 0;
+  r.get(&passes);
+  r.get(&te);
+  r.get(&tx);
+  std::vector<double> sum(sum_.size());
+  std::vector<uint64_t> ev(evals_.size()), ex(exceeded_.size());
+  std::vector<uint32_t> lev(last_evals_.size()), lex(last_exceeded_.size());
+  std::vector<float> last(last_.size());
+  r.vec(&sum); r.vec(&ev); r.vec(&ex); r.vec(&lev); r.vec(&lex); r.vec(&last);
+  r.get(&gsize);
+  if (!r.ok || gsize > data.size() - r.at) { *err = path + ": truncated checkpoint"; return false; }
+  pnt_grid *g = nullptr;
+  if (pnt_grid_deserialize(data.data() + r.at, gsize, &g) != PNT_OK) {
+    *err = path + ": grid: " + pnt_last_error_message();
+    return false;
+  }
+  pnt_status st = pnt_grid_cell_count(g) == pnt_grid_cell_count(grid_)
+                      ? pnt_grid_set_majorants(grid_, pnt_grid_majorants(g), pnt_grid_cell_count(g))
+                      : PNT_ERROR_MISMATCH;
+  pnt_grid_destroy(g);
+  if (st != PNT_OK) { *err = path + ": grid does not match this run"; return false; }
+  passes_ = passes; total_evals_ = te; total_exceeded_ = tx;
+  sum_.swap(sum); evals_.swap(ev); exceeded_.swap(ex);
+  last_evals_.swap(lev); last_exceeded_.swap(lex); last_.swap(last);
+  return true;
+}
+
+}  // namespace pntr

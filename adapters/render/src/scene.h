@@ -1,0 +1,94 @@
+// scene.h — what pnt-render renders: one camera, lights, named media and the
+// one shape that bounds the medium. Filled by the pbrt-v4 subset parser
+// (scene_parser.cpp), by command-line flags, or by default_scene().
+#ifndef PNT_RENDER_SCENE_H
+#define PNT_RENDER_SCENE_H
+
+#include "math.h"
+
+#include <string>
+#include <vector>
+
+namespace pntr {
+
+enum class MediumType {
+  Cloud,        // pbrt-v4's procedural "cloud" (density unknown maximum)
+  Vdb,          // "nanovdb" (a .nvdb file, or a .vdb file via OpenVDB)
+  UniformGrid,  // "uniformgrid": nx*ny*nz densities, trilinear
+  Homogeneous   // "homogeneous": constant density (tests, sanity)
+};
+
+struct MediumDesc {
+  std::string name;
+  MediumType type = MediumType::Cloud;
+  Rgb sigma_a{1, 1, 1}, sigma_s{1, 1, 1};
+  float scale = 1.0f;  // multiplies sigma_a and sigma_s
+  float g = 0.0f;      // Henyey-Greenstein asymmetry
+  // cloud (and the box of uniformgrid)
+  float density = 1.0f, wispiness = 1.0f, frequency = 5.0f;
+  Vec3 p0{0, 0, 0}, p1{1, 1, 1};
+  // nanovdb / vdb
+  std::string filename, gridname = "density";
+  // uniformgrid
+  int nx = 1, ny = 1, nz = 1;
+  std::vector<float> grid;
+  Mat4 render_from_medium;  // the transform when the medium was defined
+  std::string where;        // "file:line" of its definition
+};
+
+enum class BoundaryType { None, Sphere, Box };
+
+struct Boundary {
+  BoundaryType type = BoundaryType::None;
+  float radius = 1.0f;          // sphere, centred at the object origin
+  Vec3 lo{-1, -1, -1}, hi{1, 1, 1};  // box (object space)
+  Mat4 render_from_object;
+  std::string medium;           // name of the medium inside
+  std::string where;
+};
+
+enum class LightType { Distant, Infinite };
+
+struct Light {
+  LightType type = LightType::Infinite;
+  Rgb L{1, 1, 1};          // radiance (infinite) or radiance scale (distant)
+  Vec3 to_light{0, 0, 1};  // distant: unit direction towards the light
+  // infinite only: a sky gradient instead of a constant (command line or
+  // the built-in scene; pbrt-v4 has no such light).
+  bool sky = false;
+  Rgb zenith{0.25f, 0.45f, 0.95f}, horizon{0.9f, 0.95f, 1.0f}, ground{0.3f, 0.28f, 0.25f};
+  Vec3 up{0, 1, 0};
+};
+
+struct Scene {
+  Mat4 camera_from_world;  // pbrt camera space: x right, y up, z forward
+  float fov = 90.0f;       // degrees, along the shorter image axis (pbrt)
+  int width = 1280, height = 720;
+  std::string film_filename;  // from Film "string filename" (may be empty)
+  int max_depth = 5;          // Integrator "integer maxdepth"
+  int pixel_samples = 16;     // Sampler "integer pixelsamples" -> passes
+  std::vector<Light> lights;
+  std::vector<MediumDesc> media;
+  Boundary boundary;
+  std::vector<std::string> warnings;  // "file:line: ..." (skipped input)
+};
+
+// Parses a scene in the pbrt-v4 subset. `name` is used in messages;
+// Include paths are relative to base_dir (allow_include = false rejects
+// Include/Import: for fuzzing). Returns false with "file:line: message".
+bool parse_scene_buffer(const char *data, size_t size, const std::string &name,
+                        const std::string &base_dir, bool allow_include,
+                        Scene *scene, std::string *err);
+bool parse_scene_file(const std::string &path, Scene *scene, std::string *err);
+
+// Checks a parsed scene for what the renderer needs (a bounded medium that
+// exists, a light). Returns false with a message.
+bool validate_scene(const Scene &scene, std::string *err);
+
+// The built-in scene: a procedural cloud in a sphere under a sky gradient
+// and a sun. Needs no file.
+Scene default_scene();
+
+}  // namespace pntr
+
+#endif
