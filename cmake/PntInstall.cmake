@@ -60,6 +60,9 @@ endif()
 # config file, so that the consumer can choose).
 set_target_properties(pnt_static PROPERTIES EXPORT_NAME pnt_static)
 set_target_properties(pnt_shared PROPERTIES EXPORT_NAME pnt_shared)
+# Windows consumers of the DLL need dllimport (PNT_API in pnt_common.h).
+set_property(TARGET pnt_shared APPEND PROPERTY INTERFACE_COMPILE_DEFINITIONS
+             $<$<PLATFORM_ID:Windows>:PNT_USING_SHARED>)
 
 install(TARGETS pnt_static pnt_shared EXPORT pntTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT pnt_development

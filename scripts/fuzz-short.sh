@@ -28,7 +28,7 @@ echo "fuzz: building targets in $build"
 cmake -S "$root/tests/fuzz" -B "$build" "${generator[@]}" -DCMAKE_C_COMPILER="$cc" \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo > "$build.configure.log" 2>&1 \
   || { cat "$build.configure.log"; exit 1; }
-cmake --build "$build" -j "$jobs" > "$build.build.log" 2>&1 \
+cmake --build "$build" -j "$jobs" --target pnt_fuzzers > "$build.build.log" 2>&1 \
   || { tail -n 60 "$build.build.log"; exit 1; }
 
 targets=${FUZZ_TARGETS:-$(cd "$build" && ls fuzz_* 2>/dev/null | grep -v '^fuzz_replay_' | sed 's/^fuzz_//' | sort)}

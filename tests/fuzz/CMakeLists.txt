@@ -71,6 +71,7 @@ function(pnt_add_fuzz_target name)
     target_link_libraries(fuzz_${name} PRIVATE pnt_fuzz_core ${F_LIBS})
     target_compile_options(fuzz_${name} PRIVATE ${_san} -fsanitize=fuzzer ${_warn})
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,${PNT_FUZZ_SANITIZERS})
+    set_property(GLOBAL APPEND PROPERTY PNT_FUZZERS fuzz_${name})
   endif()
 endfunction()
 
@@ -81,3 +82,9 @@ pnt_add_fuzz_target(deserialize SOURCES ${PNT_FUZZ_DIR}/fuzz_deserialize.c)
 add_executable(pnt_fuzz_make_seeds ${PNT_FUZZ_DIR}/make_seeds.c)
 target_link_libraries(pnt_fuzz_make_seeds PRIVATE ${_replay_core})
 target_compile_options(pnt_fuzz_make_seeds PRIVATE ${_warn})
+
+if(PNT_FUZZ_STANDALONE)
+  # What scripts/fuzz-short.sh builds: the libFuzzer binaries and make_seeds.
+  get_property(_fuzzers GLOBAL PROPERTY PNT_FUZZERS)
+  add_custom_target(pnt_fuzzers DEPENDS ${_fuzzers} pnt_fuzz_make_seeds)
+endif()
