@@ -35,8 +35,12 @@ if(PNT_FUZZ_STANDALONE)
     message(FATAL_ERROR "the libFuzzer build needs clang (-DCMAKE_C_COMPILER=clang)")
   endif()
   set(PNT_FUZZ_SANITIZERS "address,undefined" CACHE STRING "sanitizers besides fuzzer")
+  # E.g. -fno-sanitize=float-cast-overflow to keep fuzzing past a known,
+  # reported bug (after the sanitizer flags, so it wins).
+  set(PNT_FUZZ_EXTRA_FLAGS "" CACHE STRING "extra compile flags for the fuzz build")
+  separate_arguments(_extra UNIX_COMMAND "${PNT_FUZZ_EXTRA_FLAGS}")
   set(_san -fsanitize=${PNT_FUZZ_SANITIZERS} -fno-sanitize-recover=all
-           -fno-omit-frame-pointer -g -O1)
+           -fno-omit-frame-pointer -g -O1 ${_extra})
   file(GLOB _core_sources CONFIGURE_DEPENDS "${PNT_FUZZ_ROOT}/lib/*.c")
   # Coverage-instrumented core for the fuzzers...
   add_library(pnt_fuzz_core STATIC ${_core_sources})
