@@ -1,0 +1,138 @@
+/* pnt_cl_media.cl: the densities of pnt_media.h (adapters/media) on a
+ * device, with the same formulas and operation order as pnt_medium_density.
+ * The medium arrives as a packed uint array (layout in cl_tracker.c). */
+#define PNT_CL_MEDIUM_CONSTANT 0
+#define PNT_CL_MEDIUM_RAMP 1
+#define PNT_CL_MEDIUM_GAUSSIANS 2
+#define PNT_CL_MEDIUM_SINE 3
+#define PNT_CL_MEDIUM_VOXELS 4
+#define PNT_CL_MEDIUM_CLOUD 5
+#define PNT_CL_MEDIUM_NANOVDB 6
+
+/* Packed layout offsets (must match pack_medium in cl_tracker.c). */
+#define PM_BOX_MIN 0
+#define PM_BOX_MAX 3
+#define PM_CONSTANT 6
+#define PM_RAMP_BASE 7
+#define PM_RAMP_GRAD 8
+#define PM_GAUSS_COUNT 11
+#define PM_GAUSS 12 /* 16 x (center xyz, sigma, amplitude) */
+#define PM_SINE_MEAN 92
+#define PM_SINE_AMP 93
+#define PM_SINE_K 94
+#define PM_SINE_PHASE 97
+#define PM_VOXEL_RES 98
+#define PM_CLOUD_SCALE 101
+#define PM_CLOUD_FREQ 102
+#define PM_CLOUD_THRESHOLD 103
+#define PM_CLOUD_NOISE 104
+#define PM_CLOUD_OCTAVES 105
+#define PM_CLOUD_SEED 106
+#define PM_GRAD_POS 107
+#define PM_GRAD_NEG 110
+#define PM_COUNT 113
+
+#define PMF(i) as_float(pm[(i)])
+
+float pnt_cl_lerp(float a, float b, float t) { return a + t * (b - a); }
+float pnt_cl_fade(float f) { return f * f * f * (f * (f * 6.0f - 15.0f) + 10.0f); }
+
+float pnt_cl_grad(uint pos, uint neg, uint h15) {
+  return (float)((int)((pos >> h15) & 1u) - (int)((neg >> h15) & 1u));
+}
+
+float pnt_cl_noise(__global const uint *pm, float3 q, uint seed) {
+  const float3 fl = floor(q);
+  const int3 i = convert_int3(fl);
+  const float3 f = q - fl;
+  const float ux = pnt_cl_fade(f.x), uy = pnt_cl_fade(f.y), uz = pnt_cl_fade(f.z);
+  float c[8];
+  for (int k = 0; k < 8; ++k) {
+    const int dx = k & 1, dy = (k >> 1) & 1, dz = (k >> 2) & 1;
+    uint h = ((uint)(i.x + dx) * 0x8da6b343u) ^ ((uint)(i.y + dy) * 0xd8163841u) ^
+             ((uint)(i.z + dz) * 0xcb1ab31fu) ^ seed;
+    const uint h15 = pnt_cl_hash32(h) & 15u;
+    const float gx = pnt_cl_grad(pm[PM_GRAD_POS + 0], pm[PM_GRAD_NEG + 0], h15);
+    const float gy = pnt_cl_grad(pm[PM_GRAD_POS + 1], pm[PM_GRAD_NEG + 1], h15);
+    const float gz = pnt_cl_grad(pm[PM_GRAD_POS + 2], pm[PM_GRAD_NEG + 2], h15);
+    c[k] = gx * (f.x - (float)dx) + gy * (f.y - (float)dy) + gz * (f.z - (float)dz);
+  }
+  const float x00 = pnt_cl_lerp(c[0], c[1], ux), x10 = pnt_cl_lerp(c[2], c[3], ux);
+  const float x01 = pnt_cl_lerp(c[4], c[5], ux), x11 = pnt_cl_lerp(c[6], c[7], ux);
+  return pnt_cl_lerp(pnt_cl_lerp(x00, x10, uy), pnt_cl_lerp(x01, x11, uy), uz);
+}
+
+float pnt_cl_density(__global const uint *pm, __global const float *voxels, float3 p) {
+  const float pa[3] = {p.x, p.y, p.z};
+  for (int k = 0; k < 3; ++k)
+    if (!(pa[k] >= PMF(PM_BOX_MIN + k) && pa[k] <= PMF(PM_BOX_MAX + k))) return 0.0f;
+#if PNT_CL_MEDIUM == PNT_CL_MEDIUM_CONSTANT
+  return PMF(PM_CONSTANT);
+#elif PNT_CL_MEDIUM == PNT_CL_MEDIUM_RAMP
+  float v = PMF(PM_RAMP_BASE);
+  for (int k = 0; k < 3; ++k) v += PMF(PM_RAMP_GRAD + k) * (pa[k] - PMF(PM_BOX_MIN + k));
+  return v > 0.0f ? v : 0.0f;
+#elif PNT_CL_MEDIUM == PNT_CL_MEDIUM_GAUSSIANS
+  float v = 0.0f;
+  const uint n = pm[PM_GAUSS_COUNT];
+  for (uint j = 0; j < n; ++j) {
+    __global const uint *g = pm + PM_GAUSS + 5u * j;
+    float r2 = 0.0f;
+    for (int k = 0; k < 3; ++k) {
+      const float x = pa[k] - as_float(g[k]);
+      r2 += x * x;
+    }
+    const float s = as_float(g[3]);
+    v += as_float(g[4]) * exp(-r2 / (2.0f * s * s));
+  }
+  return v;
+#elif PNT_CL_MEDIUM == PNT_CL_MEDIUM_SINE
+  float phase = PMF(PM_SINE_PHASE);
+  for (int k = 0; k < 3; ++k) phase += PMF(PM_SINE_K + k) * pa[k];
+  const float v = PMF(PM_SINE_MEAN) + PMF(PM_SINE_AMP) * sin(phase);
+  return v > 0.0f ? v : 0.0f;
+#elif PNT_CL_MEDIUM == PNT_CL_MEDIUM_VOXELS
+  uint i[3];
+  float f[3];
+  for (int k = 0; k < 3; ++k) {
+    const uint n = pm[PM_VOXEL_RES + k];
+    const float g = (pa[k] - PMF(PM_BOX_MIN + k)) / (PMF(PM_BOX_MAX + k) - PMF(PM_BOX_MIN + k)) *
+                    (float)(n - 1u);
+    float fl = floor(g);
+    if (fl < 0.0f) fl = 0.0f;
+    if (fl > (float)(n - 2u)) fl = (float)(n - 2u);
+    i[k] = (uint)fl;
+    f[k] = g - fl;
+  }
+  const uint sy = pm[PM_VOXEL_RES], sz = pm[PM_VOXEL_RES] * pm[PM_VOXEL_RES + 1];
+  const uint b = i[0] + sy * i[1] + sz * i[2];
+  __global const float *v = voxels;
+  const float x00 = pnt_cl_lerp(v[b], v[b + 1u], f[0]);
+  const float x10 = pnt_cl_lerp(v[b + sy], v[b + sy + 1u], f[0]);
+  const float x01 = pnt_cl_lerp(v[b + sz], v[b + sz + 1u], f[0]);
+  const float x11 = pnt_cl_lerp(v[b + sz + sy], v[b + sz + sy + 1u], f[0]);
+  return pnt_cl_lerp(pnt_cl_lerp(x00, x10, f[1]), pnt_cl_lerp(x01, x11, f[1]), f[2]);
+#elif PNT_CL_MEDIUM == PNT_CL_MEDIUM_CLOUD
+  float q[3], e = 1.0f;
+  for (int k = 0; k < 3; ++k) {
+    const float size = PMF(PM_BOX_MAX + k) - PMF(PM_BOX_MIN + k);
+    const float center = 0.5f * (PMF(PM_BOX_MIN + k) + PMF(PM_BOX_MAX + k));
+    const float r = 2.0f * (pa[k] - center) / size;
+    e -= r * r;
+    q[k] = PMF(PM_CLOUD_FREQ) * (pa[k] - PMF(PM_BOX_MIN + k));
+  }
+  float fbm = 0.0f, amplitude = 1.0f;
+  const uint octaves = pm[PM_CLOUD_OCTAVES], seed = pm[PM_CLOUD_SEED];
+  for (uint o = 0; o < octaves; ++o) {
+    fbm += amplitude * pnt_cl_noise(pm, (float3)(q[0], q[1], q[2]), seed + o);
+    amplitude *= 0.5f;
+    q[0] *= 2.0f;
+    q[1] *= 2.0f;
+    q[2] *= 2.0f;
+  }
+  const float d = e - PMF(PM_CLOUD_THRESHOLD) + PMF(PM_CLOUD_NOISE) * fbm;
+  return d > 0.0f ? PMF(PM_CLOUD_SCALE) * d : 0.0f;
+#else
+#error "PNT_CL_MEDIUM must name a medium kind"
+#endif
+}

@@ -1,0 +1,1 @@
+/* PNanoVDB.h as OpenCL C: filled in when NanoVDB device support lands. */

@@ -15,6 +15,9 @@
  * pnt_grid_end_pass_dense(): the largest density seen per cell, 0 = none.
  */
 
+/* Round like the scalar C tracker: no a*b+c contraction into fma. */
+#pragma OPENCL FP_CONTRACT OFF
+
 #ifndef PNT_CL_TABLE_SIZE
 #define PNT_CL_TABLE_SIZE 256u /* slots per work-group, a power of two */
 #endif

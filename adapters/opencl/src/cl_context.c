@@ -196,34 +196,20 @@ pnt_status pnt_cl_get_program(pnt_cl_context *ctx, pnt_cl_program_id id,
   const char *sources[5];
   cl_uint n = 0;
   const char *options = "";
-  switch (id) {
-    case PNT_CL_PROGRAM_RECORD:
-      sources[n++] = pnt_cl_source_record;
-      break;
-    case PNT_CL_PROGRAM_TRACKER_DENSE:
-      options = "-DPNT_CL_MEDIUM=PNT_CL_MEDIUM_DENSE";
-      break;
-    case PNT_CL_PROGRAM_TRACKER_CLOUD:
-      options = "-DPNT_CL_MEDIUM=PNT_CL_MEDIUM_CLOUD";
-      break;
-    case PNT_CL_PROGRAM_TRACKER_NANOVDB:
-      if (!pnt_cl_source_pnanovdb[0])
-        return pnt_cl_fail(PNT_ERROR_UNSUPPORTED_VERSION,
-                           "built without NanoVDB (PNanoVDB.h not found)");
-      options = "-DPNT_CL_MEDIUM=PNT_CL_MEDIUM_NANOVDB";
-      break;
-    case PNT_CL_PROGRAM_TRACKER_EXACT:
-      options = "-DPNT_CL_MEDIUM=PNT_CL_MEDIUM_EXACT";
-      break;
-    default:
-      return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "bad program id %d", (int)id);
-  }
-  if (id != PNT_CL_PROGRAM_RECORD) {
+  char medium_option[64];
+  if (id == PNT_CL_PROGRAM_RECORD) {
+    sources[n++] = pnt_cl_source_record;
+  } else if (id > PNT_CL_PROGRAM_RECORD && id < PNT_CL_PROGRAM_COUNT) {
+    /* One program per medium kind: the density is compiled in, no switch. */
+    snprintf(medium_option, sizeof medium_option, "-DPNT_CL_MEDIUM=%d",
+             (int)id - PNT_CL_PROGRAM_TRACKER_FIRST);
+    options = medium_option;
     sources[n++] = pnt_cl_source_record;
     sources[n++] = pnt_cl_source_rng;
-    if (id == PNT_CL_PROGRAM_TRACKER_NANOVDB) sources[n++] = pnt_cl_source_pnanovdb;
     sources[n++] = pnt_cl_source_media;
     sources[n++] = pnt_cl_source_tracker;
+  } else {
+    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "bad program id %d", (int)id);
   }
   pnt_status st = build_program(ctx, sources, n, options, &ctx->programs[id]);
   *out = ctx->programs[id];

@@ -12,11 +12,8 @@
 /* The programs a context may build; each is built at most once. */
 typedef enum pnt_cl_program_id {
   PNT_CL_PROGRAM_RECORD = 0,  /* clamp + record only (fast to build)      */
-  PNT_CL_PROGRAM_TRACKER_DENSE,
-  PNT_CL_PROGRAM_TRACKER_CLOUD,
-  PNT_CL_PROGRAM_TRACKER_NANOVDB,
-  PNT_CL_PROGRAM_TRACKER_EXACT,
-  PNT_CL_PROGRAM_COUNT
+  PNT_CL_PROGRAM_TRACKER_FIRST = 1, /* + pnt_medium_kind: one per medium  */
+  PNT_CL_PROGRAM_COUNT = PNT_CL_PROGRAM_TRACKER_FIRST + 6
 } pnt_cl_program_id;
 
 struct pnt_cl_context {

@@ -1,1 +1,288 @@
-/* placeholder */
+/* The OpenCL tracker: media upload and the transmittance launch. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cl_internal.h"
+
+/* Must match the PM_* offsets of kernels/pnt_cl_media.cl. */
+enum {
+  PM_BOX_MIN = 0, PM_BOX_MAX = 3, PM_CONSTANT = 6, PM_RAMP_BASE = 7,
+  PM_RAMP_GRAD = 8, PM_GAUSS_COUNT = 11, PM_GAUSS = 12, PM_SINE_MEAN = 92,
+  PM_SINE_AMP = 93, PM_SINE_K = 94, PM_SINE_PHASE = 97, PM_VOXEL_RES = 98,
+  PM_CLOUD_SCALE = 101, PM_CLOUD_FREQ = 102, PM_CLOUD_THRESHOLD = 103,
+  PM_CLOUD_NOISE = 104, PM_CLOUD_OCTAVES = 105, PM_CLOUD_SEED = 106,
+  PM_GRAD_POS = 107, PM_GRAD_NEG = 110, PM_COUNT = 113
+};
+
+struct pnt_cl_medium {
+  pnt_cl_context *ctx;
+  pnt_medium_kind kind;
+  cl_mem params; /* PM_COUNT uints */
+  cl_mem voxels; /* the voxel nodes, or one float                  */
+};
+
+static cl_uint float_bits(float f) {
+  cl_uint u;
+  memcpy(&u, &f, 4);
+  return u;
+}
+
+static void pack_medium(const pnt_medium *m, cl_uint pm[PM_COUNT]) {
+  memset(pm, 0, PM_COUNT * sizeof *pm);
+  for (int k = 0; k < 3; ++k) {
+    pm[PM_BOX_MIN + k] = float_bits(m->box_min[k]);
+    pm[PM_BOX_MAX + k] = float_bits(m->box_max[k]);
+    pm[PM_RAMP_GRAD + k] = float_bits(m->ramp_gradient[k]);
+    pm[PM_SINE_K + k] = float_bits(m->sine_wavevector[k]);
+    pm[PM_VOXEL_RES + k] = m->voxel_res[k];
+    for (int h = 0; h < 16; ++h) {
+      if (pnt_media_gradients[h][k] > 0.0f) pm[PM_GRAD_POS + k] |= 1u << h;
+      if (pnt_media_gradients[h][k] < 0.0f) pm[PM_GRAD_NEG + k] |= 1u << h;
+    }
+  }
+  pm[PM_CONSTANT] = float_bits(m->constant);
+  pm[PM_RAMP_BASE] = float_bits(m->ramp_base);
+  pm[PM_GAUSS_COUNT] = m->gaussian_count;
+  for (uint32_t j = 0; j < m->gaussian_count && j < PNT_MEDIA_MAX_GAUSSIANS; ++j) {
+    const pnt_gaussian *g = &m->gaussians[j];
+    for (int k = 0; k < 3; ++k) pm[PM_GAUSS + 5 * j + k] = float_bits(g->center[k]);
+    pm[PM_GAUSS + 5 * j + 3] = float_bits(g->sigma);
+    pm[PM_GAUSS + 5 * j + 4] = float_bits(g->amplitude);
+  }
+  pm[PM_SINE_MEAN] = float_bits(m->sine_mean);
+  pm[PM_SINE_AMP] = float_bits(m->sine_amplitude);
+  pm[PM_SINE_PHASE] = float_bits(m->sine_phase);
+  pm[PM_CLOUD_SCALE] = float_bits(m->cloud_scale);
+  pm[PM_CLOUD_FREQ] = float_bits(m->cloud_frequency);
+  pm[PM_CLOUD_THRESHOLD] = float_bits(m->cloud_threshold);
+  pm[PM_CLOUD_NOISE] = float_bits(m->cloud_noise_amplitude);
+  pm[PM_CLOUD_OCTAVES] = m->cloud_octaves;
+  pm[PM_CLOUD_SEED] = m->cloud_seed;
+}
+
+pnt_status pnt_cl_medium_create(pnt_cl_context *ctx, const pnt_medium *medium,
+                                pnt_cl_medium **out) {
+  if (!out) return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
+  *out = NULL;
+  if (!ctx || !medium)
+    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "context or medium is NULL");
+  if (pnt_medium_validate(medium) != PNT_OK)
+    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "invalid medium: %s",
+                       pnt_media_last_error());
+  pnt_cl_medium *m = (pnt_cl_medium *)calloc(1, sizeof *m);
+  if (!m) return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate medium");
+  m->ctx = ctx;
+  m->kind = medium->kind;
+  cl_uint pm[PM_COUNT];
+  pack_medium(medium, pm);
+  cl_int err;
+  m->params = clCreateBuffer(ctx->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                             sizeof pm, pm, &err);
+  if (err == CL_SUCCESS) {
+    float dummy = 0.0f;
+    size_t bytes = 4;
+    const void *src = &dummy;
+    if (medium->kind == PNT_MEDIUM_VOXELS) {
+      bytes = (size_t)medium->voxel_res[0] * medium->voxel_res[1] * medium->voxel_res[2] * 4u;
+      src = medium->voxels;
+    }
+    m->voxels = clCreateBuffer(ctx->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                               bytes, (void *)src, &err);
+  }
+  if (err != CL_SUCCESS) {
+    pnt_cl_medium_destroy(m);
+    return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "uploading the medium: %s",
+                       pnt_cl_error_string(err));
+  }
+  *out = m;
+  return PNT_OK;
+}
+
+void pnt_cl_medium_destroy(pnt_cl_medium *medium) {
+  if (!medium) return;
+  if (medium->params) clReleaseMemObject(medium->params);
+  if (medium->voxels) clReleaseMemObject(medium->voxels);
+  free(medium);
+}
+
+void pnt_cl_trace_desc_init(pnt_cl_trace_desc *desc) {
+  if (!desc) return;
+  desc->estimator = PNT_ESTIMATOR_RATIO;
+  desc->mode = PNT_MAJORANT_FIXED;
+  desc->walk_on = 1;
+  desc->adaptive_floor = 0.1f;
+}
+
+static pnt_cl_program_id program_for(pnt_medium_kind kind) {
+  return (pnt_cl_program_id)(PNT_CL_PROGRAM_TRACKER_FIRST + (int)kind);
+}
+
+/* Face positions of the grid per axis (the formula of pnt's DDA). */
+static float *face_table(const pnt_grid *grid, size_t *count) {
+  pnt_grid_desc d;
+  pnt_grid_get_desc(grid, &d);
+  *count = d.resolution[0] + d.resolution[1] + d.resolution[2] + 3u;
+  float *faces = (float *)malloc(*count * sizeof *faces);
+  if (!faces) return NULL;
+  size_t at = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double lo = d.box_min[a], hi = d.box_max[a];
+    for (uint32_t i = 0; i <= d.resolution[a]; ++i)
+      faces[at++] = (float)(i == 0 ? lo : i >= d.resolution[a]
+                              ? hi : lo + (hi - lo) * ((double)i / (double)d.resolution[a]));
+  }
+  return faces;
+}
+
+pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
+                                         const pnt_cl_medium *medium,
+                                         const pnt_cl_trace_desc *desc,
+                                         const float *origins,
+                                         const float *directions,
+                                         const float *t_min, const float *t_max,
+                                         size_t n, pnt_rng *rngs,
+                                         float *estimates) {
+  if (!rec || !medium || !desc || (n && (!origins || !directions || !rngs || !estimates)))
+    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL argument");
+  if (medium->ctx != rec->ctx)
+    return pnt_cl_fail(PNT_ERROR_MISMATCH, "medium and recorder use different contexts");
+  if ((int)desc->estimator < 0 || desc->estimator > PNT_ESTIMATOR_ADAPTIVE_RATIO)
+    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown estimator");
+  if ((int)desc->mode < 0 || desc->mode > PNT_MAJORANT_PROGRESSIVE)
+    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
+  if (!(desc->adaptive_floor > 0.0f && desc->adaptive_floor <= 1.0f))
+    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
+  if (n == 0) return PNT_OK;
+  if (n > 0x7fffffffu) return pnt_cl_fail(PNT_ERROR_TOO_LARGE, "too many rays");
+  pnt_status st = PNT_OK;
+  if (!rec->in_pass && (st = pnt_cl_recorder_begin_pass(rec)) != PNT_OK) return st;
+  pnt_cl_context *ctx = rec->ctx;
+  cl_program program;
+  if ((st = pnt_cl_get_program(ctx, program_for(medium->kind), &program)) != PNT_OK)
+    return st;
+  const size_t local = pnt_cl_local_size(ctx);
+  const size_t groups = (n + local - 1) / local;
+  if ((st = pnt_cl_recorder_reserve_groups(rec, groups)) != PNT_OK) return st;
+
+  /* Host staging: t ranges and rng states. */
+  float *t_range = (float *)malloc(n * 2 * sizeof(float));
+  cl_uint *rng_state = (cl_uint *)malloc(n * 3 * sizeof(cl_uint));
+  size_t n_faces = 0;
+  float *faces = face_table(rec->grid, &n_faces);
+  if (!t_range || !rng_state || !faces) {
+    free(t_range);
+    free(rng_state);
+    free(faces);
+    return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "staging buffers");
+  }
+  int bad_ray = 0;
+  for (size_t i = 0; i < n; ++i) {
+    float a = t_min ? t_min[i] : 0.0f, b = t_max ? t_max[i] : INFINITY;
+    int ok = isfinite(a) && !isnan(b) && b >= a;
+    for (int k = 0; k < 3; ++k)
+      ok = ok && isfinite(origins[3 * i + k]) && isfinite(directions[3 * i + k]);
+    if (!ok) { /* yields nothing on the device; reported, estimate 0 */
+      bad_ray = 1;
+      a = b = 0.0f;
+    }
+    t_range[2 * i] = a;
+    t_range[2 * i + 1] = b;
+    rng_state[3 * i] = rngs[i].key0;
+    rng_state[3 * i + 1] = rngs[i].key1;
+    rng_state[3 * i + 2] = rngs[i].counter;
+  }
+  cl_int err;
+  cl_kernel kernel = clCreateKernel(program, "pnt_cl_transmittance", &err);
+  cl_mem b_o = NULL, b_d = NULL, b_t = NULL, b_rng = NULL, b_est = NULL, b_faces = NULL;
+  if (err == CL_SUCCESS)
+    b_o = clCreateBuffer(ctx->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, n * 12,
+                         (void *)origins, &err);
+  if (err == CL_SUCCESS)
+    b_d = clCreateBuffer(ctx->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, n * 12,
+                         (void *)directions, &err);
+  if (err == CL_SUCCESS)
+    b_t = clCreateBuffer(ctx->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, n * 8,
+                         t_range, &err);
+  if (err == CL_SUCCESS)
+    b_rng = clCreateBuffer(ctx->context, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, n * 12,
+                           rng_state, &err);
+  if (err == CL_SUCCESS)
+    b_est = clCreateBuffer(ctx->context, CL_MEM_WRITE_ONLY, n * 4, NULL, &err);
+  if (err == CL_SUCCESS)
+    b_faces = clCreateBuffer(ctx->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                             n_faces * 4, faces, &err);
+  if (err == CL_SUCCESS) {
+    pnt_grid_desc gd;
+    pnt_grid_get_desc(rec->grid, &gd);
+    const cl_float4 bmin = {{gd.box_min[0], gd.box_min[1], gd.box_min[2], 0.0f}};
+    const cl_float4 bmax = {{gd.box_max[0], gd.box_max[1], gd.box_max[2], 0.0f}};
+    const cl_int4 res = {{(cl_int)gd.resolution[0], (cl_int)gd.resolution[1],
+                          (cl_int)gd.resolution[2], 0}};
+    const cl_uint n32 = (cl_uint)n, cells = rec->cell_count;
+    const cl_int est = (cl_int)desc->estimator, mode = (cl_int)desc->mode,
+                 walk_on = desc->walk_on ? 1 : 0;
+    const cl_float floor_f = desc->adaptive_floor;
+    cl_uint a = 0;
+    clSetKernelArg(kernel, a++, sizeof(cl_mem), &b_o);
+    clSetKernelArg(kernel, a++, sizeof(cl_mem), &b_d);
+    clSetKernelArg(kernel, a++, sizeof(cl_mem), &b_t);
+    clSetKernelArg(kernel, a++, sizeof n32, &n32);
+    clSetKernelArg(kernel, a++, sizeof(cl_mem), &b_rng);
+    clSetKernelArg(kernel, a++, sizeof(cl_mem), &b_est);
+    clSetKernelArg(kernel, a++, sizeof est, &est);
+    clSetKernelArg(kernel, a++, sizeof mode, &mode);
+    clSetKernelArg(kernel, a++, sizeof walk_on, &walk_on);
+    clSetKernelArg(kernel, a++, sizeof floor_f, &floor_f);
+    clSetKernelArg(kernel, a++, sizeof(cl_mem), &medium->params);
+    clSetKernelArg(kernel, a++, sizeof(cl_mem), &medium->voxels);
+    clSetKernelArg(kernel, a++, sizeof bmin, &bmin);
+    clSetKernelArg(kernel, a++, sizeof bmax, &bmax);
+    clSetKernelArg(kernel, a++, sizeof res, &res);
+    clSetKernelArg(kernel, a++, sizeof(cl_mem), &rec->majorants);
+    clSetKernelArg(kernel, a++, sizeof cells, &cells);
+    clSetKernelArg(kernel, a++, sizeof(cl_mem), &b_faces);
+    clSetKernelArg(kernel, a++, sizeof(cl_mem), &rec->max_bits);
+    err = clSetKernelArg(kernel, a++, sizeof(cl_mem), &rec->group_counts);
+    const size_t global = groups * local;
+    if (err == CL_SUCCESS)
+      err = clEnqueueNDRangeKernel(ctx->queue, kernel, 1, NULL, &global, &local, 0,
+                                   NULL, NULL);
+    if (err == CL_SUCCESS)
+      err = clEnqueueReadBuffer(ctx->queue, b_est, CL_FALSE, 0, n * 4, estimates, 0,
+                                NULL, NULL);
+    if (err == CL_SUCCESS)
+      err = clEnqueueReadBuffer(ctx->queue, b_rng, CL_TRUE, 0, n * 12, rng_state, 0,
+                                NULL, NULL);
+  }
+  if (err != CL_SUCCESS) {
+    st = pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "transmittance kernel: %s",
+                     pnt_cl_error_string(err));
+  } else {
+    for (size_t i = 0; i < n; ++i) {
+      rngs[i].counter = rng_state[3 * i + 2];
+      if (t_range[2 * i] == 0.0f && t_range[2 * i + 1] == 0.0f && bad_ray) {
+        /* a rejected ray (or an empty one, whose estimate is 1 anyway) */
+        int ok = 1;
+        for (int k = 0; k < 3; ++k)
+          ok = ok && isfinite(origins[3 * i + k]) && isfinite(directions[3 * i + k]);
+        if (!ok || (t_min && !isfinite(t_min[i]))) estimates[i] = 0.0f;
+      }
+    }
+    st = pnt_cl_recorder_collect_counts(rec, groups);
+    if (st == PNT_OK && bad_ray)
+      st = pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT,
+                       "invalid ray (NaN/Inf origin or direction, or bad t range)");
+  }
+  if (b_o) clReleaseMemObject(b_o);
+  if (b_d) clReleaseMemObject(b_d);
+  if (b_t) clReleaseMemObject(b_t);
+  if (b_rng) clReleaseMemObject(b_rng);
+  if (b_est) clReleaseMemObject(b_est);
+  if (b_faces) clReleaseMemObject(b_faces);
+  if (kernel) clReleaseKernel(kernel);
+  free(t_range);
+  free(rng_state);
+  free(faces);
+  return st;
+}

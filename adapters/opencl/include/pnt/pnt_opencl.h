@@ -30,6 +30,9 @@
 
 #include <pnt/pnt.h>
 
+#include "pnt_media.h"
+#include "pnt_trackers.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -115,6 +118,46 @@ pnt_status pnt_cl_recorder_clamp_values(pnt_cl_recorder *rec,
                                         const uint32_t *cells,
                                         const float *densities, size_t n,
                                         float *clamped);
+
+/* ---- Media and the tracker ---------------------------------------------- */
+
+typedef struct pnt_cl_medium pnt_cl_medium;
+
+/* Uploads a pnt_medium (pnt_media.h; its voxels too) to the device. The
+ * device evaluates the same formulas as pnt_medium_density. Errors:
+ * INVALID_ARGUMENT (NULL, pnt_medium_validate fails), OUT_OF_MEMORY. */
+pnt_status pnt_cl_medium_create(pnt_cl_context *ctx, const pnt_medium *medium,
+                                pnt_cl_medium **out);
+void pnt_cl_medium_destroy(pnt_cl_medium *medium);
+
+/* How to trace: the fields of pnt_tracker that matter on the device. */
+typedef struct pnt_cl_trace_desc {
+  pnt_transmittance_estimator estimator; /* RATIO, TRACK_LENGTH (delta),
+                                            RESIDUAL_RATIO (control m/2),
+                                            ADAPTIVE_RATIO               */
+  pnt_majorant_mode mode;                /* FIXED, CLAMPED, PROGRESSIVE  */
+  int walk_on;                           /* default 1                    */
+  float adaptive_floor;                  /* default 0.1                  */
+} pnt_cl_trace_desc;
+
+void pnt_cl_trace_desc_init(pnt_cl_trace_desc *desc);
+
+/* Transmittance of n rays (origins/directions: 3 floats per ray; t_min and
+ * t_max may be NULL for 0 and +INFINITY), one work-item per ray, against the
+ * majorants uploaded by pnt_cl_recorder_begin_pass (called for you if no
+ * pass is open). rngs[i] is ray i's stream and advances exactly as the
+ * scalar tracker's would. PROGRESSIVE records into the device recorder;
+ * every mode adds evaluations / exceeded ("clamps") / invalid counts to it.
+ * Errors: INVALID_ARGUMENT, MISMATCH (medium of another context),
+ * OUT_OF_MEMORY, CORRUPT_DATA (kernel build failed: see the build log). */
+pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
+                                         const pnt_cl_medium *medium,
+                                         const pnt_cl_trace_desc *desc,
+                                         const float *origins,
+                                         const float *directions,
+                                         const float *t_min, const float *t_max,
+                                         size_t n, pnt_rng *rngs,
+                                         float *estimates);
 
 /* The calling thread's message for the last failing pnt_cl_* call. */
 const char *pnt_cl_last_error_message(void);
