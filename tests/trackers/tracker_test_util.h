@@ -6,7 +6,9 @@
 #include <pnt_trackers.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <vector>
 
@@ -108,4 +110,89 @@ inline pnt_tracker make_tracker(const pnt_grid *g, const pnt_medium *m,
   t.mode = mode;
   t.recorder = rec;
   return t;
+}
+
+// Runs `n` transmittance estimates cycling over `rays` and collects
+// D = estimate - reference[ray] (reference = the expected value under test).
+struct RunResult {
+  Stats d;                 // estimate - reference
+  Stats x;                 // the estimates themselves
+  double evals_per_call = 0.0;
+  uint64_t exceeded = 0;
+};
+
+inline RunResult run_transmittance(pnt_tracker &tr, pnt_transmittance_estimator est,
+                                   const std::vector<TestRay> &rays,
+                                   const std::vector<double> &reference, int n,
+                                   uint64_t seed) {
+  RunResult r;
+  pnt_tracker_reset_counts(&tr);
+  for (int i = 0; i < n; ++i) {
+    const TestRay &ray = rays[size_t(i) % rays.size()];
+    pnt_rng rng;
+    pnt_rng_init(&rng, seed, uint32_t(i), 0, 0);
+    float e = -1.0f;
+    if (pnt_estimate_transmittance(&tr, est, ray.o, ray.d, ray.t0, ray.t1, &rng, &e) != PNT_OK)
+      e = NAN;
+    r.d.add(double(e) - reference[size_t(i) % rays.size()]);
+    r.x.add(double(e));
+  }
+  r.evals_per_call = double(tr.counts.evaluations) / n;
+  r.exceeded = tr.counts.exceeded;
+  return r;
+}
+
+inline std::vector<double> transmittances(const std::vector<TestRay> &rays) {
+  std::vector<double> t;
+  for (const auto &r : rays) t.push_back(r.T());
+  return t;
+}
+
+// exp(-int min(mu, majorant)) along each ray for the grid as it is now.
+inline std::vector<double> clamped_transmittances(const pnt_medium &m, const pnt_grid *g,
+                                                  const std::vector<TestRay> &rays) {
+  std::vector<double> t;
+  for (const auto &r : rays) {
+    double tau = 0.0;
+    pnt_medium_grid_clamped_depth(&m, g, r.o, r.d, r.t0, r.t1, &tau, nullptr);
+    t.push_back(std::exp(-tau));
+  }
+  return t;
+}
+
+// A grid every cell of which bounds the medium: the exact oracle for the
+// media that have one; for the cloud, 2x its densely sampled maximum
+// everywhere (the tests check that no evaluation exceeded it).
+inline Grid per_cell_max_grid(const pnt_medium &m, uint32_t res);
+inline Grid bounding_grid(const pnt_medium &m, uint32_t res) {
+  Grid g = per_cell_max_grid(m, res);
+  if (m.kind == PNT_MEDIUM_CLOUD) {
+    const float lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+    float mx = 0.0f;
+    pnt_medium_box_max(&m, lo, hi, &mx, nullptr);
+    pnt_grid_fill(g.get(), 2.0f * mx);
+  }
+  return g;
+}
+
+// The per-cell maxima (for the cloud only its sampled estimate): the base of
+// the non-bounding grids (a fraction of it) in the tests.
+// (Cached per medium kind and resolution: the cloud's sampling is slow.)
+inline Grid per_cell_max_grid(const pnt_medium &m, uint32_t res) {
+  static std::map<std::pair<int, uint32_t>, std::vector<float>> cache;
+  Grid g = unit_grid(res, 0.01f);
+  auto &v = cache[{int(m.kind), res}];
+  if (v.empty()) {
+    pnt_medium_fill_oracle_grid(&m, g.get(), 1e-5f, 1e-3f, nullptr);
+    v.assign(pnt_grid_majorants(g.get()), pnt_grid_majorants(g.get()) + pnt_grid_cell_count(g.get()));
+  }
+  pnt_grid_set_majorants(g.get(), v.data(), v.size());
+  return g;
+}
+
+// Multiplies every majorant of the grid by `factor`.
+inline void scale_grid(pnt_grid *g, float factor) {
+  std::vector<float> v(pnt_grid_majorants(g), pnt_grid_majorants(g) + pnt_grid_cell_count(g));
+  for (float &x : v) x = std::max(x * factor, 1e-4f);
+  pnt_grid_set_majorants(g, v.data(), v.size());
 }

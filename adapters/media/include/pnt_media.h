@@ -109,7 +109,7 @@ typedef enum pnt_media_accuracy {
                                formula in double precision, relative
                                tolerance 1e-10 (cloud 1e-8)                  */
   PNT_MEDIA_BOUND = 2,      /* branch and bound: >= the true maximum and
-                               within 1e-6 relative of it                    */
+                               within 1e-6 relative + 1e-7 of it             */
   PNT_MEDIA_ESTIMATE = 3    /* dense sampling: NOT a bound (cloud maximum)  */
 } pnt_media_accuracy;
 

@@ -76,6 +76,11 @@ static void gaussian_lower(const pnt_medium *m, const double lo[3], const double
       p[k] = fmin(fmax((double)m->gaussians[j].center[k], lo[k]), hi[k]);
     *best = fmax(*best, gaussian_value(m, p));
   }
+  /* corners: where the tails are convex the maximum is at one of them */
+  for (int c = 0; c < 8; ++c) {
+    for (int k = 0; k < 3; ++k) p[k] = (c >> k) & 1 ? hi[k] : lo[k];
+    *best = fmax(*best, gaussian_value(m, p));
+  }
 }
 
 /* phi(u) = (u - 1) exp(-u/2), u = |p - c|^2 / s^2: the largest Hessian
@@ -117,11 +122,13 @@ static double gaussian_upper2(const pnt_medium *m, const double lo[3], const dou
 }
 
 #define BB_REL_TOL 1e-6
+#define BB_ABS_TOL 1e-7
 #define BB_STACK 256
 #define BB_BUDGET 200000
 
-/* Branch and bound: returns a value >= the maximum, within BB_REL_TOL of
- * it (or, if the budget runs out, the largest open upper bound). */
+/* Branch and bound: returns a value >= the maximum, within BB_REL_TOL
+ * relative + BB_ABS_TOL absolute of it (or, if the budget runs out, the
+ * largest open upper bound). */
 static double gaussian_max(const pnt_medium *m, const double lo[3], const double hi[3]) {
   double best = 0.0;
   gaussian_lower(m, lo, hi, &best);
@@ -138,9 +145,9 @@ static double gaussian_max(const pnt_medium *m, const double lo[3], const double
     double *b = stack[--top];
     double blo[3] = {b[0], b[1], b[2]}, bhi[3] = {b[3], b[4], b[5]};
     const double ub = fmin(gaussian_upper(m, blo, bhi), gaussian_upper2(m, blo, bhi));
-    if (ub <= best * (1.0 + BB_REL_TOL)) continue;
+    if (ub <= best * (1.0 + BB_REL_TOL) + BB_ABS_TOL) continue;
     gaussian_lower(m, blo, bhi, &best);
-    if (ub <= best * (1.0 + BB_REL_TOL)) continue;
+    if (ub <= best * (1.0 + BB_REL_TOL) + BB_ABS_TOL) continue;
     if (--budget <= 0 || top + 2 > BB_STACK) {
       unresolved = fmax(unresolved, ub);
       continue;
@@ -161,7 +168,7 @@ static double gaussian_max(const pnt_medium *m, const double lo[3], const double
     c0[3 + axis] = mid;
     c1[axis] = mid;
   }
-  return fmax(best * (1.0 + BB_REL_TOL), unresolved);
+  return fmax(best * (1.0 + BB_REL_TOL) + BB_ABS_TOL, unresolved);
 }
 
 /* Trilinear interpolation is multilinear: on each piece of the box inside
