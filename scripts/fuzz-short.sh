@@ -3,20 +3,21 @@
 # test command. Builds the targets with clang -fsanitize=fuzzer,address,
 # undefined in a separate build folder, seeds each from its committed corpus
 # plus files made by pnt's own saver (make_seeds), runs each for
-# FUZZ_SECONDS (default 40), and fails on any crash, leak, timeout or failed
+# FUZZ_SECONDS (default 30), and fails on any crash, leak, timeout or failed
 # invariant. A crash leaves its input in $FUZZ_BUILD/artifacts/<target>/:
 # copy it to tests/fuzz/regressions/<target>/ (the fuzz_replay_<target> CTest
 # test then replays it forever) and fix the bug.
 #
 # Environment: FUZZ_SECONDS (per target), FUZZ_BUILD (build folder, default
 # build/fuzz), FUZZ_TARGETS (default: all built), FUZZ_JOBS (build jobs, 2).
-# Total time with the defaults: ~1 min build + 2 x 40 s.
+# Total time with the defaults: ~30 s build + 3 targets x 30 s.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-seconds=${FUZZ_SECONDS:-40}
+seconds=${FUZZ_SECONDS:-30}
 build=${FUZZ_BUILD:-$root/build/fuzz}
 jobs=${FUZZ_JOBS:-2}
 cc=${FUZZ_CC:-clang}
+cxx=${FUZZ_CXX:-clang++}
 
 if ! command -v "$cc" >/dev/null; then
   echo "fuzz: $cc not found (scripts/setup.sh installs clang and libFuzzer)" >&2
@@ -25,7 +26,7 @@ fi
 mkdir -p "$build"
 generator=(); command -v ninja >/dev/null && generator=(-G Ninja)
 echo "fuzz: building targets in $build"
-cmake -S "$root/tests/fuzz" -B "$build" "${generator[@]}" -DCMAKE_C_COMPILER="$cc" \
+cmake -S "$root/tests/fuzz" -B "$build" "${generator[@]}" -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER="$cxx" \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo > "$build.configure.log" 2>&1 \
   || { cat "$build.configure.log"; exit 1; }
 cmake --build "$build" -j "$jobs" --target pnt_fuzzers > "$build.build.log" 2>&1 \
@@ -49,11 +50,12 @@ for t in $targets; do
   for d in "$root/tests/fuzz/corpus/$t" "$root/tests/fuzz/regressions/$t" "$seeds/$t"; do
     [ -d "$d" ] && inputs+=("$d")
   done
+  dict=(); [ -f "$root/tests/fuzz/$t.dict" ] && dict=(-dict="$root/tests/fuzz/$t.dict")
   log="$build/$t.log"
   echo "fuzz: $t for ${seconds}s (log $log)"
   set +e
   "$build/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-    -max_len=4096 -print_final_stats=1 -artifact_prefix="$artifacts/" \
+    -max_len=4096 -print_final_stats=1 -artifact_prefix="$artifacts/" "${dict[@]}" \
     "${inputs[@]}" > "$log" 2>&1
   rc=$?
   set -e

@@ -12,15 +12,16 @@
 #    undefined), plus the replay binaries and make_seeds.
 #
 # Targets: grid_api (the C API driven by bytes), deserialize (the majorant
-# file loader). Slot for later: the pbrt scene parser (adapters/render)
-# joins with one pnt_add_fuzz_target(pbrt_parser SOURCES fuzz_pbrt_parser.cc
-# LIBS <parser target>) call below, guarded by if(TARGET <parser target>), and
-# a corpus/pbrt_parser/ folder of small scenes.
+# file loader), pbrt_parser (pnt-render's scene parser, when it exists). A new
+# target is one pnt_add_fuzz_target() call, a corpus/<name>/ folder of small
+# seeds, a regressions/<name>/ folder, and optionally <name>.dict.
 cmake_minimum_required(VERSION 3.20)
 if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
-  project(pnt_fuzz LANGUAGES C)
+  project(pnt_fuzz LANGUAGES C CXX)
   set(CMAKE_C_STANDARD 11)
   set(CMAKE_C_STANDARD_REQUIRED ON)
+  set(CMAKE_CXX_STANDARD 17)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
   set(PNT_FUZZ_STANDALONE ON)
   enable_testing()
 else()
@@ -31,8 +32,9 @@ get_filename_component(PNT_FUZZ_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUT
 set(PNT_FUZZ_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 
 if(PNT_FUZZ_STANDALONE)
-  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
-    message(FATAL_ERROR "the libFuzzer build needs clang (-DCMAKE_C_COMPILER=clang)")
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang" OR NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "the libFuzzer build needs clang "
+                        "(-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++)")
   endif()
   set(PNT_FUZZ_SANITIZERS "address,undefined" CACHE STRING "sanitizers besides fuzzer")
   # E.g. -fno-sanitize=float-cast-overflow to keep fuzzing past a known,
@@ -60,12 +62,22 @@ else()
   set(_warn ${PNT_WARNINGS})
 endif()
 
-# pnt_add_fuzz_target(<name> SOURCES <files> [LIBS <targets>])
+# pnt_add_fuzz_target(<name> SOURCES <files> [LIBS <targets>]
+#                     [INCLUDES <dirs>] [FOREIGN])
+# FOREIGN: the sources include other owners' code, built without our -W flags.
 function(pnt_add_fuzz_target name)
-  cmake_parse_arguments(F "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(F "FOREIGN" "" "SOURCES;LIBS;INCLUDES" ${ARGN})
+  set(warn ${_warn})
+  if(F_FOREIGN)
+    set(warn "")
+  endif()
   add_executable(fuzz_replay_${name} ${F_SOURCES} ${PNT_FUZZ_DIR}/replay_main.c)
   target_link_libraries(fuzz_replay_${name} PRIVATE ${_replay_core} ${F_LIBS})
-  target_compile_options(fuzz_replay_${name} PRIVATE ${_warn})
+  target_include_directories(fuzz_replay_${name} PRIVATE ${F_INCLUDES})
+  target_compile_options(fuzz_replay_${name} PRIVATE ${warn})
+  if(PNT_FUZZ_STANDALONE)
+    target_compile_options(fuzz_replay_${name} PRIVATE ${_san})
+  endif()
   add_test(NAME fuzz_replay_${name}
            COMMAND fuzz_replay_${name} ${PNT_FUZZ_DIR}/corpus/${name}
                    ${PNT_FUZZ_DIR}/regressions/${name})
@@ -73,7 +85,8 @@ function(pnt_add_fuzz_target name)
   if(PNT_FUZZ_STANDALONE)
     add_executable(fuzz_${name} ${F_SOURCES})
     target_link_libraries(fuzz_${name} PRIVATE pnt_fuzz_core ${F_LIBS})
-    target_compile_options(fuzz_${name} PRIVATE ${_san} -fsanitize=fuzzer ${_warn})
+    target_include_directories(fuzz_${name} PRIVATE ${F_INCLUDES})
+    target_compile_options(fuzz_${name} PRIVATE ${_san} -fsanitize=fuzzer ${warn})
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,${PNT_FUZZ_SANITIZERS})
     set_property(GLOBAL APPEND PROPERTY PNT_FUZZERS fuzz_${name})
   endif()
@@ -81,7 +94,15 @@ endfunction()
 
 pnt_add_fuzz_target(grid_api SOURCES ${PNT_FUZZ_DIR}/fuzz_grid_api.c)
 pnt_add_fuzz_target(deserialize SOURCES ${PNT_FUZZ_DIR}/fuzz_deserialize.c)
-# pbrt scene parser: see the header comment (adapters/render, later).
+# pnt-render's pbrt-v4 subset scene parser: one self-contained C++ file
+# (standard library only), compiled in directly so that neither OpenVDB nor
+# the renderer's other dependencies are needed here.
+set(_pbrt_parser "${PNT_FUZZ_ROOT}/adapters/render/src/scene_parser.cpp")
+if(EXISTS "${_pbrt_parser}")
+  pnt_add_fuzz_target(pbrt_parser FOREIGN
+    SOURCES ${PNT_FUZZ_DIR}/fuzz_pbrt_parser.cc "${_pbrt_parser}"
+    INCLUDES "${PNT_FUZZ_ROOT}/adapters/render/src" "${PNT_FUZZ_ROOT}/adapters/render/include")
+endif()
 
 add_executable(pnt_fuzz_make_seeds ${PNT_FUZZ_DIR}/make_seeds.c)
 target_link_libraries(pnt_fuzz_make_seeds PRIVATE ${_replay_core})
