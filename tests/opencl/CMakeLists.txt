@@ -11,7 +11,9 @@ endif()
 target_compile_options(pnt_opencl_tests PRIVATE -Wall -Wextra)
 # PoCL compiles each kernel program once (~0.6 s) and caches the binary:
 # keep that cache in the build tree so test runs stay fast and hermetic.
+# PoCL/LLVM keep allocations alive until exit, which LeakSanitizer would
+# report as leaks of the (uninstrumented) driver, not of pnt.
 set(pocl_cache ${CMAKE_CURRENT_BINARY_DIR}/pocl-cache)
 file(MAKE_DIRECTORY ${pocl_cache})
 gtest_discover_tests(pnt_opencl_tests DISCOVERY_MODE PRE_TEST
-  PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache}" LABELS opencl)
+  PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache};ASAN_OPTIONS=detect_leaks=0" LABELS opencl)

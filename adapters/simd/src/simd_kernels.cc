@@ -233,6 +233,7 @@ struct alignas(64) LaneState {
   int32_t ray[kMaxLanes];      // ray index, -1 idle
   int32_t need_seg[kMaxLanes]; // -1: walk the DDA before the next step
   int32_t dda_done[kMaxLanes]; // -1: the DDA has no more segments
+  int32_t pending[kMaxLanes];  // -1: a tentative point waits for its density
 };
 
 struct Runner {
@@ -259,6 +260,7 @@ struct Runner {
     s.ray[i] = -1;
     s.need_seg[i] = 0;
     s.dda_done[i] = -1;
+    s.pending[i] = 0;
     while (next_ray < job.rays->count) {
       const size_t r = next_ray++;
       if (!job.valid[r]) continue;
@@ -404,31 +406,44 @@ struct Runner {
       EnsureSegments(df);
       const MF active = hn::RebindMask(df, hn::Gt(hn::Load(di, s.ray), hn::Set(di, -1)));
       if (hn::AllFalse(df, active)) break;
+      // Lanes with a tentative point wait (pending) until most lanes have
+      // one, so the (expensive) density runs on nearly full vectors.
+      const MF pend = hn::RebindMask(df, hn::Ne(hn::Load(di, s.pending), hn::Zero(di)));
+      const MF stepping = hn::AndNot(pend, active);
+      const size_t n_active = hn::CountTrue(df, active), n_pend = hn::CountTrue(df, pend);
       const VF m = hn::Load(df, s.maj);
       VF rate = m;
       if (!free_flight && est == PNT_ESTIMATOR_ADAPTIVE_RATIO) rate = hn::Load(df, s.lambda);
       if (!free_flight && est == PNT_ESTIMATOR_RESIDUAL_RATIO) rate = hn::Mul(hn::Set(df, 0.5f), m);
-      const VF u = NextFloat(df, active, s.key0, s.key1, s.counter);
-      const VF dt = hn::Div(hn::Neg(hn::Log(df, hn::Sub(hn::Set(df, 1.0f), u))), rate);
-      const VF t = hn::Load(df, s.t);
-      const VF next = Advance(df, t, dt);
-      const VF t1 = hn::Load(df, s.seg_t1);
-      const MF hit = hn::And(active, hn::Lt(next, t1));
-      const MF leave = hn::AndNot(hit, active);
-      VF w = hn::Load(df, s.w);
-      if (!free_flight && est == PNT_ESTIMATOR_ADAPTIVE_RATIO) {
-        const VF lambda = rate;
-        const VF end = hn::IfThenElse(hit, next, t1);
-        const VF factor = hn::Exp(df, hn::Neg(hn::Mul(hn::Sub(m, lambda), hn::Sub(end, t))));
-        w = hn::IfThenElse(active, hn::Mul(w, factor), w);
-      }
-      // Lanes that left their segment walk the DDA next.
-      hn::Store(hn::Or(hn::Load(di, s.need_seg), hn::VecFromMask(di, hn::RebindMask(di, leave))), di, s.need_seg);
-      if (hn::AllFalse(df, hit)) {
-        hn::Store(w, df, s.w);
+      // Cheap densities (a few gathers) run as soon as any lane waits.
+      constexpr bool kExpensive = kKind == PNT_MEDIUM_CLOUD || kKind == PNT_MEDIUM_GAUSSIANS ||
+                                  kKind == PNT_MEDIUM_SINE;
+      if (!(n_pend > 0 && (!kExpensive || 4 * n_pend >= 3 * n_active ||
+                           hn::AllFalse(df, stepping)))) {
+        const VF u = NextFloat(df, stepping, s.key0, s.key1, s.counter);
+        const VF dt = hn::Div(hn::Neg(hn::Log(df, hn::Sub(hn::Set(df, 1.0f), u))), rate);
+        const VF t = hn::Load(df, s.t);
+        const VF next = Advance(df, t, dt);
+        const VF t1 = hn::Load(df, s.seg_t1);
+        const MF hit = hn::And(stepping, hn::Lt(next, t1));
+        const MF leave = hn::AndNot(hit, stepping);
+        if (!free_flight && est == PNT_ESTIMATOR_ADAPTIVE_RATIO) {
+          const VF w = hn::Load(df, s.w);
+          const VF end = hn::IfThenElse(hit, next, t1);
+          const VF factor = hn::Exp(df, hn::Neg(hn::Mul(hn::Sub(m, rate), hn::Sub(end, t))));
+          hn::Store(hn::IfThenElse(stepping, hn::Mul(w, factor), w), df, s.w);
+        }
+        // Lanes that left their segment walk the DDA next.
+        hn::Store(hn::Or(hn::Load(di, s.need_seg), hn::VecFromMask(di, hn::RebindMask(di, leave))), di, s.need_seg);
+        hn::Store(hn::IfThenElse(hit, next, t), df, s.t);
+        hn::Store(hn::Or(hn::Load(di, s.pending), hn::VecFromMask(di, hn::RebindMask(di, hit))), di, s.pending);
         continue;
       }
-      hn::Store(hn::IfThenElse(hit, next, t), df, s.t);
+      // Evaluate the density for every pending lane at once.
+      const MF hit = pend;
+      hn::Store(hn::Zero(di), di, s.pending);
+      const VF next = hn::Load(df, s.t);
+      VF w = hn::Load(df, s.w);
       const VF px = hn::Add(hn::Load(df, s.ox), hn::Mul(next, hn::Load(df, s.dx)));
       const VF py = hn::Add(hn::Load(df, s.oy), hn::Mul(next, hn::Load(df, s.dy)));
       const VF pz = hn::Add(hn::Load(df, s.oz), hn::Mul(next, hn::Load(df, s.dz)));
