@@ -42,7 +42,7 @@ pnt_status pnt_validate_desc(const pnt_grid_desc *desc) {
     /* A cell must be wider than the float spacing at the box's corners, or
      * points could not be told apart from their neighbours' cells. */
     const float size = (hi - lo) / (float)r;
-    if (!(lo + size > lo) || !(hi - size < hi))
+    if (!(lo + size > lo) || !(hi - size < hi) || !((float)r / (hi - lo) < INFINITY))
       return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                       "grid cells on axis %d are too small for float precision", a);
     cells *= r;
@@ -146,10 +146,10 @@ pnt_status pnt_grid_cell_of_point(const pnt_grid *grid, const float point[3],
     if (p < grid->desc.box_min[a] || p > grid->desc.box_max[a])
       return pnt_fail(PNT_ERROR_OUT_OF_RANGE, "point (%g, %g, %g) is outside the grid",
                       point[0], point[1], point[2]);
-    float f = (p - grid->desc.box_min[a]) * grid->inv_cell_size[a];
-    uint32_t i = (uint32_t)f;
-    if (i >= grid->desc.resolution[a]) i = grid->desc.resolution[a] - 1;
-    c[a] = i;
+    const float f = (p - grid->desc.box_min[a]) * grid->inv_cell_size[a];
+    const uint32_t last = grid->desc.resolution[a] - 1;
+    /* Compare before converting: a float outside uint32 range is UB. */
+    c[a] = !(f > 0.0f) ? 0 : (f >= (float)last ? last : (uint32_t)f);
   }
   *cell = c[0] + grid->desc.resolution[0] * (c[1] + grid->desc.resolution[1] * c[2]);
   return PNT_OK;

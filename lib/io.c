@@ -184,6 +184,8 @@ pnt_status pnt_grid_save(const pnt_grid *grid, const char *path) {
     free(tmp);
     return s;
   }
+  /* mkstemp creates 0600; a saved grid is meant to be shared (farm caches). */
+  (void)fchmod(fd, 0644);
   FILE *f = fdopen(fd, "wb");
   int ok = f != NULL;
   uint32_t crc = 0;

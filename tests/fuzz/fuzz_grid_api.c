@@ -633,6 +633,7 @@ static int status_allowed(const pnt_grid_desc *d, pnt_status got) {
       const float size = (hi - lo) / (float)r;
       const float big = fabsf(lo) > fabsf(hi) ? fabsf(lo) : fabsf(hi);
       if (!(size > 8.0f * (nextafterf(big, INFINITY) - big))) thin = 1;
+      if (!((float)r / (hi - lo) < INFINITY)) thin = 1; /* subnormal extent */
     }
     if (r > PNT_MAX_RESOLUTION) too_large = 1;
     cells *= r > PNT_MAX_RESOLUTION || r == 0 ? 1u : r;
