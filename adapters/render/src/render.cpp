@@ -232,12 +232,20 @@ Rgb Renderer::trace(Worker &w, Vec3 o, Vec3 d, pnt_rng &rng) const {
   return L;
 }
 
-void Renderer::render_rows(Worker &w, std::atomic<int> &next_row, const std::atomic<bool> *cancel,
-                           std::atomic<bool> &cancelled) {
+void Renderer::camera_ray(int x, int y, float jx, float jy, Vec3 *o, Vec3 *d) const {
+  // pbrt's screen window: [-aspect, aspect] x [-1, 1] for landscape images,
+  // so the fov spans the shorter axis.
   const float aspect = float(width_) / float(height_);
   const float sx0 = aspect > 1 ? -aspect : -1, sx1 = -sx0;
   const float sy0 = aspect > 1 ? -1 : -1 / aspect, sy1 = -sy0;
-  const Vec3 origin = world_from_camera_.point(Vec3(0, 0, 0));
+  float sx = sx0 + (float(x) + jx) / float(width_) * (sx1 - sx0);
+  float sy = sy1 - (float(y) + jy) / float(height_) * (sy1 - sy0);
+  *o = world_from_camera_.point(Vec3(0, 0, 0));
+  *d = normalize(world_from_camera_.vector(Vec3(sx * tan_half_, sy * tan_half_, 1.0f)));
+}
+
+void Renderer::render_rows(Worker &w, std::atomic<int> &next_row, const std::atomic<bool> *cancel,
+                           std::atomic<bool> &cancelled) {
   for (int y; (y = next_row.fetch_add(1)) < height_;) {
     if (cancel && cancel->load(std::memory_order_relaxed)) {
       cancelled = true;
@@ -255,10 +263,8 @@ void Renderer::render_rows(Worker &w, std::atomic<int> &next_row, const std::ato
           jx = pnt_rng_next_float(&rng);
           jy = pnt_rng_next_float(&rng);
         }
-        float sx = sx0 + (float(x) + jx) / float(width_) * (sx1 - sx0);
-        float sy = sy1 - (float(y) + jy) / float(height_) * (sy1 - sy0);
-        Vec3 dc(sx * tan_half_, sy * tan_half_, 1.0f);
-        Vec3 d = normalize(world_from_camera_.vector(dc));
+        Vec3 origin, d;
+        camera_ray(x, y, jx, jy, &origin, &d);
         Rgb L = trace(w, origin, d, rng);
         for (int c = 0; c < 3; ++c)
           if (!std::isfinite(L[c])) L[c] = 0.0f;  // never let one NaN poison the average

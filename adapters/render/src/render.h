@@ -89,6 +89,9 @@ class Renderer {
   const Medium &medium() const { return *medium_; }
   const std::vector<std::string> &warnings() const { return warnings_; }
   int thread_count() const { return int(workers_.size()); }
+  // The camera ray through raster point (x + jx, y + jy), y down from the
+  // top; d is unit length.
+  void camera_ray(int x, int y, float jx, float jy, Vec3 *o, Vec3 *d) const;
 
   // The average of all passes, RGB float, row-major from the top-left.
   void image(std::vector<float> *rgb) const;

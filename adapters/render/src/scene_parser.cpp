@@ -292,7 +292,10 @@ class Parser {
         else if (t.kind == Tok::Word && (t.text == "true" || t.text == "false"))
           p.strings.push_back(t.text);
         else if (bracket && t.kind == Tok::RBracket) break;
-        else {
+        else if (bracket && t.kind == Tok::End) {
+          *err = at(lex, p.line) + "unterminated '[' in parameter \"" + p.name + "\"";
+          return false;
+        } else {
           *err = at(lex, p.line) + "parameter \"" + p.type + " " + p.name +
                  "\" has no value (found " + describe(t) + ")";
           return false;
@@ -569,7 +572,9 @@ class Parser {
       if (!string_arg(lex, t, line, &s, err, "Sampler")) return false;
       if (!params(lex, t, &ps, err)) return false;
       if (!get_int(lex, ps, "pixelsamples", &scene_->pixel_samples, err, 1, 1 << 24)) return false;
-      report_unused(lex, ps, "Sampler \"" + s + "\" (independent random samples are used)");
+      if (s != "independent")
+        warn(lex, line, "Sampler \"" + s + "\": independent random samples are used");
+      report_unused(lex, ps, "Sampler \"" + s + "\"");
       return true;
     }
     if (d == "Integrator") {
@@ -867,7 +872,10 @@ extern "C" int pnt_render_parse_scene(const char *data, size_t size, char *err,
   pntr::Scene scene;
   std::string msg;
   bool ok = pntr::parse_scene_buffer(data, size, "<buffer>", ".", false, &scene, &msg);
-  if (ok && !pntr::validate_scene(scene, &msg)) ok = false;
+  if (ok && !pntr::validate_scene(scene, &msg)) {
+    if (msg.rfind("<buffer>:", 0) != 0) msg = "<buffer>: " + msg;
+    ok = false;
+  }
   if (err && err_size) std::snprintf(err, err_size, "%s", ok ? "" : msg.c_str());
   return ok ? 0 : 1;
 }

@@ -22,6 +22,8 @@
 #include <string>
 #include <vector>
 
+#include <sys/stat.h>
+
 namespace {
 
 // Integer hash -> [0,1): lattice values of the value noise.
@@ -149,6 +151,12 @@ int main(int argc, char **argv) {
       std::fprintf(stderr, "pnt-make-volumes: unknown argument '%s'\n", argv[i]);
       return 2;
     }
+  }
+  // Create the output directory (one level) if needed.
+  struct stat st;
+  if (stat(dir.c_str(), &st) != 0 && mkdir(dir.c_str(), 0755) != 0) {
+    std::fprintf(stderr, "pnt-make-volumes: cannot create %s\n", dir.c_str());
+    return 1;
   }
   openvdb::initialize();
   bool ok = write_both(make_fog_sphere(res), dir + "/fog_sphere") &&

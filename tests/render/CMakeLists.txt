@@ -1,0 +1,37 @@
+# pnt-render tests: parser, image-level renderer checks (analytic pnt_media
+# media), thread-count independence (threaded), VDB sources and the CLI.
+if(NOT TARGET pnt_render_core)
+  message(STATUS "pnt render tests: pnt-render not built -> skipped")
+  return()
+endif()
+
+add_executable(pnt_render_tests test_parser.cpp test_render.cpp)
+target_link_libraries(pnt_render_tests PRIVATE pnt_render_core GTest::gtest_main)
+target_compile_definitions(pnt_render_tests PRIVATE
+  PNT_RENDER_TEST_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/scenes"
+  PNT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(pnt_render_tests DISCOVERY_MODE PRE_TEST
+  PROPERTIES ENVIRONMENT "PNT_TEST_TMPDIR=${CMAKE_CURRENT_BINARY_DIR}")
+
+add_executable(pnt_render_threaded_tests test_render_threads.cpp)
+target_link_libraries(pnt_render_threaded_tests PRIVATE pnt_render_core GTest::gtest_main)
+gtest_discover_tests(pnt_render_threaded_tests DISCOVERY_MODE PRE_TEST
+  PROPERTIES LABELS threaded)
+
+# Test volumes are generated at test time (never committed).
+if(TARGET pnt-make-volumes)
+  set(_vols ${CMAKE_CURRENT_BINARY_DIR}/volumes)
+  add_test(NAME render.make_volumes COMMAND pnt-make-volumes ${_vols})
+  set_tests_properties(render.make_volumes PROPERTIES FIXTURES_SETUP render_volumes)
+
+  add_executable(pnt_render_vdb_cli_tests test_vdb_cli.cpp)
+  target_link_libraries(pnt_render_vdb_cli_tests PRIVATE pnt_render_core GTest::gtest_main)
+  target_compile_definitions(pnt_render_vdb_cli_tests PRIVATE
+    PNT_TEST_VOLUMES="${_vols}" PNT_RENDER_BIN="$<TARGET_FILE:pnt-render>")
+  add_dependencies(pnt_render_vdb_cli_tests pnt-render)
+  gtest_discover_tests(pnt_render_vdb_cli_tests DISCOVERY_MODE PRE_TEST
+    PROPERTIES ENVIRONMENT "PNT_TEST_TMPDIR=${CMAKE_CURRENT_BINARY_DIR}"
+               FIXTURES_REQUIRED render_volumes LABELS threaded)
+else()
+  message(STATUS "pnt render tests: no pnt-make-volumes (OpenVDB) -> VDB and CLI tests skipped")
+endif()

@@ -1,0 +1,69 @@
+// render_test_util.h — tiny scenes over pnt_media's analytic media.
+#ifndef PNT_RENDER_TEST_UTIL_H
+#define PNT_RENDER_TEST_UTIL_H
+
+#include "medium.h"
+#include "render.h"
+#include "scene.h"
+
+#include <gtest/gtest.h>
+#include <pnt_media.h>
+
+#include <memory>
+#include <vector>
+
+namespace pntr_test {
+
+// A camera looking at the unit box [0,1]^3 (the boundary) from -z, a
+// constant environment of radiance env behind, and an optional sun.
+inline pntr::Scene box_scene(int w, int h, float env, bool sun) {
+  pntr::Scene s;
+  pntr::look_at(pntr::Vec3(0.5f, 0.5f, -1.6f), pntr::Vec3(0.5f, 0.5f, 0.5f), pntr::Vec3(0, 1, 0),
+                &s.camera_from_world);
+  s.fov = 28;
+  s.width = w;
+  s.height = h;
+  s.max_depth = 16;
+  pntr::Light e;
+  e.type = pntr::LightType::Infinite;
+  e.L = pntr::Rgb(env);
+  s.lights.push_back(e);
+  if (sun) {
+    pntr::Light l;
+    l.type = pntr::LightType::Distant;
+    l.L = pntr::Rgb(3.0f);
+    l.to_light = pntr::normalize(pntr::Vec3(0.3f, 1.0f, -0.4f));
+    s.lights.push_back(l);
+  }
+  s.boundary.type = pntr::BoundaryType::Box;
+  s.boundary.lo = pntr::Vec3(0, 0, 0);
+  s.boundary.hi = pntr::Vec3(1, 1, 1);
+  s.boundary.medium = "analytic";
+  return s;
+}
+
+// The standard medium `index` of pnt_media (2 = Gaussians) with extinction
+// density * k.
+inline std::unique_ptr<pntr::Medium> analytic(uint32_t index, float k, pntr::Rgb albedo, float g,
+                                              const pntr::Scene &s, pnt_medium *pm_out = nullptr) {
+  static std::vector<float> voxels(PNT_MEDIA_STANDARD_VOXEL_COUNT);
+  pnt_medium pm;
+  EXPECT_EQ(pnt_media_standard(index, &pm, voxels.data()), PNT_OK);
+  if (pm_out) *pm_out = pm;
+  std::unique_ptr<pntr::Medium> m;
+  std::string err;
+  EXPECT_TRUE(pntr::Medium::create_analytic(pm, k, albedo, g, s.boundary, &m, &err)) << err;
+  return m;
+}
+
+inline bool setup(pntr::Renderer &r, const pntr::Scene &s, std::unique_ptr<pntr::Medium> m,
+                  const pntr::RenderSettings &rs) {
+  std::string err;
+  bool ok = r.setup_with_medium(s, std::move(m), rs, &err);
+  EXPECT_TRUE(ok) << err;
+  return ok;
+}
+
+}  // namespace pntr_test
+
+#endif

@@ -1,0 +1,246 @@
+// Image-level checks of pnt-render that would catch a wrong renderer.
+#include "image_io.h"
+#include "render_test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+using namespace pntr;
+using namespace pntr_test;
+
+namespace {
+
+std::string tmpdir() {
+  const char *d = std::getenv("PNT_TEST_TMPDIR");
+  return d ? d : ".";
+}
+
+struct AbsorptionResult {
+  double z_total = 0;   // z-score of the summed deviation over all pixels
+  double z_max = 0;     // largest per-pixel |z|
+};
+
+// A purely absorbing medium (albedo 0) in front of a constant environment
+// of radiance 1: every pixel must average to the transmittance of its
+// centre ray, T = exp(-k * optical depth), from pnt_media's closed form.
+AbsorptionResult absorption(MajorantMode mode, float constant, int passes) {
+  const int W = 12, H = 12;
+  const float k = 2.5f;
+  Scene s = box_scene(W, H, 1.0f, false);
+  pnt_medium pm;
+  auto m = analytic(2, k, Rgb(0.0f), 0.0f, s, &pm);  // Gaussians
+  RenderSettings rs;
+  rs.mode = mode;
+  rs.constant = constant;
+  rs.grid_res = 8;
+  rs.threads = 1;
+  rs.jitter = false;
+  rs.seed = 7;
+  Renderer r;
+  AbsorptionResult out;
+  if (!setup(r, s, std::move(m), rs)) return out;
+  std::string err;
+  for (int p = 0; p < passes; ++p) EXPECT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+  std::vector<float> img;
+  r.image(&img);
+  double dev = 0, var = 0;
+  int covered = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      Vec3 o, d;
+      r.camera_ray(x, y, 0.5f, 0.5f, &o, &d);
+      const float fo[3] = {o.x, o.y, o.z}, fd[3] = {d.x, d.y, d.z};
+      double tau = 0;
+      EXPECT_EQ(pnt_medium_optical_depth(&pm, fo, fd, 0.0, 100.0, &tau, nullptr), PNT_OK);
+      double T = std::exp(-double(k) * tau);
+      double mean = img[3 * size_t(y * W + x)];
+      EXPECT_EQ(img[3 * size_t(y * W + x)], img[3 * size_t(y * W + x) + 1]);  // grey
+      double v = T * (1 - T) / passes;  // binary estimator per pass
+      if (v > 0) {
+        out.z_max = std::max(out.z_max, std::fabs(mean - T) / std::sqrt(v));
+        ++covered;
+      } else {
+        EXPECT_EQ(mean, T);
+      }
+      dev += mean - T;
+      var += v;
+    }
+  EXPECT_GT(covered, W * H / 4);  // the medium covers much of the image
+  out.z_total = var > 0 ? std::fabs(dev) / std::sqrt(var) : 0;
+  return out;
+}
+
+}  // namespace
+
+TEST(Render, PureAbsorptionIsTheTransmittance_Oracle) {
+  AbsorptionResult a = absorption(MajorantMode::Oracle, 0, 400);
+  EXPECT_LT(a.z_total, 4.0);
+  EXPECT_LT(a.z_max, 5.5);
+}
+
+TEST(Render, PureAbsorptionIsTheTransmittance_BoundingConstant) {
+  // The Gaussians' maximum is below 3 (x k = 2.5): 10 bounds everywhere.
+  AbsorptionResult a = absorption(MajorantMode::Constant, 10.0f, 400);
+  EXPECT_LT(a.z_total, 4.0);
+  EXPECT_LT(a.z_max, 5.5);
+}
+
+TEST(Render, PureAbsorptionCheckCanFail_FixedTooLowMajorant) {
+  // The negative control: a majorant of 0.01 never raised (delta tracking
+  // clamps implicitly) is biased, and the same check must see it.
+  AbsorptionResult a = absorption(MajorantMode::Fixed, 0, 400);
+  EXPECT_GT(a.z_total, 10.0);
+}
+
+namespace {
+
+// Per-tile means of each pass, for T tiles of 4x4 pixels.
+struct TileStats {
+  std::vector<double> mean, se;
+};
+
+TileStats tile_stats(MajorantMode mode, int passes, uint64_t seed, int spp, uint32_t res) {
+  const int W = 16, H = 16, TS = 4, NT = (W / TS) * (H / TS);
+  Scene s = box_scene(W, H, 0.5f, true);
+  auto m = analytic(2, 3.0f, Rgb(0.9f, 0.8f, 0.7f), 0.3f, s);
+  RenderSettings rs;
+  rs.mode = mode;
+  rs.initial = 0.01f;
+  rs.delta = 0.2f;
+  rs.grid_res = res;
+  rs.spp = spp;
+  rs.threads = 1;
+  rs.seed = seed;
+  Renderer r;
+  TileStats out;
+  out.mean.assign(NT, 0);
+  out.se.assign(NT, 0);
+  if (!setup(r, s, std::move(m), rs)) return out;
+  std::vector<double> sum(NT, 0), sum2(NT, 0);
+  std::string err;
+  for (int p = 0; p < passes; ++p) {
+    EXPECT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+    const std::vector<float> &img = r.last_pass();
+    std::vector<double> t(NT, 0);
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const float *px = &img[3 * size_t(y * W + x)];
+        t[size_t((y / TS) * (W / TS) + x / TS)] += (px[0] + px[1] + px[2]) / (3.0 * TS * TS);
+      }
+    for (int i = 0; i < NT; ++i) { sum[i] += t[i]; sum2[i] += t[i] * t[i]; }
+  }
+  for (int i = 0; i < NT; ++i) {
+    double mu = sum[i] / passes;
+    double var = std::max(0.0, sum2[i] / passes - mu * mu) * passes / (passes - 1.0);
+    out.mean[i] = mu;
+    out.se[i] = std::sqrt(var / passes);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(Render, ProgressiveFromOneHundredthConvergesToOracle) {
+  // 4 spp per pass over a 4^3 grid: on a 16x16 image a finer grid or one
+  // path per pixel discovers the majorants too slowly for a fast test (at
+  // 8^3 and 1 spp the average is still ~9 SE off after 2400 passes).
+  const int P = 400, spp = 4;
+  const uint32_t res = 4;
+  TileStats o = tile_stats(MajorantMode::Oracle, P, 11, spp, res);
+  TileStats p = tile_stats(MajorantMode::Progressive, P, 12, spp, res);
+  TileStats f = tile_stats(MajorantMode::Fixed, P, 13, spp, res);  // negative control
+  double worst = 0, worst_fixed = 0;
+  for (size_t i = 0; i < o.mean.size(); ++i) {
+    double se = std::sqrt(o.se[i] * o.se[i] + p.se[i] * p.se[i]);
+    ASSERT_GT(se, 0);
+    worst = std::max(worst, std::fabs(o.mean[i] - p.mean[i]) / se);
+    double sef = std::sqrt(o.se[i] * o.se[i] + f.se[i] * f.se[i]);
+    worst_fixed = std::max(worst_fixed, std::fabs(o.mean[i] - f.mean[i]) / sef);
+  }
+  EXPECT_LT(worst, 4.0) << "a tile of the progressive render is off by " << worst << " SE";
+  EXPECT_GT(worst_fixed, 8.0) << "the check cannot tell a biased (fixed) render";
+}
+
+namespace {
+void render_n(Renderer &r, int n) {
+  std::string err;
+  for (int i = 0; i < n; ++i) ASSERT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+}
+RenderSettings prog_settings(int threads) {
+  RenderSettings rs;
+  rs.mode = MajorantMode::Progressive;
+  rs.grid_res = 8;
+  rs.threads = threads;
+  rs.seed = 99;
+  rs.nee = PNT_ESTIMATOR_ADAPTIVE_RATIO;
+  return rs;
+}
+}  // namespace
+
+TEST(Render, ResumeEqualsUninterrupted) {
+  Scene s = box_scene(12, 10, 0.5f, true);
+  Renderer a, b, c;
+  ASSERT_TRUE(setup(a, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), prog_settings(1)));
+  render_n(a, 9);
+  ASSERT_TRUE(setup(b, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), prog_settings(1)));
+  render_n(b, 4);
+  std::string ck = tmpdir() + "/resume_test.ckpt", err;
+  ASSERT_TRUE(b.save_checkpoint(ck, &err)) << err;
+  ASSERT_TRUE(setup(c, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), prog_settings(1)));
+  ASSERT_TRUE(c.load_checkpoint(ck, &err)) << err;
+  EXPECT_EQ(c.passes(), 4u);
+  render_n(c, 5);
+  std::vector<float> ia, ic;
+  a.image(&ia);
+  c.image(&ic);
+  ASSERT_EQ(ia.size(), ic.size());
+  EXPECT_EQ(std::memcmp(ia.data(), ic.data(), ia.size() * sizeof(float)), 0);
+  uint32_t n = pnt_grid_cell_count(a.grid());
+  EXPECT_EQ(std::memcmp(pnt_grid_majorants(a.grid()), pnt_grid_majorants(c.grid()), n * sizeof(float)), 0);
+  EXPECT_EQ(a.total_evaluations(), c.total_evaluations());
+  // A checkpoint of other settings is refused, a damaged one too.
+  Renderer d;
+  RenderSettings other = prog_settings(1);
+  other.seed = 5;
+  ASSERT_TRUE(setup(d, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), other));
+  EXPECT_FALSE(d.load_checkpoint(ck, &err));
+  FILE *f = std::fopen(ck.c_str(), "r+b");
+  ASSERT_NE(f, nullptr);
+  std::fseek(f, 100, SEEK_SET);
+  std::fputc('X', f);
+  std::fclose(f);
+  Renderer e;
+  ASSERT_TRUE(setup(e, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), prog_settings(1)));
+  EXPECT_FALSE(e.load_checkpoint(ck, &err));
+  EXPECT_NE(err.find("checksum"), std::string::npos) << err;
+}
+
+TEST(Render, ExrReadsBackThroughOpenExr) {
+  if (!have_exr()) GTEST_SKIP() << "no OpenEXR in this build";
+  Scene s = box_scene(10, 7, 0.5f, true);
+  Renderer r;
+  ASSERT_TRUE(setup(r, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), prog_settings(1)));
+  render_n(r, 3);
+  std::vector<float> img, ev, cl;
+  r.image(&img);
+  r.aov_evaluations(&ev);
+  r.aov_clamp_rate_all(&cl);
+  std::string path = tmpdir() + "/readback.exr", err;
+  ASSERT_TRUE(write_exr(path, 10, 7, img, {{"aov.evaluations", &ev}, {"aov.clamp_rate_all", &cl}}, &err)) << err;
+  int w = 0, h = 0;
+  std::vector<float> rgb;
+  std::vector<std::vector<float>> extra;
+  ASSERT_TRUE(read_exr(path, &w, &h, &rgb, {"aov.evaluations", "aov.clamp_rate_all"}, &extra, &err)) << err;
+  EXPECT_EQ(w, 10);
+  EXPECT_EQ(h, 7);
+  EXPECT_EQ(rgb, img);
+  EXPECT_EQ(extra[0], ev);
+  EXPECT_EQ(extra[1], cl);
+  double total = 0;
+  for (float v : ev) total += v;
+  EXPECT_NEAR(total * 3, double(r.total_evaluations()), 1e-6 * double(r.total_evaluations()) + 1);
+  EXPECT_FALSE(read_exr(path, &w, &h, &rgb, {"nope"}, &extra, &err));
+}
