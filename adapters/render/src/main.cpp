@@ -396,6 +396,8 @@ int main(int argc, char **argv) {
   std::printf("pnt-render: wrote %s.exr, %s.png%s\n", base.c_str(), base.c_str(),
               save_grid ? (" and " + grid_path).c_str() : "");
   if (!stats_file.empty()) {
+    bool max_exact = false;
+    float max_ext = r.medium().max_extinction(&max_exact);
     std::ofstream js(stats_file);
     js << "{\"mode\": \"" << mode_name(rs.mode) << "\", \"passes\": " << r.passes()
        << ", \"spp\": " << rs.spp << ", \"width\": " << r.width() << ", \"height\": " << r.height()
@@ -403,7 +405,8 @@ int main(int argc, char **argv) {
        << ", \"evaluations\": " << r.total_evaluations() << ", \"exceeded\": " << r.total_exceeded()
        << ", \"last_pass_exceeded\": " << last.exceeded << ", \"last_pass_cells_raised\": "
        << last.cells_raised << ", \"majorant_integral\": " << gs.majorant_integral
-       << ", \"rmse\": " << err_rmse << "}\n";
+       << ", \"rmse\": " << err_rmse << ", \"max_extinction\": " << max_ext
+       << ", \"max_extinction_exact\": " << (max_exact ? "true" : "false") << "}\n";
   }
   return ok ? 0 : 1;
 }
