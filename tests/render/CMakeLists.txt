@@ -13,6 +13,11 @@ target_compile_definitions(pnt_render_tests PRIVATE
 gtest_discover_tests(pnt_render_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES ENVIRONMENT "PNT_TEST_TMPDIR=${CMAKE_CURRENT_BINARY_DIR}")
 
+add_executable(pnt_render_convergence_tests test_render_convergence.cpp)
+target_link_libraries(pnt_render_convergence_tests PRIVATE pnt_render_core GTest::gtest_main)
+gtest_discover_tests(pnt_render_convergence_tests DISCOVERY_MODE PRE_TEST
+  PROPERTIES LABELS nosan)
+
 add_executable(pnt_render_threaded_tests test_render_threads.cpp)
 target_link_libraries(pnt_render_threaded_tests PRIVATE pnt_render_core GTest::gtest_main)
 gtest_discover_tests(pnt_render_threaded_tests DISCOVERY_MODE PRE_TEST
@@ -31,7 +36,7 @@ if(TARGET pnt-make-volumes)
   add_dependencies(pnt_render_vdb_cli_tests pnt-render)
   gtest_discover_tests(pnt_render_vdb_cli_tests DISCOVERY_MODE PRE_TEST
     PROPERTIES ENVIRONMENT "PNT_TEST_TMPDIR=${CMAKE_CURRENT_BINARY_DIR}"
-               FIXTURES_REQUIRED render_volumes LABELS threaded)
+               FIXTURES_REQUIRED render_volumes)
 else()
   message(STATUS "pnt render tests: no pnt-make-volumes (OpenVDB) -> VDB and CLI tests skipped")
 endif()

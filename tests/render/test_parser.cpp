@@ -141,6 +141,7 @@ TEST(RenderParser, MalformedInputIsAnErrorWithFileLine) {
       {"Film \"rgb\" \"integer xresolution\" [0]\n", "t.pbrt:1:", "integer"},
       {"Translate 1 2 1e999\n", "t.pbrt:1:", "bad number"},
       {"Translate 1 2 abc\n", "t.pbrt:1:", "3 numbers"},
+      {"Translate 1 2 1e300\n", "t.pbrt:1:", "bad number"},
       {"AttributeEnd\n", "t.pbrt:1:", "without"},
       {"\nAttributeBegin\n", "t.pbrt:2:", "without AttributeEnd"},
       {"[ 1 2 ]\n", "t.pbrt:1:", "expected a directive"},

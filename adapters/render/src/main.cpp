@@ -78,7 +78,7 @@ const char *kUsage =
 bool parse_float(const char *s, float *v) {
   char *e = nullptr;
   double d = std::strtod(s, &e);
-  if (!e || *e || !std::isfinite(d)) return false;
+  if (!e || *e || !(std::fabs(d) <= 3.0e38)) return false;  // fits a float
   *v = float(d);
   return true;
 }

@@ -75,7 +75,8 @@ class Lexer {
       char *e = nullptr;
       errno = 0;
       t->number = std::strtod(t->text.c_str(), &e);
-      if (!e || *e || errno == ERANGE || !std::isfinite(t->number)) {
+      // Values must fit a float (they end up as floats).
+      if (!e || *e || errno == ERANGE || !(std::fabs(t->number) <= 3.0e38)) {
         *err = where() + "bad number '" + t->text + "'";
         return false;
       }

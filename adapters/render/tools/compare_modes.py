@@ -11,7 +11,8 @@ Usage: compare_modes.py BUILD_DIR OUT_DIR [--png docs/img/render-compare.png]
 Scene: the generated NanoVDB fog sphere (its oracle majorant is exact).
 Environment: W, H (image size, 128), SCALE (extinction per density, 20),
 PASSES (equal-pass run, 32), REF (reference passes, 512), BUDGET_PASSES
-(the budget is the oracle's cost of this many passes, 32).
+(the budget is the oracle's cost of this many passes, 32), REUSE=1 (reuse
+the renders of an earlier run in OUT_DIR, redraw the figure and table).
 """
 import json, os, subprocess, sys
 
@@ -32,6 +33,9 @@ budget_passes = int(os.environ.get("BUDGET_PASSES", "32"))
 
 def render(name, extra):
     stats = os.path.join(out, name + ".json")
+    if os.environ.get("REUSE") and os.path.exists(stats):  # redraw the figure only
+        with open(stats) as f:
+            return json.load(f)
     cmd = [R] + common + extra + ["-o", os.path.join(out, name + ".exr"), "--stats", stats]
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     with open(stats) as f:
@@ -109,5 +113,5 @@ if png_out:
             title = "%s\n%d passes, RMSE %.4f" % (label, s["passes"], s["rmse"])
         ax.set_title(title, fontsize=10)
     fig.suptitle("equal cost: %.3g density evaluations each" % oracle_cost, fontsize=11)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.9))
     fig.savefig(png_out, dpi=72)
