@@ -79,12 +79,14 @@ def plot_discovery(out):
                 continue
             axes[0].semilogx([p[0] for p in pts], [p[1] for p in pts], ls, color=color,
                              label=m if method == "prog" else None)
-            axes[1].loglog([p[0] for p in pts], [max(p[2], 1e-7) for p in pts], ls, color=color,
-                           alpha=0.7)
+            nz = [p for p in pts if p[2] > 0]  # passes without clamps are not drawn
+            axes[1].loglog([p[0] for p in nz], [p[2] for p in nz],
+                           "." if method == "prog" else "x", color=color, alpha=0.6,
+                           markersize=3)
     axes[0].set_xlabel("pass")
     axes[0].set_ylabel("fraction of non-bounding cells")
     axes[1].set_xlabel("pass")
-    axes[1].set_ylabel("clamp rate (clamps / evaluations)")
+    axes[1].set_ylabel("clamp rate (clamps / evaluations; 0 not drawn)")
     axes[0].legend(fontsize=8)
     for ax in axes:
         ax.grid(True, which="both", alpha=0.3)
