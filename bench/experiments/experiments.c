@@ -414,7 +414,7 @@ int main(int argc, char **argv) {
     printf("\n");
   }
   printf("\nCSV files in %s: relmse.csv discovery.csv bias.csv "
-         "(tables 2 and 3: bench/experiments/plot_experiments.py)\n",
+         "(plots: bench/experiments/plot_experiments.py)\n",
          cfg.out);
   return 0;
 }
