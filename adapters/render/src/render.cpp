@@ -271,9 +271,9 @@ void Renderer::render_rows(Worker &w, std::atomic<int> &next_row, const std::ato
         acc = acc + L;
       }
       acc = acc * (1.0f / float(settings_.spp));
-      for (int c = 0; c < 3; ++c) last_[3 * i + size_t(c)] = acc[c];
-      last_evals_[i] = uint32_t(std::min<uint64_t>(w.tracker.counts.evaluations - e0, UINT32_MAX));
-      last_exceeded_[i] = uint32_t(std::min<uint64_t>(w.tracker.counts.exceeded - x0, UINT32_MAX));
+      for (int c = 0; c < 3; ++c) pass_rgb_[3 * i + size_t(c)] = acc[c];
+      pass_evals_[i] = uint32_t(std::min<uint64_t>(w.tracker.counts.evaluations - e0, UINT32_MAX));
+      pass_exceeded_[i] = uint32_t(std::min<uint64_t>(w.tracker.counts.exceeded - x0, UINT32_MAX));
     }
   }
 }
@@ -281,6 +281,9 @@ void Renderer::render_rows(Worker &w, std::atomic<int> &next_row, const std::ato
 bool Renderer::render_pass(PassReport *report, const std::atomic<bool> *cancel, std::string *err) {
   auto start = std::chrono::steady_clock::now();
   for (auto &w : workers_) pnt_tracker_reset_counts(&w->tracker);
+  pass_rgb_.resize(last_.size());
+  pass_evals_.resize(last_evals_.size());
+  pass_exceeded_.resize(last_exceeded_.size());
   std::atomic<int> next_row{0};
   std::atomic<bool> cancelled{false};
   std::vector<std::thread> pool;
@@ -312,6 +315,9 @@ bool Renderer::render_pass(PassReport *report, const std::atomic<bool> *cancel, 
     r.cells_exceeded = st.cells_exceeded;
     r.cells_raised = st.cells_raised;
   }
+  last_.swap(pass_rgb_);
+  last_evals_.swap(pass_evals_);
+  last_exceeded_.swap(pass_exceeded_);
   for (size_t i = 0; i < last_evals_.size(); ++i) {
     for (int c = 0; c < 3; ++c) sum_[3 * i + size_t(c)] += double(last_[3 * i + size_t(c)]);
     evals_[i] += last_evals_[i];

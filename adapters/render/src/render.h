@@ -133,6 +133,10 @@ class Renderer {
   std::vector<uint64_t> evals_, exceeded_;  // per pixel, all passes
   std::vector<uint32_t> last_evals_, last_exceeded_;
   std::vector<float> last_;            // last pass, 3 per pixel
+  // the pass being rendered (moved to last_* only when it completes, so a
+  // cancelled pass leaves no trace)
+  std::vector<float> pass_rgb_;
+  std::vector<uint32_t> pass_evals_, pass_exceeded_;
   uint64_t passes_ = 0, total_evals_ = 0, total_exceeded_ = 0;
 };
 
