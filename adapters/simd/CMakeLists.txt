@@ -11,6 +11,12 @@ target_include_directories(pnt_simd PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(pnt_simd PUBLIC pnt::pnt pnt::trackers pnt::media
   PRIVATE hwy::hwy)
+# NanoVDB (header-only) for the nanovdb_grid density, when found.
+find_path(PNT_SIMD_NANOVDB_INCLUDE_DIR nanovdb/NanoVDB.h)
+if(PNT_SIMD_NANOVDB_INCLUDE_DIR)
+  target_include_directories(pnt_simd PRIVATE ${PNT_SIMD_NANOVDB_INCLUDE_DIR})
+  target_compile_definitions(pnt_simd PRIVATE PNT_SIMD_HAVE_NANOVDB=1)
+endif()
 # No FMA contraction: the lanes round like the scalar tracker's C code.
 target_compile_options(pnt_simd PRIVATE ${PNT_WARNINGS} -ffp-contract=off
   -Wno-conversion -Wno-shadow)

@@ -6,3 +6,14 @@ add_executable(pnt_simd_tests test_simd_tracker.cpp)
 target_link_libraries(pnt_simd_tests PRIVATE pnt::simd GTest::gtest_main)
 target_compile_options(pnt_simd_tests PRIVATE -Wall -Wextra)
 gtest_discover_tests(pnt_simd_tests DISCOVERY_MODE PRE_TEST)
+
+# The NanoVDB density: a fog sphere made in the test, the scalar reference
+# through adapters/vdb (pnt_vdb_density).
+if(TARGET pnt_vdb AND PNT_SIMD_NANOVDB_INCLUDE_DIR)
+  add_executable(pnt_simd_nanovdb_tests test_simd_nanovdb.cpp)
+  target_link_libraries(pnt_simd_nanovdb_tests PRIVATE pnt::simd pnt_vdb GTest::gtest_main)
+  target_include_directories(pnt_simd_nanovdb_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+    ${PNT_SIMD_NANOVDB_INCLUDE_DIR})
+  target_compile_options(pnt_simd_nanovdb_tests PRIVATE -Wall -Wextra)
+  gtest_discover_tests(pnt_simd_nanovdb_tests DISCOVERY_MODE PRE_TEST)
+endif()

@@ -10,6 +10,10 @@
 
 #include "simd_internal.h"
 
+#ifdef PNT_SIMD_HAVE_NANOVDB
+#include <nanovdb/NanoVDB.h>
+#endif
+
 namespace pnt_simd {
 namespace {
 
@@ -54,6 +58,23 @@ void GradientMasks(Job *job) {
   }
 }
 
+// A NanoVDB float grid in memory: aligned, the magic number, float values.
+pnt_status CheckNanoVdb(const void *grid) {
+#ifdef PNT_SIMD_HAVE_NANOVDB
+  if (reinterpret_cast<uintptr_t>(grid) % NANOVDB_DATA_ALIGNMENT != 0)
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "nanovdb_grid is not 32-byte aligned");
+  const auto *g = static_cast<const nanovdb::NanoGrid<float> *>(grid);
+  if (!g->isValid())
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "nanovdb_grid: not a NanoVDB grid (bad magic)");
+  if (g->gridType() != nanovdb::GridType::Float)
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "nanovdb_grid: not a float grid");
+  return PNT_OK;
+#else
+  (void)grid;
+  return Fail(PNT_ERROR_UNSUPPORTED_VERSION, "pnt_simd was built without NanoVDB");
+#endif
+}
+
 int RayIsValid(const float o[3], const float d[3], float t_min, float t_max) {
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(o[a]) || !std::isfinite(d[a])) return 0;
@@ -65,12 +86,16 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
                    std::vector<uint8_t> *valid) {
   if (!tr || !rays || !rngs || !out)
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
-  if (!tr->grid || !tr->medium)
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no grid or medium");
+  if (!tr->grid || (!tr->medium && !tr->nanovdb_grid))
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no grid or density");
   if (rays->count && (!rays->origins || !rays->directions))
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "ray batch without origins/directions");
-  if (pnt_medium_validate(tr->medium) != PNT_OK)
+  if (tr->nanovdb_grid) {
+    pnt_status st = CheckNanoVdb(tr->nanovdb_grid);
+    if (st != PNT_OK) return st;
+  } else if (pnt_medium_validate(tr->medium) != PNT_OK) {
     return Fail(PNT_ERROR_INVALID_ARGUMENT, pnt_media_last_error());
+  }
   if (tr->mode != PNT_MAJORANT_FIXED && tr->mode != PNT_MAJORANT_CLAMPED &&
       tr->mode != PNT_MAJORANT_PROGRESSIVE)
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
@@ -87,7 +112,8 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
   job->walk_on = tr->walk_on;
   job->adaptive_floor = tr->adaptive_floor;
   job->recorder = tr->recorder;
-  job->medium = tr->medium;
+  job->medium = tr->nanovdb_grid ? nullptr : tr->medium;
+  job->nanovdb = tr->nanovdb_grid;
   GradientMasks(job);
   BuildView(tr->grid, &job->grid, table);
   job->rays = rays;
@@ -172,6 +198,14 @@ void pnt_simd_tracker_init(pnt_simd_tracker *tracker, const pnt_grid *grid,
   tracker->mode = PNT_MAJORANT_FIXED;
   tracker->walk_on = 1;
   tracker->adaptive_floor = 0.1f;
+}
+
+int pnt_simd_has_nanovdb(void) {
+#ifdef PNT_SIMD_HAVE_NANOVDB
+  return 1;
+#else
+  return 0;
+#endif
 }
 
 pnt_status pnt_simd_estimate_transmittance(pnt_simd_tracker *tracker,

@@ -28,7 +28,8 @@ struct Job {
   int walk_on;
   float adaptive_floor;
   pnt_recorder *recorder; // PROGRESSIVE only
-  const pnt_medium *medium;
+  const pnt_medium *medium;  // NULL when nanovdb is set
+  const void *nanovdb;       // a nanovdb::NanoGrid<float>, or NULL
   uint16_t grad_pos[3], grad_neg[3]; // cloud gradients as bit masks
   GridView grid;
   const pnt_ray_batch *rays;

@@ -11,6 +11,11 @@
 //      to pnt_recorder_record) and updates the estimator;
 // lanes whose step left the segment go back to 1. The formulas and the order
 // in which random numbers are drawn are those of adapters/trackers.
+#ifdef PNT_SIMD_HAVE_NANOVDB
+// Outside the per-target namespace: compiled once, for the baseline CPU.
+#include <nanovdb/NanoVDB.h>
+#endif
+
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "simd_kernels.cc"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
@@ -20,6 +25,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "simd_internal.h"
 
@@ -216,6 +222,63 @@ HWY_INLINE VF Density(DF df, const Job &job, VF px, VF py, VF pz) {
   return hn::IfThenElseZero(inside, v);
 }
 
+// The NanoVDB density: kind number after the pnt_medium kinds.
+constexpr int kNanoVdb = PNT_MEDIUM_CLOUD + 1;
+
+#ifdef PNT_SIMD_HAVE_NANOVDB
+using NanoAccessor = nanovdb::DefaultReadAccessor<float>;
+
+// pnt_vdb_density() (adapters/vdb) lane by lane: world -> index with the
+// grid's float map as NanoVDB's matMult does it (fmaf nesting), the 8
+// stencil voxels through each lane's ReadAccessor (scalar gathers: a tree
+// walk, cached per lane), NanoVDB's trilinear lerps (z, then y, then x)
+// and max(0, .). Only the lanes of `want` look anything up.
+HWY_NOINLINE VF NanoDensity(DF df, const nanovdb::NanoGrid<float> &grid, NanoAccessor *acc,
+                            size_t lanes, MF want, VF px, VF py, VF pz) {
+  const DI di;
+  const nanovdb::Map &map = grid.map();
+  const VF sx = hn::Sub(px, hn::Set(df, map.mVecF[0]));
+  const VF sy = hn::Sub(py, hn::Set(df, map.mVecF[1]));
+  const VF sz = hn::Sub(pz, hn::Set(df, map.mVecF[2]));
+  const float *m = map.mInvMatF;
+  VF ip[3];
+  for (int r = 0; r < 3; ++r)
+    ip[r] = hn::MulAdd(sx, hn::Set(df, m[3 * r]),
+                       hn::MulAdd(sy, hn::Set(df, m[3 * r + 1]), hn::Mul(sz, hn::Set(df, m[3 * r + 2]))));
+  alignas(64) int32_t ijk[3][kMaxLanes];
+  alignas(64) int32_t flags[kMaxLanes];
+  VF w[3];
+  for (int r = 0; r < 3; ++r) {
+    const VF fl = hn::Floor(ip[r]);
+    w[r] = hn::Sub(ip[r], fl);
+    hn::Store(hn::ConvertTo(di, fl), di, ijk[r]);
+  }
+  hn::Store(hn::VecFromMask(di, hn::RebindMask(di, want)), di, flags);
+  alignas(64) float v[8][kMaxLanes]; // index 4 i + 2 j + k of v[i][j][k]
+  for (size_t l = 0; l < lanes; ++l) {
+    if (!flags[l]) {
+      for (int c = 0; c < 8; ++c) v[c][l] = 0.0f;
+      continue;
+    }
+    const int32_t i = ijk[0][l], j = ijk[1][l], k = ijk[2][l];
+    NanoAccessor &a = acc[l];
+    v[0][l] = a.getValue(nanovdb::Coord(i, j, k));
+    v[1][l] = a.getValue(nanovdb::Coord(i, j, k + 1));
+    v[3][l] = a.getValue(nanovdb::Coord(i, j + 1, k + 1));
+    v[2][l] = a.getValue(nanovdb::Coord(i, j + 1, k));
+    v[4][l] = a.getValue(nanovdb::Coord(i + 1, j, k));
+    v[5][l] = a.getValue(nanovdb::Coord(i + 1, j, k + 1));
+    v[7][l] = a.getValue(nanovdb::Coord(i + 1, j + 1, k + 1));
+    v[6][l] = a.getValue(nanovdb::Coord(i + 1, j + 1, k));
+  }
+  auto V = [&](int c) { return hn::Load(df, v[c]); };
+  const VF x0 = Lerp(Lerp(V(0), V(1), w[2]), Lerp(V(2), V(3), w[2]), w[1]);
+  const VF x1 = Lerp(Lerp(V(4), V(5), w[2]), Lerp(V(6), V(7), w[2]), w[1]);
+  const VF d = Lerp(x0, x1, w[0]);
+  return hn::IfThenElseZero(hn::Gt(d, hn::Zero(df)), d);
+}
+#endif
+
 // ---- Lane state ----------------------------------------------------------
 struct alignas(64) LaneState {
   float ox[kMaxLanes], oy[kMaxLanes], oz[kMaxLanes];
@@ -240,6 +303,9 @@ struct Runner {
   Job &job;
   LaneState &s;
   size_t lanes;
+#ifdef PNT_SIMD_HAVE_NANOVDB
+  NanoAccessor *nano_acc = nullptr; // one per lane
+#endif
   size_t next_ray = 0;
   uint64_t evaluations = 0, exceeded = 0, invalid = 0, segments = 0, clamps = 0;
 
@@ -447,7 +513,17 @@ struct Runner {
       const VF px = hn::Add(hn::Load(df, s.ox), hn::Mul(next, hn::Load(df, s.dx)));
       const VF py = hn::Add(hn::Load(df, s.oy), hn::Mul(next, hn::Load(df, s.dy)));
       const VF pz = hn::Add(hn::Load(df, s.oz), hn::Mul(next, hn::Load(df, s.dz)));
-      const VF raw = Density<kKind>(df, job, px, py, pz);
+      VF raw;
+      if constexpr (kKind == kNanoVdb) {
+#ifdef PNT_SIMD_HAVE_NANOVDB
+        raw = NanoDensity(df, *static_cast<const nanovdb::NanoGrid<float> *>(job.nanovdb),
+                          nano_acc, lanes, hit, px, py, pz);
+#else
+        raw = hn::Zero(df);
+#endif
+      } else {
+        raw = Density<kKind>(df, job, px, py, pz);
+      }
       // Sanitise like pnt_tr_density: NaN/negative -> 0, +Inf -> majorant.
       const MF nonneg = hn::Ge(raw, hn::Zero(df)); // false for NaN
       const MF is_inf = hn::Eq(raw, hn::Set(df, INFINITY));
@@ -528,11 +604,23 @@ struct Runner {
   }
 };
 
+void FinishJob(Job *job, const Runner &runner);
+
 void RunJobImpl(Job *job) {
   const DF df;
   LaneState state;
   std::memset(&state, 0, sizeof state);
   Runner runner{*job, state, hn::Lanes(df)};
+#ifdef PNT_SIMD_HAVE_NANOVDB
+  if (job->nanovdb) {
+    const auto *grid = static_cast<const nanovdb::NanoGrid<float> *>(job->nanovdb);
+    std::vector<NanoAccessor> acc(runner.lanes, grid->getAccessor());
+    runner.nano_acc = acc.data();
+    runner.Run<kNanoVdb>();
+    FinishJob(job, runner);
+    return;
+  }
+#endif
   switch (job->medium->kind) {
     case PNT_MEDIUM_CONSTANT: runner.Run<PNT_MEDIUM_CONSTANT>(); break;
     case PNT_MEDIUM_RAMP: runner.Run<PNT_MEDIUM_RAMP>(); break;
@@ -541,6 +629,10 @@ void RunJobImpl(Job *job) {
     case PNT_MEDIUM_VOXELS: runner.Run<PNT_MEDIUM_VOXELS>(); break;
     case PNT_MEDIUM_CLOUD: runner.Run<PNT_MEDIUM_CLOUD>(); break;
   }
+  FinishJob(job, runner);
+}
+
+void FinishJob(Job *job, const Runner &runner) {
   job->counts.evaluations = runner.evaluations;
   job->counts.exceeded = runner.exceeded;
   job->counts.invalid = runner.invalid;

@@ -9,7 +9,8 @@
  * 3D-DDA), draws exponential steps restarting at every segment boundary, and
  * evaluates the density of a pnt_medium (pnt_media.h: constant, ramp,
  * gaussians, sine, voxels = the dense trilinear grid, cloud = the procedural
- * cloud) at its tentative points. Lanes diverge (different numbers of
+ * cloud) or of a NanoVDB float grid (nanovdb_grid below) at its tentative
+ * points. Lanes diverge (different numbers of
  * segments and collisions): they are handled with masks, and a lane whose
  * ray ends takes the next ray of the batch at once, so the vector stays
  * full. In PROGRESSIVE mode the vector code clamps min(density, majorant)
@@ -57,17 +58,31 @@ typedef struct pnt_simd_tracker {
   int walk_on;               /* as pnt_tracker.walk_on, default 1        */
   float adaptive_floor;      /* as pnt_tracker.adaptive_floor, 0.1       */
   pnt_tracker_counts counts; /* accumulated by every call                */
+  /* NULL (default): the density is `medium`. Else a NanoVDB float grid (a
+   * fog volume) is the density and `medium` is ignored: the bytes of one
+   * grid as NanoVDB holds it in memory (GridHandle::data(); 32-byte
+   * aligned, read-only while tracking), sampled exactly like
+   * pnt_vdb_density() of adapters/vdb: world -> index with the grid's float
+   * map (fmaf), trilinear over the 8 voxels around it (background outside
+   * the tree), then max(0, value). Lanes look voxels up through one NanoVDB
+   * ReadAccessor each (per-lane gathers), the interpolation is vectorised. */
+  const void *nanovdb_grid;
 } pnt_simd_tracker;
 
 void pnt_simd_tracker_init(pnt_simd_tracker *tracker, const pnt_grid *grid,
                            const pnt_medium *medium);
+
+/* 1 if this build can track NanoVDB grids (NanoVDB headers were found). */
+int pnt_simd_has_nanovdb(void);
 
 /* Estimates the transmittance of every ray of the batch with one estimator
  * (RATIO, TRACK_LENGTH = delta tracking, RESIDUAL_RATIO with the default
  * control m/2, ADAPTIVE_RATIO), like pnt_estimate_transmittance. rngs[i] is
  * ray i's stream and advances exactly as the scalar tracker's would.
  * Errors: INVALID_ARGUMENT (NULL, bad estimator/mode/floor, a ray with
- * NaN/Inf; that ray's estimate is 0 and the others are computed),
+ * NaN/Inf; that ray's estimate is 0 and the others are computed; a
+ * nanovdb_grid that is not a NanoVDB float grid or misaligned),
+ * UNSUPPORTED_VERSION (nanovdb_grid set in a build without NanoVDB),
  * MISMATCH (recorder of another grid). */
 pnt_status pnt_simd_estimate_transmittance(pnt_simd_tracker *tracker,
                                            pnt_transmittance_estimator est,
