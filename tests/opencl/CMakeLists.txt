@@ -17,3 +17,18 @@ set(pocl_cache ${CMAKE_CURRENT_BINARY_DIR}/pocl-cache)
 file(MAKE_DIRECTORY ${pocl_cache})
 gtest_discover_tests(pnt_opencl_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache};ASAN_OPTIONS=detect_leaks=0" LABELS opencl)
+
+# The NanoVDB density on the device (PNanoVDB.h), against the scalar tracker
+# on adapters/vdb's pnt_vdb_density; the fog sphere helper is shared with
+# tests/simd.
+find_path(PNT_CL_TEST_NANOVDB_INCLUDE_DIR nanovdb/NanoVDB.h)
+if(TARGET pnt_vdb AND PNT_PNANOVDB_HEADER AND PNT_CL_TEST_NANOVDB_INCLUDE_DIR)
+  add_executable(pnt_opencl_nanovdb_tests test_cl_nanovdb.cpp)
+  target_link_libraries(pnt_opencl_nanovdb_tests PRIVATE pnt::opencl pnt::trackers pnt_vdb
+    GTest::gtest_main)
+  target_include_directories(pnt_opencl_nanovdb_tests PRIVATE
+    ${CMAKE_CURRENT_SOURCE_DIR}/../simd ${PNT_CL_TEST_NANOVDB_INCLUDE_DIR})
+  target_compile_options(pnt_opencl_nanovdb_tests PRIVATE -Wall -Wextra)
+  gtest_discover_tests(pnt_opencl_nanovdb_tests DISCOVERY_MODE PRE_TEST
+    PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache};ASAN_OPTIONS=detect_leaks=0" LABELS opencl)
+endif()

@@ -1,6 +1,9 @@
 /* pnt_cl_media.cl: the densities of pnt_media.h (adapters/media) on a
  * device, with the same formulas and operation order as pnt_medium_density.
- * The medium arrives as a packed uint array (layout in cl_tracker.c). */
+ * The medium arrives as a packed uint array (layout in cl_tracker.c).
+ * PNT_CL_MEDIUM_NANOVDB: a NanoVDB float grid (the `voxels` buffer holds
+ * the grid's bytes) read with PNanoVDB.h, sampled like pnt_vdb_density()
+ * of adapters/vdb. */
 #define PNT_CL_MEDIUM_CONSTANT 0
 #define PNT_CL_MEDIUM_RAMP 1
 #define PNT_CL_MEDIUM_GAUSSIANS 2
@@ -62,11 +65,66 @@ float pnt_cl_noise(__global const uint *pm, float3 q, uint seed) {
   return pnt_cl_lerp(pnt_cl_lerp(x00, x10, uy), pnt_cl_lerp(x01, x11, uy), uz);
 }
 
+#if PNT_CL_MEDIUM == PNT_CL_MEDIUM_NANOVDB
+/* The voxel at ijk (the background outside the tree). */
+float pnt_cl_nanovdb_value(pnanovdb_buf_t buf, pnanovdb_readaccessor_t *acc, int i, int j,
+                           int k) {
+  pnanovdb_coord_t ijk;
+  ijk.x = i;
+  ijk.y = j;
+  ijk.z = k;
+  return pnanovdb_read_float(
+      buf, pnanovdb_readaccessor_get_value_address(PNANOVDB_GRID_TYPE_FLOAT, buf, acc, &ijk));
+}
+
+/* pnt_vdb_density: world -> index with the grid's float map in NanoVDB's
+ * fmaf nesting (nanovdb::matMult), trilinear with NanoVDB's lerp order
+ * (z, then y, then x; a + w (b - a)), then max(0, .). */
+float pnt_cl_nanovdb_density(__global const float *bytes, float3 p) {
+  pnanovdb_buf_t buf;
+  buf.data = (__global const uint *)bytes;
+  pnanovdb_grid_handle_t grid;
+  grid.address.byte_offset = 0;
+  const pnanovdb_map_handle_t map = pnanovdb_grid_get_map(buf, grid);
+  const float s0 = p.x - pnanovdb_map_get_vecf(buf, map, 0);
+  const float s1 = p.y - pnanovdb_map_get_vecf(buf, map, 1);
+  const float s2 = p.z - pnanovdb_map_get_vecf(buf, map, 2);
+  float ip[3];
+  for (uint r = 0; r < 3u; ++r)
+    ip[r] = fma(s0, pnanovdb_map_get_invmatf(buf, map, 3u * r),
+                fma(s1, pnanovdb_map_get_invmatf(buf, map, 3u * r + 1u),
+                    s2 * pnanovdb_map_get_invmatf(buf, map, 3u * r + 2u)));
+  const float fx = floor(ip[0]), fy = floor(ip[1]), fz = floor(ip[2]);
+  const float wx = ip[0] - fx, wy = ip[1] - fy, wz = ip[2] - fz;
+  const int i = (int)fx, j = (int)fy, k = (int)fz;
+  const pnanovdb_tree_handle_t tree = pnanovdb_grid_get_tree(buf, grid);
+  pnanovdb_readaccessor_t acc;
+  pnanovdb_readaccessor_init(&acc, pnanovdb_tree_get_root(buf, tree));
+  const float v000 = pnt_cl_nanovdb_value(buf, &acc, i, j, k);
+  const float v001 = pnt_cl_nanovdb_value(buf, &acc, i, j, k + 1);
+  const float v011 = pnt_cl_nanovdb_value(buf, &acc, i, j + 1, k + 1);
+  const float v010 = pnt_cl_nanovdb_value(buf, &acc, i, j + 1, k);
+  const float v100 = pnt_cl_nanovdb_value(buf, &acc, i + 1, j, k);
+  const float v101 = pnt_cl_nanovdb_value(buf, &acc, i + 1, j, k + 1);
+  const float v111 = pnt_cl_nanovdb_value(buf, &acc, i + 1, j + 1, k + 1);
+  const float v110 = pnt_cl_nanovdb_value(buf, &acc, i + 1, j + 1, k);
+  const float x0 = pnt_cl_lerp(pnt_cl_lerp(v000, v001, wz), pnt_cl_lerp(v010, v011, wz), wy);
+  const float x1 = pnt_cl_lerp(pnt_cl_lerp(v100, v101, wz), pnt_cl_lerp(v110, v111, wz), wy);
+  const float d = pnt_cl_lerp(x0, x1, wx);
+  return d > 0.0f ? d : 0.0f;
+}
+#endif
+
 float pnt_cl_density(__global const uint *pm, __global const float *voxels, float3 p) {
+#if PNT_CL_MEDIUM == PNT_CL_MEDIUM_NANOVDB
+  return pnt_cl_nanovdb_density(voxels, p);
+#else
   const float pa[3] = {p.x, p.y, p.z};
   for (int k = 0; k < 3; ++k)
     if (!(pa[k] >= PMF(PM_BOX_MIN + k) && pa[k] <= PMF(PM_BOX_MAX + k))) return 0.0f;
-#if PNT_CL_MEDIUM == PNT_CL_MEDIUM_CONSTANT
+#endif
+#if PNT_CL_MEDIUM == PNT_CL_MEDIUM_NANOVDB
+#elif PNT_CL_MEDIUM == PNT_CL_MEDIUM_CONSTANT
   return PMF(PM_CONSTANT);
 #elif PNT_CL_MEDIUM == PNT_CL_MEDIUM_RAMP
   float v = PMF(PM_RAMP_BASE);

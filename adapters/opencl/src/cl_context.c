@@ -206,6 +206,12 @@ pnt_status pnt_cl_get_program(pnt_cl_context *ctx, pnt_cl_program_id id,
     options = medium_option;
     sources[n++] = pnt_cl_source_record;
     sources[n++] = pnt_cl_source_rng;
+    if (id == PNT_CL_PROGRAM_TRACKER_NANOVDB) {
+      if (!pnt_cl_source_pnanovdb[0])
+        return pnt_cl_fail(PNT_ERROR_UNSUPPORTED_VERSION,
+                           "pnt_opencl was built without NanoVDB's PNanoVDB.h");
+      sources[n++] = pnt_cl_source_pnanovdb;
+    }
     sources[n++] = pnt_cl_source_media;
     sources[n++] = pnt_cl_source_tracker;
   } else {

@@ -13,7 +13,8 @@
 typedef enum pnt_cl_program_id {
   PNT_CL_PROGRAM_RECORD = 0,  /* clamp + record only (fast to build)      */
   PNT_CL_PROGRAM_TRACKER_FIRST = 1, /* + pnt_medium_kind: one per medium  */
-  PNT_CL_PROGRAM_COUNT = PNT_CL_PROGRAM_TRACKER_FIRST + 6
+  PNT_CL_PROGRAM_TRACKER_NANOVDB = PNT_CL_PROGRAM_TRACKER_FIRST + 6,
+  PNT_CL_PROGRAM_COUNT = PNT_CL_PROGRAM_TRACKER_NANOVDB + 1
 } pnt_cl_program_id;
 
 struct pnt_cl_context {

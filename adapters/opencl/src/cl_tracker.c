@@ -5,6 +5,11 @@
 
 #include "cl_internal.h"
 
+#ifdef PNT_CL_HAVE_PNANOVDB
+#define PNANOVDB_C
+#include <nanovdb/PNanoVDB.h>
+#endif
+
 /* Must match the PM_* offsets of kernels/pnt_cl_media.cl. */
 enum {
   PM_BOX_MIN = 0, PM_BOX_MAX = 3, PM_CONSTANT = 6, PM_RAMP_BASE = 7,
@@ -18,6 +23,7 @@ enum {
 struct pnt_cl_medium {
   pnt_cl_context *ctx;
   pnt_medium_kind kind;
+  int nanovdb;   /* 1: voxels holds a NanoVDB float grid            */
   cl_mem params; /* PM_COUNT uints */
   cl_mem voxels; /* the voxel nodes, or one float                  */
 };
@@ -99,6 +105,53 @@ pnt_status pnt_cl_medium_create(pnt_cl_context *ctx, const pnt_medium *medium,
   return PNT_OK;
 }
 
+pnt_status pnt_cl_medium_create_nanovdb(pnt_cl_context *ctx, const void *grid,
+                                        uint64_t size, pnt_cl_medium **out) {
+  if (!out) return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
+  *out = NULL;
+  if (!ctx || !grid)
+    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "context or grid is NULL");
+#ifdef PNT_CL_HAVE_PNANOVDB
+  if ((uintptr_t)grid % 4u != 0 || size < PNANOVDB_GRID_SIZE + PNANOVDB_TREE_SIZE)
+    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT,
+                       "NanoVDB grid: misaligned or smaller than its header");
+  pnanovdb_buf_t buf = pnanovdb_make_buf((uint32_t *)grid, size / 4u);
+  pnanovdb_grid_handle_t g = {{0}};
+  if (pnanovdb_grid_get_magic(buf, g) != PNANOVDB_MAGIC_NUMBER)
+    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "not a NanoVDB grid (bad magic)");
+  if (pnanovdb_grid_get_grid_type(buf, g) != PNANOVDB_GRID_TYPE_FLOAT)
+    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "NanoVDB grid: not a float grid");
+  const uint64_t grid_size = pnanovdb_grid_get_grid_size(buf, g);
+  if (grid_size > size)
+    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT,
+                       "NanoVDB grid: %llu bytes given, the grid says %llu",
+                       (unsigned long long)size, (unsigned long long)grid_size);
+  pnt_cl_medium *m = (pnt_cl_medium *)calloc(1, sizeof *m);
+  if (!m) return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate medium");
+  m->ctx = ctx;
+  m->nanovdb = 1;
+  cl_uint pm[PM_COUNT];
+  memset(pm, 0, sizeof pm);
+  cl_int err;
+  m->params = clCreateBuffer(ctx->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                             sizeof pm, pm, &err);
+  if (err == CL_SUCCESS)
+    m->voxels = clCreateBuffer(ctx->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                               (size_t)grid_size, (void *)grid, &err);
+  if (err != CL_SUCCESS) {
+    pnt_cl_medium_destroy(m);
+    return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "uploading the NanoVDB grid: %s",
+                       pnt_cl_error_string(err));
+  }
+  *out = m;
+  return PNT_OK;
+#else
+  (void)size;
+  return pnt_cl_fail(PNT_ERROR_UNSUPPORTED_VERSION,
+                     "pnt_opencl was built without NanoVDB's PNanoVDB.h");
+#endif
+}
+
 void pnt_cl_medium_destroy(pnt_cl_medium *medium) {
   if (!medium) return;
   if (medium->params) clReleaseMemObject(medium->params);
@@ -114,8 +167,9 @@ void pnt_cl_trace_desc_init(pnt_cl_trace_desc *desc) {
   desc->adaptive_floor = 0.1f;
 }
 
-static pnt_cl_program_id program_for(pnt_medium_kind kind) {
-  return (pnt_cl_program_id)(PNT_CL_PROGRAM_TRACKER_FIRST + (int)kind);
+static pnt_cl_program_id program_for(const pnt_cl_medium *m) {
+  if (m->nanovdb) return PNT_CL_PROGRAM_TRACKER_NANOVDB;
+  return (pnt_cl_program_id)(PNT_CL_PROGRAM_TRACKER_FIRST + (int)m->kind);
 }
 
 /* Face positions of the grid per axis (the formula of pnt's DDA). */
@@ -159,7 +213,7 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
   if (!rec->in_pass && (st = pnt_cl_recorder_begin_pass(rec)) != PNT_OK) return st;
   pnt_cl_context *ctx = rec->ctx;
   cl_program program;
-  if ((st = pnt_cl_get_program(ctx, program_for(medium->kind), &program)) != PNT_OK)
+  if ((st = pnt_cl_get_program(ctx, program_for(medium), &program)) != PNT_OK)
     return st;
   const size_t local = pnt_cl_local_size(ctx);
   const size_t groups = (n + local - 1) / local;
@@ -285,4 +339,12 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
   free(rng_state);
   free(faces);
   return st;
+}
+
+int pnt_cl_has_nanovdb(void) {
+#ifdef PNT_CL_HAVE_PNANOVDB
+  return pnt_cl_source_pnanovdb[0] != '\0';
+#else
+  return 0;
+#endif
 }

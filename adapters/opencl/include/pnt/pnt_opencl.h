@@ -14,7 +14,8 @@
  *                    bits) and the evaluation/clamp/invalid counts. At the
  *                    pass boundary pnt_cl_recorder_end_pass() reads it back
  *                    and hands it to pnt_grid_end_pass_dense().
- *   pnt_cl_medium    a density uploaded to the device (pnt_cl_tracker.h).
+ *   pnt_cl_medium    a density uploaded to the device: a pnt_medium
+ *                    (pnt_media.h) or a NanoVDB float grid.
  *
  * A pass on the device:
  *   pnt_cl_recorder_begin_pass(rec);            // uploads the majorants
@@ -128,6 +129,19 @@ typedef struct pnt_cl_medium pnt_cl_medium;
  * INVALID_ARGUMENT (NULL, pnt_medium_validate fails), OUT_OF_MEMORY. */
 pnt_status pnt_cl_medium_create(pnt_cl_context *ctx, const pnt_medium *medium,
                                 pnt_cl_medium **out);
+/* Uploads a NanoVDB float grid (a fog volume) as the density: `grid` is
+ * the bytes of one grid as NanoVDB holds it in memory (GridHandle::data(),
+ * `size` = GridHandle::size() or more). On the device PNanoVDB.h reads it;
+ * the density is pnt_vdb_density()'s (adapters/vdb): world -> index with
+ * the grid's float map, trilinear over the 8 voxels, max(0, .).
+ * Errors: INVALID_ARGUMENT (NULL, not a NanoVDB float grid, size too
+ * small), UNSUPPORTED_VERSION (built without PNanoVDB.h), OUT_OF_MEMORY. */
+pnt_status pnt_cl_medium_create_nanovdb(pnt_cl_context *ctx, const void *grid,
+                                        uint64_t size, pnt_cl_medium **out);
+
+/* 1 if this build has the NanoVDB density (PNanoVDB.h was found). */
+int pnt_cl_has_nanovdb(void);
+
 void pnt_cl_medium_destroy(pnt_cl_medium *medium);
 
 /* How to trace: the fields of pnt_tracker that matter on the device. */
