@@ -20,6 +20,7 @@
  *     mu_bar))), and the measured error.
  *
  * Usage: pnt-experiments [--out DIR] [--rays R] [--passes P] [--res N]
+ *                        [--delta-abs A] [--delta-rel R]   (update policy)
  * Writes DIR/relmse.csv, DIR/discovery.csv, DIR/bias.csv and prints tables.
  */
 #define _POSIX_C_SOURCE 199309L /* clock_gettime */
@@ -97,6 +98,9 @@ static void make_rays(const pnt_medium *m, ray *rays, int n, uint64_t seed) {
   }
 }
 
+/* The update policy of every progressive grid (--delta-abs, --delta-rel). */
+static float g_delta_absolute = 0.2f, g_delta_relative = 0.0f;
+
 static pnt_grid *new_grid(unsigned res, float initial) {
   pnt_grid_desc d;
   pnt_grid_desc_init(&d);
@@ -106,7 +110,8 @@ static pnt_grid *new_grid(unsigned res, float initial) {
     d.resolution[k] = res;
   }
   d.initial_majorant = initial;
-  d.delta_absolute = 0.2f;
+  d.delta_absolute = g_delta_absolute;
+  d.delta_relative = g_delta_relative;
   pnt_grid *g = NULL;
   if (pnt_grid_create(&d, &g) != PNT_OK) {
     fprintf(stderr, "pnt_grid_create: %s\n", pnt_last_error_message());
@@ -282,7 +287,7 @@ static FILE *open_csv(const char *dir, const char *name, const char *header) {
 
 static void usage(void) {
   fprintf(stderr, "usage: pnt-experiments [--out DIR] [--rays R] [--passes P (power of 2)] "
-                  "[--res N]\n");
+                  "[--res N] [--delta-abs A (0.2)] [--delta-rel R (0)]\n");
 }
 
 int main(int argc, char **argv) {
@@ -292,6 +297,10 @@ int main(int argc, char **argv) {
     else if (!strcmp(argv[i], "--rays") && i + 1 < argc) cfg.rays = atoi(argv[++i]);
     else if (!strcmp(argv[i], "--passes") && i + 1 < argc) cfg.passes = atoi(argv[++i]);
     else if (!strcmp(argv[i], "--res") && i + 1 < argc) cfg.res = (unsigned)atoi(argv[++i]);
+    else if (!strcmp(argv[i], "--delta-abs") && i + 1 < argc)
+      g_delta_absolute = (float)atof(argv[++i]);
+    else if (!strcmp(argv[i], "--delta-rel") && i + 1 < argc)
+      g_delta_relative = (float)atof(argv[++i]);
     else {
       usage();
       return 2;
@@ -309,9 +318,9 @@ int main(int argc, char **argv) {
                          "medium,method,pass,nonbounding_cells,nonbounding_fraction,"
                          "clamp_rate,evals_per_ray");
   f.bias = open_csv(cfg.out, "bias.csv", "medium,passes,exact_relative_bias,measured_relative_error");
-  printf("pnt-experiments: %d rays x %d passes, %u^3 grid, progressive from 0.01 with delta "
-         "0.2\n",
-         cfg.rays, cfg.passes, cfg.res);
+  printf("pnt-experiments: %d rays x %d passes, %u^3 grid, progressive from 0.01 with "
+         "delta %g + %g x density\n",
+         cfg.rays, cfg.passes, cfg.res, g_delta_absolute, g_delta_relative);
 
   static curve curves[PNT_MEDIA_STANDARD_COUNT][M_COUNT];
   static float voxels[PNT_MEDIA_STANDARD_VOXEL_COUNT];
