@@ -57,8 +57,15 @@ fi
 if want tsan; then
   begin "TSan build + threaded tests"
   export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
-  configure_build build/ci-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPNT_SANITIZE=thread \
-    -DPNT_BUILD_BENCH=OFF
+  # Only the threaded test programs are built (by convention named
+  # *_threaded_tests): nothing else runs in this stage.
+  cmake -S "$root" -B build/ci-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DPNT_SANITIZE=thread -DPNT_BUILD_BENCH=OFF > build/ci-tsan.configure.log 2>&1 ||
+    { cat build/ci-tsan.configure.log; exit 1; }
+  mapfile -t tsan_targets < <(ninja -C build/ci-tsan -t targets all |
+    sed -n 's/^\([A-Za-z0-9_]*_threaded_tests\): phony$/\1/p')
+  echo "threaded test programs: ${tsan_targets[*]}"
+  cmake --build build/ci-tsan -j "$jobs" --target "${tsan_targets[@]}"
   run_ctest build/ci-tsan -L threaded -LE nosan
   end tsan
 fi
