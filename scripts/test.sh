@@ -3,14 +3,16 @@
 #   1. release build (RelWithDebInfo), all tests
 #   2. AddressSanitizer + UndefinedBehaviorSanitizer build, all tests but `nosan`
 #   3. ThreadSanitizer build, the `threaded` tests
+#   2b. Valgrind memcheck of the core unit tests (release binaries)
 #   4. short libFuzzer runs of every fuzz target (scripts/fuzz-short.sh)
-# Usage: scripts/test.sh [stage...]   stages: release asan tsan fuzz (default: all)
+# Usage: scripts/test.sh [stage...]
+#   stages: release valgrind asan tsan fuzz (default: all; valgrind needs release)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 jobs=${PNT_JOBS:-$(nproc)}
 stages=("$@")
-[ ${#stages[@]} -gt 0 ] || stages=(release asan tsan fuzz)
+[ ${#stages[@]} -gt 0 ] || stages=(release valgrind asan tsan fuzz)
 
 scripts/setup.sh
 
@@ -42,6 +44,13 @@ if want release; then
   configure_build build/ci-release -DCMAKE_BUILD_TYPE=RelWithDebInfo
   run_ctest build/ci-release
   end release
+fi
+
+if want valgrind; then
+  begin "Valgrind memcheck of the core unit tests"
+  valgrind --error-exitcode=9 --leak-check=full --errors-for-leak-kinds=definite,indirect \
+    -q build/ci-release/tests/core/pnt_core_tests --gtest_brief=1
+  end valgrind
 fi
 
 if want asan; then
