@@ -1,7 +1,8 @@
 # Tracker and test-media tests: media formulas, the RNG, and the statistical
 # properties of every estimator (unbiasedness, variance law, clamped media,
 # progressive convergence, adaptive ratio tracking's cost x variance).
-add_executable(pnt_trackers_unit_tests test_media.cpp test_rng.cpp test_tracker_api.cpp)
+add_executable(pnt_trackers_unit_tests test_media.cpp test_rng.cpp test_tracker_api.cpp
+  test_probes.cpp)
 target_link_libraries(pnt_trackers_unit_tests PRIVATE pnt_media pnt_trackers GTest::gtest_main)
 target_compile_options(pnt_trackers_unit_tests PRIVATE ${PNT_WARNINGS})
 gtest_discover_tests(pnt_trackers_unit_tests DISCOVERY_MODE PRE_TEST)

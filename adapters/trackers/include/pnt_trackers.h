@@ -138,13 +138,18 @@ typedef enum pnt_majorant_mode {
 
 /* What the tracker calls cost, since the last pnt_tracker_reset_counts. */
 typedef struct pnt_tracker_counts {
-  uint64_t evaluations; /* density callback calls (the paper's cost unit)  */
-  uint64_t exceeded;    /* evaluations with density > segment majorant:
-                           clamped in CLAMPED/PROGRESSIVE, only counted in
-                           FIXED                                           */
-  uint64_t invalid;     /* NaN / negative / infinite densities             */
+  uint64_t evaluations; /* density callback calls (the paper's cost unit),
+                           discovery probes included                       */
+  uint64_t exceeded;    /* estimator evaluations with density > segment
+                           majorant: clamped in CLAMPED/PROGRESSIVE, only
+                           counted in FIXED (probes not included)          */
+  uint64_t invalid;     /* NaN / negative / infinite densities (probes too)*/
   uint64_t segments;    /* majorant segments visited                       */
   uint64_t calls;       /* estimator / free-flight calls                   */
+  uint64_t probes;      /* of `evaluations`: discovery probes (see
+                           pnt_tracker.probe_rate); never in an estimate   */
+  uint64_t probe_exceeded; /* probes above their segment majorant: each one
+                           recorded, so its cell is raised at the pass end */
 } pnt_tracker_counts;
 
 /* One tracker per thread: it holds the thread's recorder and counters.
@@ -166,15 +171,49 @@ typedef struct pnt_tracker {
                                   in (0, 1], default 0.1                    */
   pnt_control_fn control;      /* residual ratio tracking; NULL: mu_bar/2   */
   void *control_user;
+  /* Discovery probes (PROGRESSIVE only). NOT part of the paper's method; off
+   * by default (probe_rate 0). Problem they address: a cell still at the
+   * grid's initial majorant m0 (0.01) gets only m0 x chord tentative points
+   * per crossing ray, so with few rays per pass its excess is found many
+   * passes late and those passes are heavily biased. With probes, every
+   * majorant segment a call visits whose majorant still equals
+   * pnt_grid_get_desc(grid).initial_majorant gets, with probability
+   *     p = min(1, probe_rate / (1 + n)^probe_decay),  n = pnt_grid_pass_count,
+   * one density evaluation at a uniform point of the segment that is only
+   * RECORDED (pnt_recorder_record), never used by the estimate. Its random
+   * numbers come from a stream derived from rng's keys and counter at the
+   * call's start (pnt_tracker_probe_rng), so rng and the estimate are
+   * bit-identical with probes on or off. The pass stays an exact estimator
+   * of the clamped medium of its grid; probes only change later passes'
+   * grids, which depend on earlier passes alone (as with recorded
+   * tentative points). Cost: at most one evaluation per visited initial
+   * segment; none once a cell is raised; with probe_decay > 0 it also
+   * vanishes in cells whose density never exceeds m0 (probe_decay 1: about
+   * probe_rate x ln N probes per crossing over N passes). Counted in
+   * counts.evaluations and counts.probes. */
+  float probe_rate;            /* >= 0, finite; 0 (default): no probes       */
+  float probe_decay;           /* >= 0, finite; default 1                    */
   pnt_tracker_counts counts;   /* accumulated by every call                 */
 } pnt_tracker;
+
+/* The probe stream of a call that starts with `rng` (the ray's stream):
+ *     key0' = H(key0 ^ H(counter ^ 0x2545f491)), key1' = H(key1 ^ key0' ^
+ *     0x68e31da4), counter' = 0   (H = pnt_rng_hash32).
+ * Per probed segment: if p < 1, one float u (probe iff u < p); then one
+ * float v, the probe at t0 + v (t1 - t0) (t0 if that rounds to t1). */
+static inline void pnt_tracker_probe_rng(const pnt_rng *rng, pnt_rng *probe) {
+  probe->key0 = pnt_rng_hash32(rng->key0 ^ pnt_rng_hash32(rng->counter ^ 0x2545f491u));
+  probe->key1 = pnt_rng_hash32(rng->key1 ^ probe->key0 ^ 0x68e31da4u);
+  probe->counter = 0;
+}
 
 /* Defaults as documented above; counts zeroed. */
 PNT_API void pnt_tracker_init(pnt_tracker *tracker, const pnt_grid *grid,
                               pnt_density_fn density, void *density_user);
 
 /* PNT_OK, or INVALID_ARGUMENT (NULL grid/density, bad mode, floor outside
- * (0,1], PROGRESSIVE without recorder) or MISMATCH (recorder of another
+ * (0,1], negative/NaN/Inf probe_rate or probe_decay, PROGRESSIVE without
+ * recorder) or MISMATCH (recorder of another
  * grid), with the message set. Every entry point below checks this. */
 PNT_API pnt_status pnt_tracker_validate(const pnt_tracker *tracker);
 

@@ -29,14 +29,13 @@ pnt_status pnt_sample_free_flight(pnt_tracker *tracker,
   out->t = t_max;
   if (method != PNT_FREE_FLIGHT_DELTA && method != PNT_FREE_FLIGHT_WEIGHTED_DELTA)
     return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown free-flight method");
-  pnt_segment_iterator it;
-  pnt_status st = pnt_tr_begin(tracker, &it, origin, direction, t_min, t_max, rng);
+  pnt_tr_walk walk;
+  pnt_status st = pnt_tr_begin(tracker, &walk, origin, direction, t_min, t_max, rng);
   if (st != PNT_OK) return st;
 
   float w = 1.0f;
   pnt_segment seg;
-  while (pnt_segment_iterator_next(&it, &seg)) {
-    tracker->counts.segments += 1;
+  while (pnt_tr_next_segment(tracker, &walk, &seg)) {
     const float m = seg.majorant;
     float t = seg.t0;
     for (;;) {

@@ -25,6 +25,8 @@ void pnt_tracker_init(pnt_tracker *tracker, const pnt_grid *grid,
   tracker->adaptive_floor = 0.1f;
   tracker->control = NULL;
   tracker->control_user = NULL;
+  tracker->probe_rate = 0.0f;
+  tracker->probe_decay = 1.0f;
 }
 
 pnt_status pnt_tracker_validate(const pnt_tracker *tracker) {
@@ -38,6 +40,10 @@ pnt_status pnt_tracker_validate(const pnt_tracker *tracker) {
     return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
   if (!(tracker->adaptive_floor > 0.0f && tracker->adaptive_floor <= 1.0f))
     return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
+  if (!(tracker->probe_rate >= 0.0f && tracker->probe_rate < INFINITY))
+    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "probe_rate must be finite and >= 0");
+  if (!(tracker->probe_decay >= 0.0f && tracker->probe_decay < INFINITY))
+    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "probe_decay must be finite and >= 0");
   if (tracker->mode == PNT_MAJORANT_PROGRESSIVE) {
     if (!tracker->recorder)
       return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT,
@@ -52,18 +58,49 @@ void pnt_tracker_reset_counts(pnt_tracker *tracker) {
   if (tracker) memset(&tracker->counts, 0, sizeof tracker->counts);
 }
 
-pnt_status pnt_tr_begin(pnt_tracker *tracker, pnt_segment_iterator *it,
+pnt_status pnt_tr_begin(pnt_tracker *tracker, pnt_tr_walk *walk,
                         const float origin[3], const float direction[3],
                         float t_min, float t_max, const pnt_rng *rng) {
   pnt_status st = pnt_tracker_validate(tracker);
   if (st != PNT_OK) return st;
   if (!origin || !direction || !rng)
     return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL ray or rng");
-  st = pnt_segment_iterator_init(it, tracker->grid, origin, direction, t_min, t_max);
+  st = pnt_segment_iterator_init(&walk->it, tracker->grid, origin, direction, t_min, t_max);
   if (st != PNT_OK)
     return pnt_tr_fail(st, "invalid ray (NaN/Inf origin or direction, or bad t range)");
+  walk->origin = origin;
+  walk->direction = direction;
+  walk->probe_probability = 0.0f;
+  walk->initial_majorant = 0.0f;
+  if (tracker->mode == PNT_MAJORANT_PROGRESSIVE && tracker->probe_rate > 0.0f) {
+    pnt_grid_desc desc;
+    pnt_grid_get_desc(tracker->grid, &desc);
+    const double n = (double)pnt_grid_pass_count(tracker->grid);
+    const double p = (double)tracker->probe_rate / pow(1.0 + n, (double)tracker->probe_decay);
+    walk->probe_probability = p < 1.0 ? (float)p : 1.0f;
+    walk->initial_majorant = desc.initial_majorant;
+    pnt_tracker_probe_rng(rng, &walk->probe_rng);
+  }
   tracker->counts.calls += 1;
   return PNT_OK;
+}
+
+void pnt_tr_probe(pnt_tracker *tr, pnt_tr_walk *walk, const pnt_segment *seg) {
+  if (seg->majorant != walk->initial_majorant) return; /* already raised */
+  if (walk->probe_probability < 1.0f &&
+      !(pnt_rng_next_float(&walk->probe_rng) < walk->probe_probability))
+    return;
+  float t = seg->t0 + pnt_rng_next_float(&walk->probe_rng) * (seg->t1 - seg->t0);
+  if (!(t < seg->t1)) t = seg->t0; /* keep the point inside this cell */
+  const float *o = walk->origin, *d = walk->direction;
+  const float p[3] = {o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]};
+  const float raw = tr->density(tr->density_user, p);
+  tr->counts.evaluations += 1;
+  tr->counts.probes += 1;
+  if (!(raw >= 0.0f) || raw == INFINITY) tr->counts.invalid += 1;
+  else if (raw > seg->majorant) tr->counts.probe_exceeded += 1;
+  /* same invalid-value rules as pnt_clamp: NaN/Inf are never recorded */
+  pnt_recorder_record(tr->recorder, seg->cell, raw);
 }
 
 const char *pnt_estimator_name(pnt_transmittance_estimator est) {

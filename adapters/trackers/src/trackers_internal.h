@@ -12,10 +12,35 @@
  * pnt_trackers_last_error). */
 pnt_status pnt_tr_fail(pnt_status status, const char *message);
 
+/* One call's walk along its ray: the segment iterator, the ray, and the
+ * discovery-probe state (pnt_tracker.probe_rate). */
+typedef struct pnt_tr_walk {
+  pnt_segment_iterator it;
+  const float *origin;
+  const float *direction;
+  float probe_probability; /* per initial-majorant segment; 0: no probes */
+  float initial_majorant;  /* the grid's initial majorant                */
+  pnt_rng probe_rng;       /* derived from the ray's stream              */
+} pnt_tr_walk;
+
 /* Validates the tracker and starts the segment walk; PNT_OK or an error. */
-pnt_status pnt_tr_begin(pnt_tracker *tracker, pnt_segment_iterator *it,
+pnt_status pnt_tr_begin(pnt_tracker *tracker, pnt_tr_walk *walk,
                         const float origin[3], const float direction[3],
                         float t_min, float t_max, const pnt_rng *rng);
+
+/* The discovery probe of one segment (see pnt_tracker.probe_rate): maybe
+ * one recorded-only density evaluation; never touches the ray's stream. */
+void pnt_tr_probe(pnt_tracker *tracker, pnt_tr_walk *walk, const pnt_segment *seg);
+
+/* Next majorant segment of the walk (0 when done); counts it and runs its
+ * discovery probe. */
+static inline int pnt_tr_next_segment(pnt_tracker *tracker, pnt_tr_walk *walk,
+                                      pnt_segment *seg) {
+  if (!pnt_segment_iterator_next(&walk->it, seg)) return 0;
+  tracker->counts.segments += 1;
+  if (walk->probe_probability > 0.0f) pnt_tr_probe(tracker, walk, seg);
+  return 1;
+}
 
 /* Exponential step of rate `rate` (> 0): -ln(1 - u) / rate, u in [0,1). */
 static inline float pnt_tr_step(pnt_rng *rng, float rate) {

@@ -4,12 +4,11 @@
 #include "trackers_internal.h"
 
 /* Ratio tracking: rate m, weight *= 1 - mu/m. */
-static float ratio_tracking(pnt_tracker *tr, pnt_segment_iterator *it,
+static float ratio_tracking(pnt_tracker *tr, pnt_tr_walk *walk,
                             const float o[3], const float d[3], pnt_rng *rng) {
   float w = 1.0f;
   pnt_segment seg;
-  while (pnt_segment_iterator_next(it, &seg)) {
-    tr->counts.segments += 1;
+  while (pnt_tr_next_segment(tr, walk, &seg)) {
     const float m = seg.majorant;
     float t = seg.t0;
     for (;;) {
@@ -24,11 +23,10 @@ static float ratio_tracking(pnt_tracker *tr, pnt_segment_iterator *it,
 }
 
 /* Track-length (delta, binary) tracking: 0 at the first real collision. */
-static float track_length(pnt_tracker *tr, pnt_segment_iterator *it,
+static float track_length(pnt_tracker *tr, pnt_tr_walk *walk,
                           const float o[3], const float d[3], pnt_rng *rng) {
   pnt_segment seg;
-  while (pnt_segment_iterator_next(it, &seg)) {
-    tr->counts.segments += 1;
+  while (pnt_tr_next_segment(tr, walk, &seg)) {
     const float m = seg.majorant;
     float t = seg.t0;
     for (;;) {
@@ -53,12 +51,11 @@ static float control_density(const pnt_tracker *tr, const pnt_segment *seg) {
 
 /* Residual ratio tracking: exp(-c L) per segment, rate r = max(m - c, c),
  * weight *= 1 - (mu - c)/r per point. */
-static float residual_ratio(pnt_tracker *tr, pnt_segment_iterator *it,
+static float residual_ratio(pnt_tracker *tr, pnt_tr_walk *walk,
                             const float o[3], const float d[3], pnt_rng *rng) {
   float w = 1.0f;
   pnt_segment seg;
-  while (pnt_segment_iterator_next(it, &seg)) {
-    tr->counts.segments += 1;
+  while (pnt_tr_next_segment(tr, walk, &seg)) {
     const float m = seg.majorant;
     const float c = control_density(tr, &seg);
     const float r = fmaxf(m - c, c);
@@ -81,15 +78,14 @@ static float residual_ratio(pnt_tracker *tr, pnt_segment_iterator *it,
  * W(t) exp(int_0^t mu) is a martingale for any positive lambda and any mu,
  * and the estimator is unbiased also where m changes (segment boundaries)
  * or mu > m (FIXED mode). lambda <= m always, so exp(-(m - lambda) dt) <= 1. */
-static float adaptive_ratio(pnt_tracker *tr, pnt_segment_iterator *it,
+static float adaptive_ratio(pnt_tracker *tr, pnt_tr_walk *walk,
                             const float o[3], const float d[3], pnt_rng *rng) {
   const float f = tr->adaptive_floor;
   float w = 1.0f;
   int have_mu = 0;
   float mu_last = 0.0f;
   pnt_segment seg;
-  while (pnt_segment_iterator_next(it, &seg)) {
-    tr->counts.segments += 1;
+  while (pnt_tr_next_segment(tr, walk, &seg)) {
     const float m = seg.majorant;
     float lambda = have_mu ? fmaxf(m - mu_last, f * m) : m;
     float t = seg.t0;
@@ -123,21 +119,21 @@ pnt_status pnt_estimate_transmittance(pnt_tracker *tracker,
   *estimate = 0.0f;
   if (estimator < PNT_ESTIMATOR_RATIO || estimator > PNT_ESTIMATOR_ADAPTIVE_RATIO)
     return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown transmittance estimator");
-  pnt_segment_iterator it;
-  pnt_status st = pnt_tr_begin(tracker, &it, origin, direction, t_min, t_max, rng);
+  pnt_tr_walk walk;
+  pnt_status st = pnt_tr_begin(tracker, &walk, origin, direction, t_min, t_max, rng);
   if (st != PNT_OK) return st;
   switch (estimator) {
   case PNT_ESTIMATOR_RATIO:
-    *estimate = ratio_tracking(tracker, &it, origin, direction, rng);
+    *estimate = ratio_tracking(tracker, &walk, origin, direction, rng);
     break;
   case PNT_ESTIMATOR_TRACK_LENGTH:
-    *estimate = track_length(tracker, &it, origin, direction, rng);
+    *estimate = track_length(tracker, &walk, origin, direction, rng);
     break;
   case PNT_ESTIMATOR_RESIDUAL_RATIO:
-    *estimate = residual_ratio(tracker, &it, origin, direction, rng);
+    *estimate = residual_ratio(tracker, &walk, origin, direction, rng);
     break;
   case PNT_ESTIMATOR_ADAPTIVE_RATIO:
-    *estimate = adaptive_ratio(tracker, &it, origin, direction, rng);
+    *estimate = adaptive_ratio(tracker, &walk, origin, direction, rng);
     break;
   }
   return PNT_OK;
