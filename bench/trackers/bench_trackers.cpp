@@ -3,7 +3,7 @@
 // dense trilinear grid and the procedural cloud, PROGRESSIVE ratio tracking
 // with a converged grid and with a fresh (0.01) grid; ratios against the
 // scalar tracker measured in the same run, medians of repeats.
-// Usage: pnt-bench-trackers [rays=100000] [repeats=5]
+// Usage: pnt-bench-trackers [rays=100000] [repeats=5] [thin|thick|all]
 // All CPU trackers run on one thread; set POCL_MAX_PTHREAD_COUNT=1 to give
 // PoCL one core too (per-core comparison).
 #include <algorithm>
@@ -80,7 +80,13 @@ int main(int argc, char **argv) {
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 5;
   Rays rays(n_rays);
 
-  // The media: the procedural cloud, and a dense 64^3 trilinear grid of it.
+  // The media: the procedural cloud, and a dense 64^3 trilinear grid of it,
+  // each as it is (thin: ~0.6 density evaluations per ray over ~25 majorant
+  // cells, traversal-bound) and with the density x10 (thick: optical depths
+  // of a few along a ray and several evaluations per ray, what a renderer's
+  // rays in a real cloud see). Optional 3rd argument: "thin", "thick" or
+  // "all" (default).
+  const std::string which = argc > 3 ? argv[3] : "all";
   pnt_medium cloud;
   pnt_media_standard(5, &cloud, nullptr);
   const uint32_t vr = 64;
@@ -91,6 +97,8 @@ int main(int argc, char **argv) {
         const float p[3] = {x / (vr - 1.0f), y / (vr - 1.0f), z / (vr - 1.0f)};
         voxels[x + vr * (y + vr * z)] = pnt_medium_density(&cloud, p);
       }
+  std::vector<float> voxels10(voxels);
+  for (float &v : voxels10) v *= 10.0f;
   pnt_medium dense;
   std::memset(&dense, 0, sizeof dense);
   dense.kind = PNT_MEDIUM_VOXELS;
@@ -100,8 +108,24 @@ int main(int argc, char **argv) {
     dense.voxel_res[k] = vr;
   }
   dense.voxels = voxels.data();
-  const pnt_medium *media[2] = {&dense, &cloud};
-  const char *media_names[2] = {"dense 64^3", "cloud"};
+  pnt_medium dense10 = dense;
+  dense10.voxels = voxels10.data();
+  pnt_medium cloud10 = cloud;
+  cloud10.cloud_scale *= 10.0f;
+  struct Scene {
+    const char *name;
+    const pnt_medium *medium;
+    float scale;
+  };
+  std::vector<Scene> scenes;
+  if (which != "thick") {
+    scenes.push_back({"dense 64^3", &dense, 1.0f});
+    scenes.push_back({"cloud", &cloud, 1.0f});
+  }
+  if (which != "thin") {
+    scenes.push_back({"dense x10", &dense10, 10.0f});
+    scenes.push_back({"cloud x10", &cloud10, 10.0f});
+  }
 
   std::vector<std::string> simd_targets;
   {
@@ -130,8 +154,8 @@ int main(int argc, char **argv) {
   std::printf("\n%-11s %-9s %-13s %12s %12s %9s %9s %11s\n", "medium", "grid", "tracker",
               "Mevals/s", "Mrays/s", "evals/ray", "x scalar", "(rays/s x)");
 
-  for (int mi = 0; mi < 2; ++mi) {
-    const pnt_medium *med = media[mi];
+  for (const Scene &scene : scenes) {
+    const pnt_medium *med = scene.medium;
     // A converged grid: start from the maxima of the 64^3 nodes touching
     // each cell + delta (exact for the dense grid, an estimate for the
     // cloud), then progressive passes (SIMD) until clamps are rare.
@@ -142,7 +166,7 @@ int main(int argc, char **argv) {
       for (uint32_t z = 0; z < vr; ++z)
         for (uint32_t y = 0; y < vr; ++y)
           for (uint32_t x = 0; x < vr; ++x) {
-            const float v = voxels[x + vr * (y + vr * z)] + 0.2f;
+            const float v = scene.scale * voxels[x + vr * (y + vr * z)] + 0.2f;
             const uint32_t node[3] = {x, y, z};
             uint32_t lo[3], hi[3];
             for (int k = 0; k < 3; ++k) {
@@ -262,7 +286,7 @@ int main(int argc, char **argv) {
       for (const auto &row : rows) {
         const double eps = row.second.evaluations / row.second.seconds;
         const double rps = n_rays / row.second.seconds;
-        std::printf("%-11s %-9s %-13s %12.2f %12.3f %9.1f %9.2f %11.2f\n", media_names[mi],
+        std::printf("%-11s %-9s %-13s %12.2f %12.3f %9.1f %9.2f %11.2f\n", scene.name,
                     fresh ? "fresh" : "converged", row.first.c_str(), eps * 1e-6, rps * 1e-6,
                     (double)row.second.evaluations / n_rays, eps / base_eps, rps / base_rps);
       }

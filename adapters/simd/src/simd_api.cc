@@ -26,23 +26,26 @@ pnt_status Fail(pnt_status status, const char *message) {
 
 // Face positions per axis, float, from the same formula as pnt's DDA.
 struct FaceTable {
-  std::vector<float> faces[3];
+  std::vector<float> all; // x faces, then y, then z
 };
 
 void BuildView(const pnt_grid *grid, GridView *view, FaceTable *table) {
   pnt_grid_desc d;
   pnt_grid_get_desc(grid, &d);
+  table->all.clear();
+  table->all.reserve(d.resolution[0] + d.resolution[1] + d.resolution[2] + 3u);
   for (int a = 0; a < 3; ++a) {
     view->box_min[a] = d.box_min[a];
     view->box_max[a] = d.box_max[a];
     view->res[a] = (int32_t)d.resolution[a];
-    table->faces[a].resize(d.resolution[a] + 1u);
+    view->face_offset[a] = (int32_t)table->all.size();
     const double lo = d.box_min[a], hi = d.box_max[a];
     for (uint32_t i = 0; i <= d.resolution[a]; ++i)
-      table->faces[a][i] = (float)(i == 0 ? lo : i >= d.resolution[a]
-                                     ? hi : lo + (hi - lo) * ((double)i / (double)d.resolution[a]));
-    view->faces[a] = table->faces[a].data();
+      table->all.push_back((float)(i == 0 ? lo : i >= d.resolution[a]
+                                     ? hi : lo + (hi - lo) * ((double)i / (double)d.resolution[a])));
   }
+  view->all_faces = table->all.data();
+  for (int a = 0; a < 3; ++a) view->faces[a] = view->all_faces + view->face_offset[a];
   view->majorants = pnt_grid_majorants(grid);
   view->cell_count = pnt_grid_cell_count(grid);
 }
@@ -56,6 +59,22 @@ void GradientMasks(Job *job) {
       if (pnt_media_gradients[h][k] < 0.0f) job->grad_neg[k] |= (uint16_t)(1u << h);
     }
   }
+}
+
+// pnt_medium_validate scans every voxel value of a VOXELS medium (262k for
+// a 64^3 grid): far too slow for every packet a renderer traces. The last
+// medium that passed is remembered per thread (its struct bytes); the same
+// struct again is not re-scanned. Voxel values changed in place afterwards
+// are still safe: the kernels treat NaN/negative/Inf densities like the
+// scalar tracker (0 / majorant, counted invalid).
+bool MediumIsValid(const pnt_medium *m) {
+  thread_local pnt_medium last;
+  thread_local bool have_last = false;
+  if (have_last && std::memcmp(&last, m, sizeof last) == 0) return true;
+  if (pnt_medium_validate(m) != PNT_OK) return false;
+  std::memcpy(&last, m, sizeof last);
+  have_last = true;
+  return true;
 }
 
 // A NanoVDB float grid in memory: aligned, the magic number, float values.
@@ -93,7 +112,7 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
   if (tr->nanovdb_grid) {
     pnt_status st = CheckNanoVdb(tr->nanovdb_grid);
     if (st != PNT_OK) return st;
-  } else if (pnt_medium_validate(tr->medium) != PNT_OK) {
+  } else if (!MediumIsValid(tr->medium)) {
     return Fail(PNT_ERROR_INVALID_ARGUMENT, pnt_media_last_error());
   }
   if (tr->mode != PNT_MAJORANT_FIXED && tr->mode != PNT_MAJORANT_CLAMPED &&

@@ -17,6 +17,8 @@ struct GridView {
   const float *majorants;
   uint32_t cell_count;
   const float *faces[3]; // res[a] + 1 face positions per axis (float)
+  const float *all_faces; // the three tables back to back
+  int32_t face_offset[3]; // where each axis' table starts in all_faces
 };
 
 enum Task { kTransmittance = 0, kFreeFlight = 1 };

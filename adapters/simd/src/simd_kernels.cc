@@ -397,6 +397,11 @@ struct Runner {
     const MF moves = hn::AndNot(ends, want);
     const MF axis[3] = {ax0, ax1, ax2};
     MF out = ends;
+    // Each lane moves along one axis: one gather of its next face position
+    // from the concatenated face table (x, y, z faces), not one per axis.
+    VI face_index = hn::Zero(di);
+    VF o_sel = hn::Zero(df), inv_sel = hn::Zero(df);
+    const VF o_axis[3] = {hn::Load(df, s.ox), hn::Load(df, s.oy), hn::Load(df, s.oz)};
     for (int a = 0; a < 3; ++a) {
       const MF ma = hn::And(moves, axis[a]);
       const auto mai = hn::RebindMask(di, ma);
@@ -405,16 +410,20 @@ struct Runner {
       const MF outside = hn::RebindMask(df, hn::Or(hn::Lt(c[a], hn::Zero(di)),
                                                    hn::Gt(c[a], hn::Set(di, job.grid.res[a] - 1))));
       out = hn::Or(out, hn::And(ma, outside));
-      // Next crossing on this axis from the absolute face position.
       const VI face = hn::IfThenElse(hn::Gt(st, hn::Zero(di)), hn::Add(c[a], hn::Set(di, 1)), c[a]);
       const VI safe_face = hn::Min(hn::Max(face, hn::Zero(di)), hn::Set(di, job.grid.res[a]));
-      const VF fp = hn::GatherIndex(df, job.grid.faces[a], safe_face);
-      const VF o = hn::Load(df, a == 0 ? s.ox : a == 1 ? s.oy : s.oz);
-      const VF nt = hn::Mul(hn::Sub(fp, o), hn::Load(df, s.inv[a]));
-      const VF old = a == 0 ? nt0 : a == 1 ? nt1 : nt2;
-      hn::Store(hn::IfThenElse(ma, nt, old), df, s.next_t[a]);
+      face_index = hn::IfThenElse(mai, hn::Add(safe_face, hn::Set(di, job.grid.face_offset[a])),
+                                  face_index);
+      o_sel = hn::IfThenElse(ma, o_axis[a], o_sel);
+      inv_sel = hn::IfThenElse(ma, hn::Load(df, s.inv[a]), inv_sel);
       hn::Store(c[a], di, s.cell[a]);
     }
+    // Next crossing on the moved axis from the absolute face position.
+    const VF fp = hn::GatherIndex(df, job.grid.all_faces, face_index);
+    const VF nt = hn::Mul(hn::Sub(fp, o_sel), inv_sel);
+    const VF old_nt[3] = {nt0, nt1, nt2};
+    for (int a = 0; a < 3; ++a)
+      hn::Store(hn::IfThenElse(hn::And(moves, axis[a]), nt, old_nt[a]), df, s.next_t[a]);
     hn::Store(hn::IfThenElse(want, hn::Max(t_dda, t_next), t_dda), df, s.t_dda);
     const VI done = hn::Load(di, s.dda_done);
     hn::Store(hn::Or(done, hn::VecFromMask(di, hn::RebindMask(di, out))), di, s.dda_done);
@@ -457,148 +466,170 @@ struct Runner {
     }
   }
 
+  // The density at the tentative points s.t of the lanes in `hit`: clamp,
+  // record, update the estimator; lanes whose ray is settled finish.
+  template <int kKind>
+  HWY_INLINE void Evaluate(DF df, MF hit) {
+    const DI di;
+    const pnt_transmittance_estimator est = job.estimator;
+    const bool free_flight = job.task == kFreeFlight;
+    const bool can_stop = !free_flight && est != PNT_ESTIMATOR_TRACK_LENGTH && !job.walk_on;
+    alignas(64) int32_t flags[kMaxLanes];
+    const VF m = hn::Load(df, s.maj);
+    const VF next = hn::Load(df, s.t);
+    VF w = hn::Load(df, s.w);
+    const VF px = hn::Add(hn::Load(df, s.ox), hn::Mul(next, hn::Load(df, s.dx)));
+    const VF py = hn::Add(hn::Load(df, s.oy), hn::Mul(next, hn::Load(df, s.dy)));
+    const VF pz = hn::Add(hn::Load(df, s.oz), hn::Mul(next, hn::Load(df, s.dz)));
+    VF raw;
+    if constexpr (kKind == kNanoVdb) {
+#ifdef PNT_SIMD_HAVE_NANOVDB
+      raw = NanoDensity(df, *static_cast<const nanovdb::NanoGrid<float> *>(job.nanovdb),
+                        nano_acc, lanes, hit, px, py, pz);
+#else
+      raw = hn::Zero(df);
+#endif
+    } else {
+      raw = Density<kKind>(df, job, px, py, pz);
+    }
+    // Sanitise like pnt_tr_density: NaN/negative -> 0, +Inf -> majorant.
+    const MF nonneg = hn::Ge(raw, hn::Zero(df)); // false for NaN
+    const MF is_inf = hn::Eq(raw, hn::Set(df, INFINITY));
+    const MF bad = hn::And(hit, hn::Or(hn::Not(nonneg), is_inf));
+    VF value = hn::IfThenElseZero(nonneg, raw);
+    value = hn::IfThenElse(is_inf, m, value);
+    const MF exc = hn::And(hit, hn::Gt(value, m));
+    const size_t n_hit = hn::CountTrue(df, hit);
+    evaluations += n_hit;
+    const bool any_odd = !hn::AllFalse(df, hn::Or(exc, bad));
+    size_t n_exc = 0;
+    if (any_odd) {
+      n_exc = hn::CountTrue(df, exc);
+      exceeded += n_exc;
+      invalid += hn::CountTrue(df, bad);
+    }
+    VF mu = value;
+    if (job.mode != PNT_MAJORANT_FIXED) mu = hn::Min(value, m);
+    if (job.mode == PNT_MAJORANT_PROGRESSIVE && any_odd) {
+      // Rare: hand the raw densities of exceeded/invalid lanes to the
+      // recorder, which keeps the per-cell maximum (and counts invalid).
+      alignas(64) float raw_a[kMaxLanes];
+      hn::Store(raw, df, raw_a);
+      hn::Store(hn::VecFromMask(di, hn::RebindMask(di, hn::Or(exc, bad))), di, flags);
+      for (size_t i = 0; i < lanes; ++i)
+        if (flags[i]) pnt_recorder_record(job.recorder, (uint32_t)s.seg_cell[i], raw_a[i]);
+      clamps += n_exc;
+    }
+    // Estimator updates for the lanes that hit a tentative point.
+    MF stop = hn::FirstN(df, 0); // all false
+    if (free_flight || est == PNT_ESTIMATOR_TRACK_LENGTH) {
+      const VF u2 = NextFloat(df, hit, s.key0, s.key1, s.counter);
+      const MF real = hn::And(hit, hn::Lt(hn::Mul(u2, m), mu));
+      if (free_flight) {
+        if (!hn::AllFalse(df, real)) {
+          alignas(64) float mu_a[kMaxLanes], t_a[kMaxLanes];
+          alignas(64) int32_t exc_a[kMaxLanes];
+          hn::Store(mu, df, mu_a);
+          hn::Store(next, df, t_a);
+          hn::Store(hn::VecFromMask(di, hn::RebindMask(di, exc)), di, exc_a);
+          hn::Store(hn::VecFromMask(di, hn::RebindMask(di, real)), di, flags);
+          for (size_t i = 0; i < lanes; ++i) {
+            if (!flags[i]) continue;
+            pnt_collision &c = job.collisions[s.ray[i]];
+            c.collided = 1;
+            c.clamped = exc_a[i] != 0;
+            c.t = t_a[i];
+            c.point[0] = s.ox[i] + t_a[i] * s.dx[i];
+            c.point[1] = s.oy[i] + t_a[i] * s.dy[i];
+            c.point[2] = s.oz[i] + t_a[i] * s.dz[i];
+            c.weight = 1.0f;
+            c.density = mu_a[i];
+            c.majorant = s.maj[i];
+            c.cell = (uint32_t)s.seg_cell[i];
+          }
+        }
+      } else {
+        w = hn::IfThenElseZero(hn::Not(real), w);
+      }
+      stop = real;
+    } else if (est == PNT_ESTIMATOR_RATIO) {
+      w = hn::IfThenElse(hit, hn::Mul(w, hn::Sub(hn::Set(df, 1.0f), hn::Div(mu, m))), w);
+    } else if (est == PNT_ESTIMATOR_RESIDUAL_RATIO) {
+      const VF c = hn::Mul(hn::Set(df, 0.5f), m);
+      const VF r = hn::Max(hn::Sub(m, c), c);
+      w = hn::IfThenElse(hit, hn::Mul(w, hn::Sub(hn::Set(df, 1.0f), hn::Div(hn::Sub(mu, c), r))), w);
+    } else { // adaptive ratio
+      const VF f = hn::Set(df, job.adaptive_floor);
+      const VF lambda = hn::Load(df, s.lambda);
+      w = hn::IfThenElse(hit, hn::Mul(w, hn::Div(hn::Sub(m, mu), lambda)), w);
+      hn::Store(hn::IfThenElse(hit, mu, hn::Load(df, s.mu_last)), df, s.mu_last);
+      hn::Store(hn::IfThenElse(hn::RebindMask(di, hit), hn::Set(di, 1), hn::Load(di, s.have_mu)), di, s.have_mu);
+      hn::Store(hn::IfThenElse(hit, hn::Max(hn::Sub(m, mu), hn::Mul(f, m)), lambda), df, s.lambda);
+    }
+    if (can_stop) stop = hn::And(hit, hn::Eq(w, hn::Zero(df)));
+    hn::Store(w, df, s.w);
+    if (!hn::AllFalse(df, stop)) {
+      hn::Store(hn::VecFromMask(di, hn::RebindMask(di, stop)), di, flags);
+      for (size_t i = 0; i < lanes; ++i)
+        if (flags[i]) Finish(i);
+    }
+  }
+
+  // The main loop. Every iteration each active lane draws one exponential
+  // step in its segment; a lane whose step stays inside has a tentative
+  // point, one whose step leaves walks the DDA before its next draw. Cheap
+  // densities (a few loads) are evaluated in the same iteration for every
+  // lane with a point, so a lane does useful work in every iteration.
+  // Expensive ones (noise, exp, sin) wait (pending) until 3/4 of the active
+  // lanes have a point, so they run on nearly full vectors.
   template <int kKind>
   void Run() {
     const DF df;
     const DI di;
     for (size_t i = 0; i < lanes; ++i) Load(i);
-    const VF f = hn::Set(df, job.adaptive_floor);
     const pnt_transmittance_estimator est = job.estimator;
     const bool free_flight = job.task == kFreeFlight;
-    const bool ratio_like = !free_flight && est != PNT_ESTIMATOR_TRACK_LENGTH;
-    const bool can_stop = ratio_like && !job.walk_on;
-    alignas(64) int32_t flags[kMaxLanes];
+    constexpr bool kExpensive = kKind == PNT_MEDIUM_CLOUD || kKind == PNT_MEDIUM_GAUSSIANS ||
+                                kKind == PNT_MEDIUM_SINE;
     for (;;) {
       EnsureSegments(df);
       const MF active = hn::RebindMask(df, hn::Gt(hn::Load(di, s.ray), hn::Set(di, -1)));
       if (hn::AllFalse(df, active)) break;
-      // Lanes with a tentative point wait (pending) until most lanes have
-      // one, so the (expensive) density runs on nearly full vectors.
-      const MF pend = hn::RebindMask(df, hn::Ne(hn::Load(di, s.pending), hn::Zero(di)));
-      const MF stepping = hn::AndNot(pend, active);
-      const size_t n_active = hn::CountTrue(df, active), n_pend = hn::CountTrue(df, pend);
+      MF stepping = active;
+      if constexpr (kExpensive) {
+        const MF pend = hn::RebindMask(df, hn::Ne(hn::Load(di, s.pending), hn::Zero(di)));
+        stepping = hn::AndNot(pend, active);
+        const size_t n_active = hn::CountTrue(df, active), n_pend = hn::CountTrue(df, pend);
+        if (n_pend > 0 && (4 * n_pend >= 3 * n_active || hn::AllFalse(df, stepping))) {
+          hn::Store(hn::Zero(di), di, s.pending);
+          Evaluate<kKind>(df, pend);
+          continue;
+        }
+      }
       const VF m = hn::Load(df, s.maj);
       VF rate = m;
       if (!free_flight && est == PNT_ESTIMATOR_ADAPTIVE_RATIO) rate = hn::Load(df, s.lambda);
       if (!free_flight && est == PNT_ESTIMATOR_RESIDUAL_RATIO) rate = hn::Mul(hn::Set(df, 0.5f), m);
-      // Cheap densities (a few gathers) run as soon as any lane waits.
-      constexpr bool kExpensive = kKind == PNT_MEDIUM_CLOUD || kKind == PNT_MEDIUM_GAUSSIANS ||
-                                  kKind == PNT_MEDIUM_SINE;
-      if (!(n_pend > 0 && (!kExpensive || 4 * n_pend >= 3 * n_active ||
-                           hn::AllFalse(df, stepping)))) {
-        const VF u = NextFloat(df, stepping, s.key0, s.key1, s.counter);
-        const VF dt = hn::Div(hn::Neg(hn::Log(df, hn::Sub(hn::Set(df, 1.0f), u))), rate);
-        const VF t = hn::Load(df, s.t);
-        const VF next = Advance(df, t, dt);
-        const VF t1 = hn::Load(df, s.seg_t1);
-        const MF hit = hn::And(stepping, hn::Lt(next, t1));
-        const MF leave = hn::AndNot(hit, stepping);
-        if (!free_flight && est == PNT_ESTIMATOR_ADAPTIVE_RATIO) {
-          const VF w = hn::Load(df, s.w);
-          const VF end = hn::IfThenElse(hit, next, t1);
-          const VF factor = hn::Exp(df, hn::Neg(hn::Mul(hn::Sub(m, rate), hn::Sub(end, t))));
-          hn::Store(hn::IfThenElse(stepping, hn::Mul(w, factor), w), df, s.w);
-        }
-        // Lanes that left their segment walk the DDA next.
-        hn::Store(hn::Or(hn::Load(di, s.need_seg), hn::VecFromMask(di, hn::RebindMask(di, leave))), di, s.need_seg);
-        hn::Store(hn::IfThenElse(hit, next, t), df, s.t);
+      const VF u = NextFloat(df, stepping, s.key0, s.key1, s.counter);
+      const VF dt = hn::Div(hn::Neg(hn::Log(df, hn::Sub(hn::Set(df, 1.0f), u))), rate);
+      const VF t = hn::Load(df, s.t);
+      const VF next = Advance(df, t, dt);
+      const VF t1 = hn::Load(df, s.seg_t1);
+      const MF hit = hn::And(stepping, hn::Lt(next, t1));
+      const MF leave = hn::AndNot(hit, stepping);
+      if (!free_flight && est == PNT_ESTIMATOR_ADAPTIVE_RATIO) {
+        const VF w = hn::Load(df, s.w);
+        const VF end = hn::IfThenElse(hit, next, t1);
+        const VF factor = hn::Exp(df, hn::Neg(hn::Mul(hn::Sub(m, rate), hn::Sub(end, t))));
+        hn::Store(hn::IfThenElse(stepping, hn::Mul(w, factor), w), df, s.w);
+      }
+      // Lanes that left their segment walk the DDA next.
+      hn::Store(hn::Or(hn::Load(di, s.need_seg), hn::VecFromMask(di, hn::RebindMask(di, leave))), di, s.need_seg);
+      hn::Store(hn::IfThenElse(hit, next, t), df, s.t);
+      if constexpr (kExpensive) {
         hn::Store(hn::Or(hn::Load(di, s.pending), hn::VecFromMask(di, hn::RebindMask(di, hit))), di, s.pending);
-        continue;
-      }
-      // Evaluate the density for every pending lane at once.
-      const MF hit = pend;
-      hn::Store(hn::Zero(di), di, s.pending);
-      const VF next = hn::Load(df, s.t);
-      VF w = hn::Load(df, s.w);
-      const VF px = hn::Add(hn::Load(df, s.ox), hn::Mul(next, hn::Load(df, s.dx)));
-      const VF py = hn::Add(hn::Load(df, s.oy), hn::Mul(next, hn::Load(df, s.dy)));
-      const VF pz = hn::Add(hn::Load(df, s.oz), hn::Mul(next, hn::Load(df, s.dz)));
-      VF raw;
-      if constexpr (kKind == kNanoVdb) {
-#ifdef PNT_SIMD_HAVE_NANOVDB
-        raw = NanoDensity(df, *static_cast<const nanovdb::NanoGrid<float> *>(job.nanovdb),
-                          nano_acc, lanes, hit, px, py, pz);
-#else
-        raw = hn::Zero(df);
-#endif
       } else {
-        raw = Density<kKind>(df, job, px, py, pz);
-      }
-      // Sanitise like pnt_tr_density: NaN/negative -> 0, +Inf -> majorant.
-      const MF nonneg = hn::Ge(raw, hn::Zero(df)); // false for NaN
-      const MF is_inf = hn::Eq(raw, hn::Set(df, INFINITY));
-      const MF bad = hn::And(hit, hn::Or(hn::Not(nonneg), is_inf));
-      VF value = hn::IfThenElseZero(nonneg, raw);
-      value = hn::IfThenElse(is_inf, m, value);
-      const MF exc = hn::And(hit, hn::Gt(value, m));
-      const size_t n_hit = hn::CountTrue(df, hit), n_exc = hn::CountTrue(df, exc);
-      evaluations += n_hit;
-      exceeded += n_exc;
-      const size_t n_bad = hn::CountTrue(df, bad);
-      invalid += n_bad;
-      VF mu = value;
-      if (job.mode != PNT_MAJORANT_FIXED) mu = hn::Min(value, m);
-      if (job.mode == PNT_MAJORANT_PROGRESSIVE && (n_exc | n_bad)) {
-        // Rare: hand the raw densities of exceeded/invalid lanes to the
-        // recorder, which keeps the per-cell maximum (and counts invalid).
-        alignas(64) float raw_a[kMaxLanes];
-        hn::Store(raw, df, raw_a);
-        hn::Store(hn::VecFromMask(di, hn::RebindMask(di, hn::Or(exc, bad))), di, flags);
-        for (size_t i = 0; i < lanes; ++i)
-          if (flags[i]) pnt_recorder_record(job.recorder, (uint32_t)s.seg_cell[i], raw_a[i]);
-        clamps += n_exc;
-      }
-      // Estimator updates for the lanes that hit a tentative point.
-      MF stop = hn::FirstN(df, 0); // all false
-      if (free_flight || est == PNT_ESTIMATOR_TRACK_LENGTH) {
-        const VF u2 = NextFloat(df, hit, s.key0, s.key1, s.counter);
-        const MF real = hn::And(hit, hn::Lt(hn::Mul(u2, m), mu));
-        if (free_flight) {
-          if (!hn::AllFalse(df, real)) {
-            alignas(64) float mu_a[kMaxLanes], t_a[kMaxLanes];
-            alignas(64) int32_t exc_a[kMaxLanes];
-            hn::Store(mu, df, mu_a);
-            hn::Store(next, df, t_a);
-            hn::Store(hn::VecFromMask(di, hn::RebindMask(di, exc)), di, exc_a);
-            hn::Store(hn::VecFromMask(di, hn::RebindMask(di, real)), di, flags);
-            for (size_t i = 0; i < lanes; ++i) {
-              if (!flags[i]) continue;
-              pnt_collision &c = job.collisions[s.ray[i]];
-              c.collided = 1;
-              c.clamped = exc_a[i] != 0;
-              c.t = t_a[i];
-              c.point[0] = s.ox[i] + t_a[i] * s.dx[i];
-              c.point[1] = s.oy[i] + t_a[i] * s.dy[i];
-              c.point[2] = s.oz[i] + t_a[i] * s.dz[i];
-              c.weight = 1.0f;
-              c.density = mu_a[i];
-              c.majorant = s.maj[i];
-              c.cell = (uint32_t)s.seg_cell[i];
-            }
-          }
-        } else {
-          w = hn::IfThenElseZero(hn::Not(real), w);
-        }
-        stop = real;
-      } else if (est == PNT_ESTIMATOR_RATIO) {
-        w = hn::IfThenElse(hit, hn::Mul(w, hn::Sub(hn::Set(df, 1.0f), hn::Div(mu, m))), w);
-      } else if (est == PNT_ESTIMATOR_RESIDUAL_RATIO) {
-        const VF c = hn::Mul(hn::Set(df, 0.5f), m);
-        const VF r = hn::Max(hn::Sub(m, c), c);
-        w = hn::IfThenElse(hit, hn::Mul(w, hn::Sub(hn::Set(df, 1.0f), hn::Div(hn::Sub(mu, c), r))), w);
-      } else { // adaptive ratio
-        const VF lambda = rate;
-        w = hn::IfThenElse(hit, hn::Mul(w, hn::Div(hn::Sub(m, mu), lambda)), w);
-        hn::Store(hn::IfThenElse(hit, mu, hn::Load(df, s.mu_last)), df, s.mu_last);
-        hn::Store(hn::IfThenElse(hn::RebindMask(di, hit), hn::Set(di, 1), hn::Load(di, s.have_mu)), di, s.have_mu);
-        hn::Store(hn::IfThenElse(hit, hn::Max(hn::Sub(m, mu), hn::Mul(f, m)), lambda), df, s.lambda);
-      }
-      if (can_stop) stop = hn::And(hit, hn::Eq(w, hn::Zero(df)));
-      hn::Store(w, df, s.w);
-      if (!hn::AllFalse(df, stop)) {
-        hn::Store(hn::VecFromMask(di, hn::RebindMask(di, stop)), di, flags);
-        for (size_t i = 0; i < lanes; ++i)
-          if (flags[i]) Finish(i);
+        if (!hn::AllFalse(df, hit)) Evaluate<kKind>(df, hit);
       }
     }
   }
