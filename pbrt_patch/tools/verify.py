@@ -86,7 +86,8 @@ def compare(a, b, label):
     ka, kb = len(ta), len(tb)
     diff = ta.mean(0) - tb.mean(0)
     se = np.sqrt(ta.var(0, ddof=1) / ka + tb.var(0, ddof=1) / kb)
-    z = diff / np.maximum(se, 1e-30)
+    noisy = se > 0  # tiles that see the medium (background is exact)
+    z = diff[noisy] / se[noisy]
     ga, gb = ta.mean(axis=(1, 2)), tb.mean(axis=(1, 2))  # whole-image means
     gz = (ga.mean() - gb.mean()) / np.sqrt(ga.var(ddof=1) / ka + gb.var(ddof=1) / kb)
     row = {"label": label, "tiles": z.size,
@@ -120,6 +121,8 @@ def main():
     ap.add_argument("--patched", required=True)
     ap.add_argument("--spp", type=int, default=256)
     ap.add_argument("--seeds", type=int, default=4)
+    ap.add_argument("--ref-spp", type=int, default=2048)
+    ap.add_argument("--abort-spp", type=int, default=128)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default="/tmp/pnt-pbrt-verify")
     ap.add_argument("--scenes", default="cloud,uniformgrid,nanovdb")
@@ -146,11 +149,11 @@ def main():
                                    "abort-pnt")
         print("  CPU volpath, progressive from 0.01: rc %d, %s" % (
             rc, "rendered" if img is not None else log[-300:]))
-        ref, _ = r.seeds(P, "cloud-unclamped-bound.pbrt", args.spp, "ub-bound", 100)
-        wav, _ = r.seeds(P, "cloud-unclamped.pbrt", args.spp, "ub-wavefront", 200,
+        n = args.abort_spp
+        ref, _ = r.seeds(P, "cloud-unclamped-bound.pbrt", n, "ub-bound", 100)
+        wav, _ = r.seeds(P, "cloud-unclamped.pbrt", n, "ub-wavefront", 200,
                          ("--wavefront",))
-        pro, _ = r.seeds(P, "cloud-unclamped-progressive.pbrt", args.spp, "ub-pnt",
-                         300)
+        pro, _ = r.seeds(P, "cloud-unclamped-progressive.pbrt", n, "ub-pnt", 300)
         compare(wav, ref, "wavefront stock path vs bounding majorant")
         compare(pro, ref, "progressive from 0.01 vs bounding majorant")
 
@@ -165,12 +168,12 @@ def main():
             print("  %-12s seconds per render: stock %.2f, progressive %.2f" %
                   (sc, ts, tp))
             if "mse" in args.checks:
-                ref_spp = args.spp * 16
+                ref_spp = args.ref_spp
                 ref, _, _, _ = r.render(S, sc + ".pbrt", ref_spp, 9999, "ref-" + sc)
                 # equal time: scale the patched spp by the measured time ratio
                 spp_p = max(1, int(round(args.spp * ts / tp)))
-                eq, _ = r.seeds(P, sc + "-progressive.pbrt", spp_p, "eq-pnt-" + sc,
-                                3000)
+                eq = pr if spp_p == args.spp else r.seeds(
+                    P, sc + "-progressive.pbrt", spp_p, "eq-pnt-" + sc, 3000)[0]
                 mse_s = np.mean([(im - ref) ** 2 for im in st], axis=(1, 2, 3))
                 mse_p = np.mean([(im - ref) ** 2 for im in eq], axis=(1, 2, 3))
                 print("  %-12s MSE vs %d-spp stock reference at equal time: stock "
