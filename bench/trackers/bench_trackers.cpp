@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <functional>
 #include <sstream>
 #include <string>
@@ -49,7 +50,8 @@ struct Rays {
 };
 
 struct Result {
-  double seconds;
+  double seconds;     // median process CPU time (all threads, PoCL's too)
+  double wall;        // median wall-clock time
   uint64_t evaluations;
 };
 
@@ -66,6 +68,15 @@ pnt_grid *MakeGrid(float initial) {
   pnt_grid *g = nullptr;
   pnt_grid_create(&d, &g);
   return g;
+}
+
+// Process CPU time: on a shared, loaded machine far steadier than the wall
+// clock (other processes' time slices do not count); it includes PoCL's
+// worker threads, so CPU trackers and OpenCL are compared by CPU cost.
+double CpuNow() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 double Now() {
@@ -151,8 +162,9 @@ int main(int argc, char **argv) {
   if (cl) std::printf("OpenCL device: %s (%s)\n", pnt_cl_context_device_name(cl),
                       pnt_cl_context_platform_name(cl));
 #endif
-  std::printf("\n%-11s %-9s %-13s %12s %12s %9s %9s %11s\n", "medium", "grid", "tracker",
-              "Mevals/s", "Mrays/s", "evals/ray", "x scalar", "(rays/s x)");
+  std::printf("(times: process CPU time; 'wall x' = the same ratio in wall-clock time)\n");
+  std::printf("\n%-11s %-9s %-13s %12s %12s %9s %9s %9s\n", "medium", "grid", "tracker",
+              "Mevals/s", "Mrays/s", "evals/ray", "x scalar", "wall x");
 
   for (const Scene &scene : scenes) {
     const pnt_medium *med = scene.medium;
@@ -208,7 +220,7 @@ int main(int argc, char **argv) {
       // Runs one pass with `trace` on a grid (a copy of the converged one,
       // or a fresh 0.01 grid), returns time and evaluations of the trace.
       auto measure = [&](const std::function<uint64_t(pnt_grid *, pnt_recorder *)> &trace) {
-        std::vector<double> secs;
+        std::vector<double> secs, walls;
         uint64_t evals = 0;
         for (int r = 0; r < repeats; ++r) {
           pnt_grid *g = MakeGrid(0.01f);
@@ -216,13 +228,14 @@ int main(int argc, char **argv) {
           pnt_recorder *rec;
           pnt_recorder_create(g, &rec);
           rays.Reseed((uint32_t)r);
-          const double t0 = Now();
+          const double t0 = CpuNow(), w0 = Now();
           evals = trace(g, rec);
-          secs.push_back(Now() - t0);
+          secs.push_back(CpuNow() - t0);
+          walls.push_back(Now() - w0);
           pnt_recorder_destroy(rec);
           pnt_grid_destroy(g);
         }
-        return Result{Median(secs), evals};
+        return Result{Median(secs), Median(walls), evals};
       };
       std::vector<float> out(n_rays);
       std::vector<std::pair<std::string, Result>> rows;
@@ -282,13 +295,14 @@ int main(int argc, char **argv) {
       }
 #endif
       const Result base = rows[0].second;
-      const double base_eps = base.evaluations / base.seconds, base_rps = n_rays / base.seconds;
+      const double base_rps = n_rays / base.seconds, base_wall = n_rays / base.wall;
       for (const auto &row : rows) {
         const double eps = row.second.evaluations / row.second.seconds;
         const double rps = n_rays / row.second.seconds;
-        std::printf("%-11s %-9s %-13s %12.2f %12.3f %9.1f %9.2f %11.2f\n", scene.name,
+        std::printf("%-11s %-9s %-13s %12.2f %12.3f %9.1f %9.2f %9.2f\n", scene.name,
                     fresh ? "fresh" : "converged", row.first.c_str(), eps * 1e-6, rps * 1e-6,
-                    (double)row.second.evaluations / n_rays, eps / base_eps, rps / base_rps);
+                    (double)row.second.evaluations / n_rays, rps / base_rps,
+                    (n_rays / row.second.wall) / base_wall);
       }
     }
     pnt_grid_destroy(converged);

@@ -137,6 +137,12 @@ size_t pnt_cl_local_size(const pnt_cl_context *ctx) {
   /* 64 fills a GPU wavefront/warp pair and lets PoCL vectorise work-items;
    * never more than the device allows. */
   size_t local = 64;
+  /* PNT_CL_LOCAL_SIZE (a power of two) overrides it, for tuning. */
+  const char *env = getenv("PNT_CL_LOCAL_SIZE");
+  if (env && atoi(env) > 0) {
+    local = 1;
+    while (local * 2 <= (size_t)atoi(env)) local *= 2;
+  }
   while (local > ctx->max_work_group_size) local /= 2;
   return local ? local : 1;
 }

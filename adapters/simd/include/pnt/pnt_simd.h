@@ -52,7 +52,11 @@ typedef struct pnt_ray_batch {
 /* The SIMD tracker of one thread. Fill with pnt_simd_tracker_init. */
 typedef struct pnt_simd_tracker {
   const pnt_grid *grid;
-  const pnt_medium *medium;  /* validated with pnt_medium_validate       */
+  const pnt_medium *medium;  /* checked with pnt_medium_validate; the
+                                last valid medium of each thread is not
+                                re-scanned while its struct is unchanged
+                                (voxel values edited in place: NaN/<0/Inf
+                                are sanitised and counted invalid)     */
   pnt_majorant_mode mode;    /* default FIXED                            */
   pnt_recorder *recorder;    /* PROGRESSIVE: this thread's recorder      */
   int walk_on;               /* as pnt_tracker.walk_on, default 1        */
