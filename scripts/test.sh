@@ -56,6 +56,7 @@ fi
 if want asan; then
   begin "ASan + UBSan build + tests (label nosan skipped)"
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+  export LSAN_OPTIONS="suppressions=$root/tests/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   configure_build build/ci-asan -DCMAKE_BUILD_TYPE=Debug -DPNT_SANITIZE=address,undefined,float-cast-overflow \
     -DPNT_BUILD_BENCH=OFF
