@@ -5,7 +5,11 @@ endif()
 add_executable(pnt_simd_tests test_simd_tracker.cpp)
 target_link_libraries(pnt_simd_tests PRIVATE pnt::simd GTest::gtest_main)
 target_compile_options(pnt_simd_tests PRIVATE -Wall -Wextra)
-gtest_discover_tests(pnt_simd_tests DISCOVERY_MODE PRE_TEST)
+# The progressive-discovery tests run hundreds of passes: ~100 s each under
+# ASan, so they run in the release stage only.
+gtest_discover_tests(pnt_simd_tests DISCOVERY_MODE PRE_TEST TEST_FILTER "-*Progressive*")
+gtest_discover_tests(pnt_simd_tests DISCOVERY_MODE PRE_TEST TEST_FILTER "*Progressive*"
+  PROPERTIES LABELS nosan)
 
 # The NanoVDB density: a fog sphere made in the test, the scalar reference
 # through adapters/vdb (pnt_vdb_density).
