@@ -1,8 +1,10 @@
 # pnt-experiments: the paper's central comparison (relMSE vs evaluations,
-# majorant discovery, bias of the progressive average) on the test media.
+# majorant discovery, bias of the progressive average) on the test media,
+# with the discovery-probe variants of the scalar trackers.
 # Run it with scripts/experiments.sh (tables + PNG plots in out/experiments).
 if(TARGET pnt_trackers AND TARGET pnt_media)
+  find_package(Threads REQUIRED)
   add_executable(pnt-experiments ${CMAKE_CURRENT_LIST_DIR}/experiments/experiments.c)
-  target_link_libraries(pnt-experiments PRIVATE pnt_trackers pnt_media m)
+  target_link_libraries(pnt-experiments PRIVATE pnt_trackers pnt_media Threads::Threads m)
   target_compile_options(pnt-experiments PRIVATE ${PNT_WARNINGS})
 endif()

@@ -20,6 +20,9 @@ STYLE = {
     "prog": ("tab:green", "-"),
     "prog-stop": ("tab:olive", "-."),
     "prog-adapt": ("tab:purple", "-"),
+    "prog-probe": ("tab:orange", "-"),
+    "prog-adapt-probe": ("tab:brown", "--"),
+    "probe-skip1": ("tab:pink", ":"),
 }
 
 
@@ -70,10 +73,10 @@ def plot_discovery(out):
             (int(r["pass"]), float(r["nonbounding_fraction"]), float(r["clamp_rate"])))
     media = list(data)
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-    fig.suptitle("Majorant discovery from 0.01 (progressive, walk on: solid; stop at 0: dashed)")
+    fig.suptitle("Majorant discovery from 0.01 (progressive: solid; with probes: dashed)")
     for i, m in enumerate(media):
         color = f"C{i}"
-        for method, ls in (("prog", "-"), ("prog-stop", "--")):
+        for method, ls in (("prog", "-"), ("prog-probe", "--")):
             pts = data[m].get(method, [])
             if not pts:
                 continue
@@ -96,19 +99,28 @@ def plot_discovery(out):
 
 def plot_bias(out):
     rows = read(f"{out}/bias.csv")
-    data = defaultdict(list)
-    for r in rows:
-        data[r["medium"]].append((int(r["passes"]), float(r["exact_relative_bias"]),
-                                  float(r["measured_relative_error"])))
-    fig, ax = plt.subplots(figsize=(6, 4.2))
-    for i, (m, pts) in enumerate(data.items()):
-        ax.loglog([p[0] for p in pts], [max(p[1], 1e-9) for p in pts], "-", color=f"C{i}", label=m)
-        ax.loglog([p[0] for p in pts], [max(abs(p[2]), 1e-9) for p in pts], ".", color=f"C{i}")
-    n = [p[0] for p in next(iter(data.values()))]
+    data = defaultdict(lambda: defaultdict(list))
+    for r in rows:  # older CSVs have no method column: progressive
+        data[r["medium"]][r.get("method", "prog")].append(
+            (int(r["passes"]), float(r["exact_relative_bias"]),
+             float(r["measured_relative_error"])))
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    n = []
+    for i, (m, methods) in enumerate(data.items()):
+        for method, ls in (("prog", "-"), ("prog-probe", "--")):
+            pts = methods.get(method, [])
+            if not pts:
+                continue
+            n = [p[0] for p in pts] if len(pts) > len(n) else n
+            ax.loglog([p[0] for p in pts], [max(p[1], 1e-9) for p in pts], ls, color=f"C{i}",
+                      label=m if method == "prog" else None)
+            ax.loglog([p[0] for p in pts], [max(abs(p[2]), 1e-9) for p in pts],
+                      "." if method == "prog" else "x", color=f"C{i}")
     ax.loglog(n, [1.0 / x for x in n], "k:", label="1/N")
     ax.set_xlabel("passes N")
     ax.set_ylabel("relative bias of the running average")
-    ax.set_title("Progressive from 0.01: exact bias (lines), measured |error| (dots)")
+    ax.set_title("Progressive from 0.01 (solid), with probes (dashed):\n"
+                 "exact bias (lines), measured |error| (markers)", fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
