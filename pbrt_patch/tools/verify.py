@@ -50,15 +50,22 @@ class Runner:
         cmd = [os.path.join(build, "pbrt"), "--nthreads", str(self.args.threads),
                "--spp", str(spp), "--seed", str(seed), "--outfile", exr,
                "--quiet", *extra, os.path.join(SCENES, scene)]
+        pfm, meta = exr[:-4] + ".pfm", exr[:-4] + ".log"
+        if os.path.exists(pfm) and os.path.exists(meta):  # cached by a prior run
+            with open(meta) as f:
+                seconds = float(f.readline())
+                log = f.read()
+            return load_pfm(pfm), seconds, log, 0
         t0 = time.time()
         p = subprocess.run(cmd, capture_output=True, text=True)
         seconds = time.time() - t0
         log = p.stdout + p.stderr
         if p.returncode != 0 or not os.path.exists(exr):
             return None, seconds, log, p.returncode
-        pfm = exr[:-4] + ".pfm"
         subprocess.run([os.path.join(build, "imgtool"), "convert", "--outfile",
                         pfm, exr], check=True, capture_output=True)
+        with open(meta, "w") as f:
+            f.write("%.6f\n%s" % (seconds, log))
         return load_pfm(pfm), seconds, log, 0
 
     def seeds(self, build, scene, spp, tag, first_seed, extra=()):
@@ -71,6 +78,29 @@ class Runner:
             images.append(img)
             seconds += s
         return np.array(images), seconds / len(images)
+
+
+def variant(scene, tag, extra):
+    """Writes scenes/.verify-<tag>-<scene> with `extra` appended to the
+    parameters after '"bool progressive" true' (in the scene or in a file it
+    includes); returns its name."""
+    def rewrite(name):
+        text = open(os.path.join(SCENES, name)).read()
+        key = '"bool progressive" true'
+        if key in text:
+            return text.replace(key, key + " " + extra, 1)
+        for inc in re.findall(r'Include "([^"]+)"', text):
+            body = open(os.path.join(SCENES, inc)).read()
+            if key in body:
+                out = ".verify-%s-%s" % (tag, inc)
+                with open(os.path.join(SCENES, out), "w") as f:
+                    f.write(body.replace(key, key + " " + extra, 1))
+                return text.replace('Include "%s"' % inc, 'Include "%s"' % out)
+        raise ValueError("%s is not progressive" % name)
+    out = ".verify-%s-%s" % (tag, scene)
+    with open(os.path.join(SCENES, out), "w") as f:
+        f.write(rewrite(scene))
+    return out
 
 
 def tile_means(images):
@@ -123,6 +153,7 @@ def main():
     ap.add_argument("--seeds", type=int, default=4)
     ap.add_argument("--ref-spp", type=int, default=2048)
     ap.add_argument("--abort-spp", type=int, default=128)
+    ap.add_argument("--learn-spp", type=int, default=512)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default="/tmp/pnt-pbrt-verify")
     ap.add_argument("--scenes", default="cloud,uniformgrid,nanovdb")
@@ -132,6 +163,11 @@ def main():
     r = Runner(args)
     S, P = args.stock, args.patched
     scenes = args.scenes.split(",")
+
+    if "stock" in args.checks:  # only the stock renders (cached for later)
+        for sc in scenes:
+            r.seeds(S, sc + ".pbrt", args.spp, "cv-stock-" + sc, 1000)
+            r.render(S, sc + ".pbrt", args.ref_spp, 9999, "ref-" + sc)
 
     if "identity" in args.checks:
         print("identity: patched pbrt-v4, progressive off, vs stock (same seed)")
@@ -181,6 +217,49 @@ def main():
                           sc, ref_spp, args.spp, mse_s.mean(),
                           mse_s.std(ddof=1) / np.sqrt(len(mse_s)), spp_p,
                           mse_p.mean(), mse_p.std(ddof=1) / np.sqrt(len(mse_p))))
+
+    if "warm" in args.checks:
+        # From 0.01, learn for --learn-spp (image bias measured against the
+        # stock sets), save the grid; then warm-started progressive renders
+        # (the later, unbiased passes of the same method) vs stock.
+        print("warm: learn from 0.01 for %d spp, then %d spp x %d seeds warm-started"
+              % (args.learn_spp, args.spp, args.seeds))
+        for sc in scenes:
+            st, ts = r.seeds(S, sc + ".pbrt", args.spp, "cv-stock-" + sc, 1000)
+            grid = os.path.join(os.path.abspath(args.out), "learned-%s.pntgrid" % sc)
+            learn = variant(sc + "-progressive.pbrt", "learn",
+                            '"string majorantfile" "%s"' % grid)
+            li, lt, llog, _ = r.render(P, learn, args.learn_spp, 1, "learn-" + sc,
+                                       ("--stats",))
+            passes, ev, cl = pnt_totals(llog)
+            last = [l for l in llog.splitlines() if re.match(r"\s+\d+\s+\d+", l)][-1]
+            gs = tile_means(st).mean(axis=(1, 2))
+            print("  %-12s from 0.01, %d spp: image mean %.5f vs stock %.5f +- %.5f;"
+                  " %d passes, last pass: %s; %.1f s" % (
+                      sc, args.learn_spp, tile_means(li[None]).mean(), gs.mean(),
+                      gs.std(ddof=1) / np.sqrt(len(gs)), passes,
+                      " ".join(last.split()[1:5]), lt))
+            warm = variant(sc + "-progressive.pbrt", "warm",
+                           '"string loadmajorants" "%s"' % grid)
+            wi, wt = r.seeds(P, warm, args.spp, "warm-" + sc, 4000, ("--stats",))
+            compare(wi, st, "%s: warm-started progressive vs stock" % sc)
+            wlog = open(os.path.join(args.out, "warm-%s-s4000-n%d.log" % (
+                sc, args.spp))).read()
+            passes, ev, cl = pnt_totals(wlog)
+            print("  %-12s seconds per %d-spp render: stock %.2f, warm progressive "
+                  "%.2f; warm: %.2f evaluations/sample, %d clamps in %d passes" % (
+                      sc, args.spp, ts, wt, ev / (64 * 64 * args.spp), cl, passes))
+            ref, _, _, _ = r.render(S, sc + ".pbrt", args.ref_spp, 9999, "ref-" + sc)
+            mse_s = np.mean((st - ref) ** 2, axis=(1, 2, 3))
+            spp_w = max(1, int(round(args.spp * ts / wt)))
+            eq = wi if spp_w == args.spp else r.seeds(P, warm, spp_w, "eqw-" + sc,
+                                                       5000)[0]
+            mse_w = np.mean((eq - ref) ** 2, axis=(1, 2, 3))
+            print("  %-12s MSE vs %d-spp stock reference at equal time: stock (%d spp)"
+                  " %.4g +- %.2g, warm progressive (%d spp) %.4g +- %.2g" % (
+                      sc, args.ref_spp, args.spp, mse_s.mean(),
+                      mse_s.std(ddof=1) / np.sqrt(len(mse_s)), spp_w, mse_w.mean(),
+                      mse_w.std(ddof=1) / np.sqrt(len(mse_w))))
 
     if "evals" in args.checks:
         print("evals: density evaluations per sample (pnt --stats counters)")
