@@ -192,6 +192,22 @@ def main():
         pro, _ = r.seeds(P, "cloud-unclamped-progressive.pbrt", n, "ub-pnt", 300)
         compare(wav, ref, "wavefront stock path vs bounding majorant")
         compare(pro, ref, "progressive from 0.01 vs bounding majorant")
+        grid = os.path.join(os.path.abspath(args.out), "learned-unclamped.pntgrid")
+        learn = variant("cloud-unclamped-progressive.pbrt", "learn",
+                        '"string majorantfile" "%s"' % grid)
+        r.render(P, learn, args.learn_spp, 1, "learn-unclamped", ("--stats",))
+        warm = variant("cloud-unclamped-progressive.pbrt", "warm",
+                       '"string loadmajorants" "%s"' % grid)
+        wi, _ = r.seeds(P, warm, n, "warm-unclamped", 400, ("--stats",))
+        compare(wi, ref, "progressive (learned %d spp, warm) vs bounding" %
+                args.learn_spp)
+        r.render(P, "cloud-unclamped-bound.pbrt", n, 499, "ub-bound-stats",
+                 ("--stats",))
+        for tag, first in (("ub-bound-stats", 499), ("warm-unclamped", 400)):
+            log = open(os.path.join(args.out, "%s-s%d-n%d.log" % (tag, first, n))).read()
+            passes, ev, cl = pnt_totals(log)
+            print("  %-16s %.2f evaluations/sample, %d clamps" % (
+                tag, ev / (64 * 64 * n), cl))
 
     if "converge" in args.checks or "mse" in args.checks:
         print("converge: patched progressive (from 0.01) vs stock, %d spp x %d seeds"
@@ -251,7 +267,13 @@ def main():
                       sc, args.spp, ts, wt, ev / (64 * 64 * args.spp), cl, passes))
             ref, _, _, _ = r.render(S, sc + ".pbrt", args.ref_spp, 9999, "ref-" + sc)
             mse_s = np.mean((st - ref) ** 2, axis=(1, 2, 3))
-            spp_w = max(1, int(round(args.spp * ts / wt)))
+            # equal time: time one stock and one warm render back to back (the
+            # cached sets may have been made under another machine load)
+            _, t1, _, _ = r.render(S, sc + ".pbrt", args.spp, 7000, "time-stock-" + sc)
+            _, t2, _, _ = r.render(P, warm, args.spp, 7000, "time-warm-" + sc)
+            print("  %-12s back-to-back seconds for %d spp: stock %.2f, warm %.2f" % (
+                sc, args.spp, t1, t2))
+            spp_w = max(1, int(round(args.spp * t1 / t2)))
             eq = wi if spp_w == args.spp else r.seeds(P, warm, spp_w, "eqw-" + sc,
                                                        5000)[0]
             mse_w = np.mean((eq - ref) ** 2, axis=(1, 2, 3))
