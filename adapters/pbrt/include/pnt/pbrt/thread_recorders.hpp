@@ -50,14 +50,14 @@ class ThreadRecorders {
     for (const Entry &entry : cache)
       if (entry.pool_id == id_) return entry.recorder;
     Recorder recorder;
+    if (Recorder::Create(grid_, &recorder) != PNT_OK) return nullptr;
+    pnt_recorder *raw = recorder.get();
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (Recorder::Create(grid_, &recorder) != PNT_OK) return nullptr;
       recorders_.push_back(std::move(recorder));
-      pnt_recorder *raw = recorders_.back().get();
-      cache.push_back(Entry{id_, raw});
-      return raw;
     }
+    cache.push_back(Entry{id_, raw});
+    return raw;
   }
 
   // Pass boundary: merges all recorders into `grid` (the pool's grid) and
