@@ -3,28 +3,40 @@
 # plots to out/experiments/ (a few minutes on 2 cores).
 #   scripts/experiments.sh [pnt-experiments options, e.g. --rays 4096 --passes 128]
 #   scripts/experiments.sh --long [options]
-#       the long configuration instead (512 rays x 4096 passes, the main
-#       methods; ~5 minutes on 2 cores) into out/experiments/long/: more
-#       passes for the same evaluations, to show where progressive meets
-#       the oracle.
+#       the two long configurations instead (~4-5 minutes on 2 cores), to
+#       show where progressive meets the oracle:
+#       out/experiments/long/       512 rays x 4096 passes, the main methods
+#                                   (more passes for the same evaluations);
+#       out/experiments/long-wide/  4096 rays x 2048 passes, oracle, prog,
+#                                   prog-probe (the default passes, 8x more).
 # Builds build/experiments (Release) if needed; plots with Debian's
 # matplotlib (/usr/bin/python3).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=build/experiments
-out=out/experiments
-args=()
+long=0
 if [ "${1:-}" = "--long" ]; then
   shift
-  out=out/experiments/long
-  args=(--rays 512 --passes 4096
-        --methods oracle,conserv,prog,prog-adapt,prog-probe,prog-adapt-probe)
+  long=1
 fi
-mkdir -p "$out"
 if [ ! -f "$build/build.ninja" ]; then
   cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPNT_BUILD_TESTS=OFF > "$build.configure.log" 2>&1 ||
     { cat "$build.configure.log"; exit 1; }
 fi
 cmake --build "$build" -j 2 --target pnt-experiments
-"$build/bench/pnt-experiments" --out "$out" "${args[@]}" "$@" | tee "$out/tables.txt"
-/usr/bin/python3 bench/experiments/plot_experiments.py "$out"
+
+# run OUT [pnt-experiments options]: tables to OUT/tables.txt, then the plots
+run() {
+  local out=$1
+  shift
+  mkdir -p "$out"
+  "$build/bench/pnt-experiments" --out "$out" "$@" | tee "$out/tables.txt"
+  /usr/bin/python3 bench/experiments/plot_experiments.py "$out"
+}
+if [ "$long" = 1 ]; then
+  run out/experiments/long --rays 512 --passes 4096 \
+    --methods oracle,conserv,prog,prog-adapt,prog-probe,prog-adapt-probe "$@"
+  run out/experiments/long-wide --rays 4096 --passes 2048 --methods oracle,prog,prog-probe "$@"
+else
+  run out/experiments "$@"
+fi

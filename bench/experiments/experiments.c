@@ -498,7 +498,7 @@ static void run_parallel(work_queue *q, int threads) {
 static void usage(void) {
   fprintf(stderr,
           "usage: pnt-experiments [--out DIR] [--rays R] [--passes P (power of 2)] [--res N]\n"
-          "         [--delta-abs A (0.2)] [--delta-rel R (0)] [--probe-rate C (1)]\n"
+          "         [--delta-abs A (0.2)] [--delta-rel R (0)] [--probe-rate C (0.25)]\n"
           "         [--probe-decay A (1)] [--methods m1,m2,... (default all)]\n"
           "         [--threads T (2; runs in parallel)]\n"
           "methods:");
@@ -529,7 +529,7 @@ static void print_value(double v, const char *fmt) {
 }
 
 int main(int argc, char **argv) {
-  config cfg = {"out/experiments", 4096, 256, 8, 32, 1.0f, 1.0f, {0}, 2};
+  config cfg = {"out/experiments", 4096, 256, 8, 32, 0.25f, 1.0f, {0}, 2};
   for (int k = 0; k < M_COUNT; ++k) cfg.run[k] = 1;
   for (int i = 1; i < argc; ++i) {
     if (!strcmp(argv[i], "--out") && i + 1 < argc) cfg.out = argv[++i];
@@ -642,9 +642,10 @@ int main(int argc, char **argv) {
     pnt_medium m;
     pnt_media_standard(mi, &m, voxels);
     for (int b = 0; b < N_BUDGETS; ++b) {
-      int any = 0;
+      int any = 0; /* rows only the fixed non-oracle grids reach are left out */
       for (int k = 0; k < M_COUNT; ++k)
-        any |= cfg.run[k] && !isnan(relmse_at(&curves[mi][k], budgets[b]));
+        any |= cfg.run[k] && (k == M_ORACLE || k >= M_PROG) &&
+               !isnan(relmse_at(&curves[mi][k], budgets[b]));
       if (!any) continue;
       printf("%-10s %7.0f", pnt_medium_kind_name(m.kind), budgets[b]);
       for (int k = 0; k < M_COUNT; ++k)

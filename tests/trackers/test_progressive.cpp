@@ -167,6 +167,76 @@ std::string medium_name(const ::testing::TestParamInfo<int> &info) {
 INSTANTIATE_TEST_SUITE_P(Standard, Progressive, ::testing::Range(0, PNT_MEDIA_STANDARD_COUNT),
                          medium_name);
 
+// Discovery probes in the regime where discovery is slow: few rays per pass
+// (512 "pixels", one ratio-tracking sample each) on an 8^3 grid from 0.01.
+// Every pass must stay an exact estimator of its clamped medium (the
+// estimates minus the clamped transmittances average to 0 within 4 standard
+// errors), and with probes the passes after the first one add almost no
+// bias: N x bias(N) stays within 10% of bias(1) (all of which is the first
+// pass, run at 0.01 everywhere), while without probes it keeps growing.
+class ProgressiveProbes : public ::testing::TestWithParam<int> {};
+
+TEST_P(ProgressiveProbes, KeepEveryPassExactAndRemoveTheBiasOfLaterPasses) {
+  Medium med(GetParam());
+  const int n_rays = 512, passes = 64, bias_rays = 24;
+  auto rays = make_rays(med.m, n_rays, 900 + GetParam());
+  double growth[2] = {0, 0};  // N bias(N) / bias(1) at N = passes
+  for (int probes = 0; probes < 2; ++probes) {
+    Grid g = unit_grid(8, 0.01f, 0.2f);
+    Recorder rec = recorder_of(g.get());
+    pnt_tracker tr = make_tracker(g.get(), &med.m, PNT_MAJORANT_PROGRESSIVE, rec.get());
+    tr.probe_rate = probes ? 1.0f : 0.0f;
+    Stats diff;              // x - Tc over the bias rays and passes
+    double bias_sum = 0.0;   // sum over passes of mean relative (Tc - T)/T
+    double bias_first = 0.0;
+    std::vector<double> Tc(bias_rays);
+    std::vector<std::vector<float>> seen(bias_rays);  // majorants along ray at last Tc
+    for (int p = 0; p < passes; ++p) {
+      for (int i = 0; i < bias_rays; ++i) {  // Tc only when the ray's majorants changed
+        std::vector<float> now;
+        pnt_segment_iterator it;
+        pnt_segment s;
+        pnt_segment_iterator_init(&it, g.get(), rays[i].o, rays[i].d, 0, 1);
+        while (pnt_segment_iterator_next(&it, &s)) now.push_back(s.majorant);
+        if (p == 0 || now != seen[i]) {
+          double tau = 0.0;
+          pnt_medium_grid_clamped_depth(&med.m, g.get(), rays[i].o, rays[i].d, 0, 1, &tau,
+                                        nullptr);
+          Tc[i] = std::exp(-tau);
+          seen[i] = now;
+        }
+        bias_sum += (Tc[i] - rays[i].T()) / rays[i].T() / bias_rays;
+      }
+      if (p == 0) bias_first = bias_sum;
+      for (int i = 0; i < n_rays; ++i) {
+        pnt_rng rng;
+        pnt_rng_init(&rng, 12, uint32_t(i), uint32_t(p), 0);
+        float x;
+        ASSERT_EQ(pnt_estimate_transmittance(&tr, PNT_ESTIMATOR_RATIO, rays[i].o, rays[i].d, 0,
+                                             1, &rng, &x),
+                  PNT_OK);
+        if (i < bias_rays) diff.add(x - Tc[i]);
+      }
+      pnt_recorder *r = rec.get();
+      ASSERT_EQ(pnt_grid_end_pass(g.get(), &r, 1, nullptr), PNT_OK);
+    }
+    growth[probes] = bias_sum / bias_first;
+    std::printf("%s, probes %s: bias(1) %.3e, %d x bias(%d) %.3e; mean(x - Tc) %.2e +- %.1e; "
+                "probes %.2f%% of %llu evaluations\n",
+                pnt_medium_kind_name(med.m.kind), probes ? "on" : "off", bias_first, passes,
+                passes, bias_sum, diff.mean, diff.stderr_(),
+                100.0 * double(tr.counts.probes) / double(tr.counts.evaluations),
+                (unsigned long long)tr.counts.evaluations);
+    EXPECT_LT(std::fabs(diff.mean), 4.0 * diff.stderr_()) << "a pass is not exact";
+    ASSERT_GT(bias_first, 0.0);
+  }
+  EXPECT_LT(growth[1], 1.10) << "with probes, passes 2.." << passes << " add bias";
+  EXPECT_GT(growth[0], 3.0) << "without probes discovery should be slow here";
+}
+
+INSTANTIATE_TEST_SUITE_P(Standard, ProgressiveProbes,
+                         ::testing::Range(0, PNT_MEDIA_STANDARD_COUNT), medium_name);
+
 // Adaptive ratio tracking: unbiased (test_unbiased.cpp) and, on smooth
 // media, cheaper: evaluations per estimate x variance below ratio
 // tracking's, by more than the sampling error of both.
