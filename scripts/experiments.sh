@@ -19,6 +19,7 @@ if [ "${1:-}" = "--long" ]; then
   shift
   long=1
 fi
+mkdir -p "$build"
 if [ ! -f "$build/build.ninja" ]; then
   cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPNT_BUILD_TESTS=OFF > "$build.configure.log" 2>&1 ||
     { cat "$build.configure.log"; exit 1; }
