@@ -100,8 +100,10 @@ void render_n(Renderer &r, int n) {
   std::string err;
   for (int i = 0; i < n; ++i) ASSERT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
 }
-RenderSettings prog_settings(int threads) {
+RenderSettings prog_settings(int threads, float probe_rate = 0.0f, bool skip_first = false) {
   RenderSettings rs;
+  rs.probe_rate = probe_rate;
+  rs.skip_first_pass = skip_first;
   rs.mode = MajorantMode::Progressive;
   rs.grid_res = 8;
   rs.threads = threads;
@@ -111,16 +113,19 @@ RenderSettings prog_settings(int threads) {
 }
 }  // namespace
 
-TEST(Render, ResumeEqualsUninterrupted) {
+namespace {
+void resume_equals_uninterrupted(float probe_rate, bool skip_first) {
   Scene s = box_scene(12, 10, 0.5f, true);
   Renderer a, b, c;
-  ASSERT_TRUE(setup(a, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), prog_settings(1)));
+  const RenderSettings rs = prog_settings(1, probe_rate, skip_first);
+  ASSERT_TRUE(setup(a, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), rs));
   render_n(a, 9);
-  ASSERT_TRUE(setup(b, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), prog_settings(1)));
+  ASSERT_TRUE(setup(b, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), rs));
   render_n(b, 4);
-  std::string ck = tmpdir() + "/resume_test.ckpt", err;
+  std::string ck = tmpdir() + "/resume_test" + std::to_string(int(probe_rate)) +
+                   (skip_first ? "s" : "") + ".ckpt", err;
   ASSERT_TRUE(b.save_checkpoint(ck, &err)) << err;
-  ASSERT_TRUE(setup(c, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), prog_settings(1)));
+  ASSERT_TRUE(setup(c, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), rs));
   ASSERT_TRUE(c.load_checkpoint(ck, &err)) << err;
   EXPECT_EQ(c.passes(), 4u);
   render_n(c, 5);
@@ -132,21 +137,88 @@ TEST(Render, ResumeEqualsUninterrupted) {
   uint32_t n = pnt_grid_cell_count(a.grid());
   EXPECT_EQ(std::memcmp(pnt_grid_majorants(a.grid()), pnt_grid_majorants(c.grid()), n * sizeof(float)), 0);
   EXPECT_EQ(a.total_evaluations(), c.total_evaluations());
-  // A checkpoint of other settings is refused, a damaged one too.
-  Renderer d;
-  RenderSettings other = prog_settings(1);
-  other.seed = 5;
-  ASSERT_TRUE(setup(d, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), other));
-  EXPECT_FALSE(d.load_checkpoint(ck, &err));
+  EXPECT_EQ(a.total_probes(), c.total_probes());
+  if (probe_rate > 0) EXPECT_GT(a.total_probes(), 0u);
+  // A checkpoint of other settings is refused (seed, probe rate, skip), a
+  // damaged one too.
+  for (int k = 0; k < 3; ++k) {
+    Renderer d;
+    RenderSettings other = rs;
+    if (k == 0) other.seed = 5;
+    if (k == 1) other.probe_rate = probe_rate + 0.5f;
+    if (k == 2) other.skip_first_pass = !skip_first;
+    ASSERT_TRUE(setup(d, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), other));
+    EXPECT_FALSE(d.load_checkpoint(ck, &err)) << k;
+  }
   FILE *f = std::fopen(ck.c_str(), "r+b");
   ASSERT_NE(f, nullptr);
   std::fseek(f, 100, SEEK_SET);
   std::fputc('X', f);
   std::fclose(f);
   Renderer e;
-  ASSERT_TRUE(setup(e, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), prog_settings(1)));
+  ASSERT_TRUE(setup(e, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), rs));
   EXPECT_FALSE(e.load_checkpoint(ck, &err));
   EXPECT_NE(err.find("checksum"), std::string::npos) << err;
+}
+}  // namespace
+
+TEST(Render, ResumeEqualsUninterrupted) { resume_equals_uninterrupted(0.0f, false); }
+TEST(Render, ResumeEqualsUninterruptedWithProbesAndSkipFirstPass) {
+  resume_equals_uninterrupted(2.0f, true);
+}
+
+TEST(Render, ProbesLeaveTheFirstPassBitIdentical) {
+  // Probes are recorded-only evaluations on their own random stream: pass 1
+  // (same start grid) must be bit-identical, at a higher evaluation count;
+  // the grid they leave behind is at least as high everywhere.
+  Scene s = box_scene(12, 10, 0.5f, true);
+  Renderer off, on;
+  ASSERT_TRUE(setup(off, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), prog_settings(1, 0.0f)));
+  ASSERT_TRUE(setup(on, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), prog_settings(1, 4.0f)));
+  render_n(off, 1);
+  render_n(on, 1);
+  ASSERT_EQ(off.last_pass().size(), on.last_pass().size());
+  EXPECT_EQ(std::memcmp(off.last_pass().data(), on.last_pass().data(),
+                        off.last_pass().size() * sizeof(float)), 0);
+  EXPECT_EQ(off.total_probes(), 0u);
+  EXPECT_GT(on.total_probes(), 0u);
+  EXPECT_EQ(on.total_evaluations(), off.total_evaluations() + on.total_probes());
+  const float *go = pnt_grid_majorants(off.grid()), *gn = pnt_grid_majorants(on.grid());
+  uint32_t raised_more = 0;
+  for (uint32_t i = 0; i < pnt_grid_cell_count(on.grid()); ++i) {
+    EXPECT_GE(gn[i], go[i]) << i;
+    raised_more += gn[i] > go[i];
+  }
+  EXPECT_GT(raised_more, 0u) << "the probes raised no cell";
+}
+
+TEST(Render, SkipFirstPassAveragesPassesTwoOn) {
+  // The image with skip_first_pass is pass 1 alone after one pass, then the
+  // average of passes 2..n (the same double sums, so bit-exact); the passes
+  // themselves are those of a render without the option.
+  Scene s = box_scene(12, 10, 0.5f, true);
+  Renderer plain, skip;
+  ASSERT_TRUE(setup(plain, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), prog_settings(1)));
+  ASSERT_TRUE(setup(skip, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), prog_settings(1, 0.0f, true)));
+  std::vector<double> sum;
+  for (int p = 1; p <= 5; ++p) {
+    render_n(plain, 1);
+    render_n(skip, 1);
+    const std::vector<float> &lp = plain.last_pass();
+    ASSERT_EQ(std::memcmp(lp.data(), skip.last_pass().data(), lp.size() * sizeof(float)), 0) << p;
+    std::vector<float> img;
+    skip.image(&img);
+    ASSERT_EQ(img.size(), lp.size());
+    if (p == 1) {
+      EXPECT_EQ(std::memcmp(img.data(), lp.data(), lp.size() * sizeof(float)), 0);
+      sum.assign(lp.size(), 0.0);
+      continue;
+    }
+    for (size_t i = 0; i < lp.size(); ++i) sum[i] += double(lp[i]);
+    size_t mismatches = 0;
+    for (size_t i = 0; i < lp.size(); ++i) mismatches += img[i] != float(sum[i] * (1.0 / double(p - 1)));
+    EXPECT_EQ(mismatches, 0u) << p;
+  }
 }
 
 TEST(Render, ExrReadsBackThroughOpenExr) {

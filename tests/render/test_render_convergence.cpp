@@ -16,7 +16,8 @@ struct TileStats {
   std::vector<double> mean, se;
 };
 
-TileStats tile_stats(MajorantMode mode, int passes, uint64_t seed, int spp, uint32_t res) {
+TileStats tile_stats(MajorantMode mode, int passes, uint64_t seed, int spp, uint32_t res,
+                     float probe_rate = 0.0f) {
   const int W = 16, H = 16, TS = 4, NT = (W / TS) * (H / TS);
   Scene s = box_scene(W, H, 0.5f, true);
   auto m = analytic(2, 3.0f, Rgb(0.9f, 0.8f, 0.7f), 0.3f, s);
@@ -27,6 +28,7 @@ TileStats tile_stats(MajorantMode mode, int passes, uint64_t seed, int spp, uint
   rs.grid_res = res;
   rs.spp = spp;
   rs.threads = 1;
+  rs.probe_rate = probe_rate;
   rs.seed = seed;
   Renderer r;
   TileStats out;
@@ -55,6 +57,17 @@ TileStats tile_stats(MajorantMode mode, int passes, uint64_t seed, int spp, uint
   return out;
 }
 
+// The largest |mean_a - mean_b| over the tiles, in combined standard errors.
+double worst_se(const TileStats &a, const TileStats &b) {
+  double worst = 0;
+  for (size_t i = 0; i < a.mean.size(); ++i) {
+    double se = std::sqrt(a.se[i] * a.se[i] + b.se[i] * b.se[i]);
+    EXPECT_GT(se, 0);
+    if (se > 0) worst = std::max(worst, std::fabs(a.mean[i] - b.mean[i]) / se);
+  }
+  return worst;
+}
+
 }  // namespace
 
 TEST(Render, ProgressiveFromOneHundredthConvergesToOracle) {
@@ -78,3 +91,21 @@ TEST(Render, ProgressiveFromOneHundredthConvergesToOracle) {
   EXPECT_GT(worst_fixed, 8.0) << "the check cannot tell a biased (fixed) render";
 }
 
+
+TEST(Render, ProgressiveWithProbesConvergesOnFinerGridAtOneSpp) {
+  // The setup the test above avoids: 8^3 cells and one path per pixel, where
+  // without probes the average is still ~9 SE off after 2400 passes. With
+  // discovery probes (recorded-only evaluations; every pass stays an exact
+  // estimator of its clamped grid) the excess is found in a few passes.
+  const int P = 1600, spp = 1;
+  const uint32_t res = 8;
+  TileStats o = tile_stats(MajorantMode::Oracle, P, 21, spp, res);
+  TileStats p = tile_stats(MajorantMode::Progressive, P, 22, spp, res, 1.0f);
+  TileStats n = tile_stats(MajorantMode::Progressive, P, 22, spp, res, 0.0f);  // for the record
+  TileStats f = tile_stats(MajorantMode::Fixed, P, 23, spp, res);  // negative control
+  double worst = worst_se(o, p), worst_noprobe = worst_se(o, n), worst_fixed = worst_se(o, f);
+  std::printf("8^3, 1 spp, %d passes: worst tile %.2f SE with probes (rate 1), %.2f SE without, "
+              "%.2f SE fixed\n", P, worst, worst_noprobe, worst_fixed);
+  EXPECT_LT(worst, 4.0) << "a tile of the progressive+probes render is off by " << worst << " SE";
+  EXPECT_GT(worst_fixed, 8.0) << "the check cannot tell a biased (fixed) render";
+}

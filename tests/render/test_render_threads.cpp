@@ -1,5 +1,6 @@
 // Thread-count independence: bit-identical images and grids for 1, 2 and 3
-// threads (one recorder per thread, merge at the pass boundary).
+// threads (one recorder per thread, merge at the pass boundary), with and
+// without discovery probes.
 #include "render_test_util.h"
 
 #include <gtest/gtest.h>
@@ -11,6 +12,7 @@ using namespace pntr_test;
 
 TEST(RenderThreads, BitIdenticalForAnyThreadCount) {
   Scene s = box_scene(14, 11, 0.5f, true);
+  for (float probe_rate : {0.0f, 2.0f}) {
   std::vector<float> ref;
   std::vector<float> ref_grid;
   for (int threads : {1, 2, 3}) {
@@ -19,6 +21,7 @@ TEST(RenderThreads, BitIdenticalForAnyThreadCount) {
     rs.grid_res = 8;
     rs.threads = threads;
     rs.seed = 3;
+    rs.probe_rate = probe_rate;  // probes: per-ray streams, recorded like tentative points
     rs.free_flight = PNT_FREE_FLIGHT_WEIGHTED_DELTA;
     Renderer r;
     ASSERT_TRUE(setup(r, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), rs));
@@ -36,5 +39,6 @@ TEST(RenderThreads, BitIdenticalForAnyThreadCount) {
       EXPECT_EQ(std::memcmp(ref.data(), img.data(), img.size() * sizeof(float)), 0) << threads;
       EXPECT_EQ(ref_grid, grid) << threads;
     }
+  }
   }
 }

@@ -53,6 +53,10 @@ const char *kUsage =
     "  --free-flight F         delta (default) | weighted-delta\n"
     "  --nee E                 ratio (default) | adaptive-ratio | track-length | residual-ratio\n"
     "  --no-walk-on            stop ratio tracking once its weight is 0\n"
+    "  --probe-rate C          progressive: discovery probes, rate C (0 = off, the default)\n"
+    "                          recorded-only: estimates unchanged, grids learn faster\n"
+    "  --probe-decay A         probe probability min(1, C/(1+pass)^A) (1)\n"
+    "  --skip-first-pass       leave pass 1 out of the average\n"
     "passes and budgets (the first reached stops; default: the scene's pixelsamples):\n"
     "  --spp N                 samples per pixel per pass (1)\n"
     "  --passes N              number of passes\n"
@@ -220,6 +224,9 @@ int main(int argc, char **argv) {
       else bad(v);
     }
     else if (a == "--no-walk-on") rs.walk_on = false;
+    else if (a == "--probe-rate") { const char *v = need(a.c_str()); if (!parse_float(v, &rs.probe_rate) || !(rs.probe_rate >= 0) || !std::isfinite(rs.probe_rate)) bad(v); }
+    else if (a == "--probe-decay") { const char *v = need(a.c_str()); if (!parse_float(v, &rs.probe_decay) || !(rs.probe_decay >= 0) || !std::isfinite(rs.probe_decay)) bad(v); }
+    else if (a == "--skip-first-pass") rs.skip_first_pass = true;
     else if (a == "--spp") { const char *v = need(a.c_str()); if (!parse_u64(v, &u) || u < 1 || u > 65536) bad(v); rs.spp = int(u); }
     else if (a == "--passes") { const char *v = need(a.c_str()); if (!parse_u64(v, &passes) || passes < 1) bad(v); }
     else if (a == "--time") { const char *v = need(a.c_str()); if (!parse_float(v, &f) || !(f > 0)) bad(v); time_budget = f; }
@@ -403,6 +410,7 @@ int main(int argc, char **argv) {
        << ", \"spp\": " << rs.spp << ", \"width\": " << r.width() << ", \"height\": " << r.height()
        << ", \"threads\": " << r.thread_count() << ", \"seconds\": " << render_seconds
        << ", \"evaluations\": " << r.total_evaluations() << ", \"exceeded\": " << r.total_exceeded()
+       << ", \"probes\": " << r.total_probes() << ", \"probe_rate\": " << rs.probe_rate
        << ", \"last_pass_exceeded\": " << last.exceeded << ", \"last_pass_cells_raised\": "
        << last.cells_raised << ", \"majorant_integral\": " << gs.majorant_integral
        << ", \"rmse\": " << err_rmse << ", \"max_extinction\": " << max_ext

@@ -125,6 +125,10 @@ bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> med
     w->tracker.mode = tracker_mode_;
     w->tracker.recorder = w->recorder;
     w->tracker.walk_on = settings.walk_on ? 1 : 0;
+    if (tracker_mode_ == PNT_MAJORANT_PROGRESSIVE) {  // probes are PROGRESSIVE only
+      w->tracker.probe_rate = settings.probe_rate;
+      w->tracker.probe_decay = settings.probe_decay;
+    }
     if (pnt_tracker_validate(&w->tracker) != PNT_OK) {
       *err = std::string("tracker: ") + pnt_last_error_message();
       return false;
@@ -305,6 +309,7 @@ bool Renderer::render_pass(PassReport *report, const std::atomic<bool> *cancel, 
     r.evaluations += w->tracker.counts.evaluations;
     r.exceeded += w->tracker.counts.exceeded;
     r.invalid += w->tracker.counts.invalid;
+    r.probes += w->tracker.counts.probes;
   }
   if (tracker_mode_ == PNT_MAJORANT_PROGRESSIVE) {
     pnt_pass_stats st;
@@ -318,14 +323,19 @@ bool Renderer::render_pass(PassReport *report, const std::atomic<bool> *cancel, 
   last_.swap(pass_rgb_);
   last_evals_.swap(pass_evals_);
   last_exceeded_.swap(pass_exceeded_);
+  // skip_first_pass: pass 1 stays out of sum_ (image() shows it alone
+  // until a second pass exists; last_ holds it and is checkpointed)
+  const bool into_sum = !(settings_.skip_first_pass && passes_ == 0);
   for (size_t i = 0; i < last_evals_.size(); ++i) {
-    for (int c = 0; c < 3; ++c) sum_[3 * i + size_t(c)] += double(last_[3 * i + size_t(c)]);
+    if (into_sum)
+      for (int c = 0; c < 3; ++c) sum_[3 * i + size_t(c)] += double(last_[3 * i + size_t(c)]);
     evals_[i] += last_evals_[i];
     exceeded_[i] += last_exceeded_[i];
   }
   ++passes_;
   total_evals_ += r.evaluations;
   total_exceeded_ += r.exceeded;
+  total_probes_ += r.probes;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (report) *report = r;
   return true;
@@ -333,7 +343,12 @@ bool Renderer::render_pass(PassReport *report, const std::atomic<bool> *cancel, 
 
 void Renderer::image(std::vector<float> *rgb) const {
   rgb->resize(sum_.size());
-  double inv = passes_ ? 1.0 / double(passes_) : 0.0;
+  if (settings_.skip_first_pass && passes_ == 1) {  // only pass 1 exists: show it
+    for (size_t i = 0; i < sum_.size(); ++i) (*rgb)[i] = last_[i];
+    return;
+  }
+  const uint64_t n = settings_.skip_first_pass && passes_ > 0 ? passes_ - 1 : passes_;
+  double inv = n ? 1.0 / double(n) : 0.0;
   for (size_t i = 0; i < sum_.size(); ++i) (*rgb)[i] = float(sum_[i] * inv);
 }
 
@@ -364,7 +379,8 @@ std::string Renderer::fingerprint() const {
   s << "w" << width_ << " h" << height_ << " spp" << r.spp << " seed" << r.seed << " mode "
     << mode_name(r.mode) << " init" << r.initial << " delta" << r.delta << "/" << r.delta_relative
     << " res" << r.grid_res << " const" << r.constant << " ff" << int(r.free_flight) << " nee"
-    << int(r.nee) << " walk" << r.walk_on << " depth" << max_depth_ << " jitter" << r.jitter
+    << int(r.nee) << " walk" << r.walk_on << " probe" << r.probe_rate << "/" << r.probe_decay
+    << " skip1" << r.skip_first_pass << " depth" << max_depth_ << " jitter" << r.jitter
     << " fov" << scene_.fov << " warm[" << r.warm_start << "]";
   // The scene's content, hashed: camera, lights, medium box and response.
   uint64_t h = 1469598103934665603ull;
@@ -428,7 +444,7 @@ bool write_file_atomic(const std::string &path, const std::string &data, std::st
 bool Renderer::save_checkpoint(const std::string &path, std::string *err) const {
   Writer w;
   w.raw(kMagic, 8);
-  w.put(uint32_t(1));
+  w.put(uint32_t(2));  // 2: total_probes after total_exceeded
   std::string fp = fingerprint();
   w.put(uint32_t(fp.size()));
   w.raw(fp.data(), fp.size());
@@ -437,6 +453,7 @@ bool Renderer::save_checkpoint(const std::string &path, std::string *err) const 
   w.put(passes_);
   w.put(total_evals_);
   w.put(total_exceeded_);
+  w.put(total_probes_);
   w.vec(sum_);
   w.vec(evals_);
   w.vec(exceeded_);
@@ -474,7 +491,7 @@ bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
   uint32_t version = 0, fplen = 0, w = 0, h = 0;
   r.get(&version);
   r.get(&fplen);
-  if (version != 1 || fplen > 4096) { *err = path + ": unsupported checkpoint version"; return false; }
+  if (version != 2 || fplen > 4096) { *err = path + ": unsupported checkpoint version"; return false; }
   std::string fp(fplen, '\0');
   r.raw(&fp[0], fplen);
   r.get(&w);
@@ -484,10 +501,11 @@ bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
            "\n  this run:   " + fingerprint();
     return false;
   }
-  uint64_t passes = 0, te = 0, tx = 0, gsize = 0;
+  uint64_t passes = 0, te = 0, tx = 0, tp = 0, gsize = 0;
   r.get(&passes);
   r.get(&te);
   r.get(&tx);
+  r.get(&tp);
   std::vector<double> sum(sum_.size());
   std::vector<uint64_t> ev(evals_.size()), ex(exceeded_.size());
   std::vector<uint32_t> lev(last_evals_.size()), lex(last_exceeded_.size());
@@ -500,12 +518,31 @@ bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
     *err = path + ": grid: " + pnt_last_error_message();
     return false;
   }
-  pnt_status st = pnt_grid_cell_count(g) == pnt_grid_cell_count(grid_)
-                      ? pnt_grid_set_majorants(grid_, pnt_grid_majorants(g), pnt_grid_cell_count(g))
-                      : PNT_ERROR_MISMATCH;
-  pnt_grid_destroy(g);
-  if (st != PNT_OK) { *err = path + ": grid does not match this run"; return false; }
-  passes_ = passes; total_evals_ = te; total_exceeded_ = tx;
+  if (pnt_grid_cell_count(g) != pnt_grid_cell_count(grid_)) {
+    pnt_grid_destroy(g);
+    *err = path + ": grid does not match this run";
+    return false;
+  }
+  // Adopt the checkpoint's grid whole: its pass count sets the probes'
+  // probability (pnt_tracker.probe_rate), so copying the majorants alone
+  // would not resume bit-exactly. Recorders are bound to their grid.
+  std::vector<pnt_recorder *> fresh(workers_.size(), nullptr);
+  for (size_t t = 0; t < fresh.size(); ++t)
+    if (pnt_recorder_create(g, &fresh[t]) != PNT_OK) {
+      for (pnt_recorder *rec : fresh) pnt_recorder_destroy(rec);
+      pnt_grid_destroy(g);
+      *err = path + ": recorder: " + pnt_last_error_message();
+      return false;
+    }
+  for (size_t t = 0; t < fresh.size(); ++t) {
+    pnt_recorder_destroy(workers_[t]->recorder);
+    workers_[t]->recorder = fresh[t];
+    workers_[t]->tracker.recorder = fresh[t];
+    workers_[t]->tracker.grid = g;
+  }
+  pnt_grid_destroy(grid_);
+  grid_ = g;
+  passes_ = passes; total_evals_ = te; total_exceeded_ = tx; total_probes_ = tp;
   sum_.swap(sum); evals_.swap(ev); exceeded_.swap(ex);
   last_evals_.swap(lev); last_exceeded_.swap(lex); last_.swap(last);
   return true;

@@ -43,6 +43,11 @@ struct RenderSettings {
   pnt_free_flight_method free_flight = PNT_FREE_FLIGHT_DELTA;
   pnt_transmittance_estimator nee = PNT_ESTIMATOR_RATIO;
   bool walk_on = true;         // ratio tracking walks on after weight 0
+  // progressive: discovery probes of the trackers (pnt_tracker.probe_rate /
+  // probe_decay; recorded-only evaluations, the estimates are unchanged)
+  float probe_rate = 0.0f;
+  float probe_decay = 1.0f;
+  bool skip_first_pass = false; // leave pass 1 out of the average (image())
   int spp = 1;                 // samples per pixel per pass
   int max_depth = -1;          // -1: the scene's (Integrator maxdepth)
   int threads = 0;             // 0: all cores
@@ -58,6 +63,7 @@ struct PassReport {
   uint64_t exceeded = 0;       // evaluations above the majorant (clamped in
                                // progressive, silently biased otherwise)
   uint64_t invalid = 0;
+  uint64_t probes = 0;         // of `evaluations`: discovery probes
   uint32_t cells_exceeded = 0, cells_raised = 0;
   double seconds = 0;
 };
@@ -85,6 +91,7 @@ class Renderer {
   uint64_t passes() const { return passes_; }
   uint64_t total_evaluations() const { return total_evals_; }
   uint64_t total_exceeded() const { return total_exceeded_; }
+  uint64_t total_probes() const { return total_probes_; }
   pnt_grid *grid() { return grid_; }
   const Medium &medium() const { return *medium_; }
   const std::vector<std::string> &warnings() const { return warnings_; }
@@ -93,7 +100,8 @@ class Renderer {
   // top; d is unit length.
   void camera_ray(int x, int y, float jx, float jy, Vec3 *o, Vec3 *d) const;
 
-  // The average of all passes, RGB float, row-major from the top-left.
+  // The average of all passes (without pass 1 if skip_first_pass and more
+  // than one pass is done), RGB float, row-major from the top-left.
   void image(std::vector<float> *rgb) const;
   // The last pass's image (spp average), RGB.
   const std::vector<float> &last_pass() const { return last_; }
@@ -137,7 +145,7 @@ class Renderer {
   // cancelled pass leaves no trace)
   std::vector<float> pass_rgb_;
   std::vector<uint32_t> pass_evals_, pass_exceeded_;
-  uint64_t passes_ = 0, total_evals_ = 0, total_exceeded_ = 0;
+  uint64_t passes_ = 0, total_evals_ = 0, total_exceeded_ = 0, total_probes_ = 0;
 };
 
 }  // namespace pntr

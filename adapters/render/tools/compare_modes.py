@@ -8,8 +8,12 @@
    table (OUT/compare.md).
 
 Usage: compare_modes.py BUILD_DIR OUT_DIR [--png docs/img/render-compare.png]
-Scene: the generated NanoVDB fog sphere (its oracle majorant is exact).
+Scene: the generated NanoVDB fog sphere (its oracle majorant is exact), or
+with SCENE=default the built-in procedural cloud.
 Environment: W, H (image size, 128), SCALE (extinction per density, 20),
+RES (majorant grid cells per axis, 16), PROBES (comma list of probe rates:
+one "progressive+probes:C" row each, e.g. PROBES=1,4; "progressive" itself
+runs with --probe-rate 0),
 PASSES (equal-pass run, 32), REF (reference passes, 512), BUDGET_PASSES
 (the budget is the oracle's cost of this many passes, 32), REUSE=1 (reuse
 the renders of an earlier run in OUT_DIR, redraw the figure and table).
@@ -24,8 +28,12 @@ subprocess.run([os.path.join(build, "adapters/vdb/pnt-make-volumes"), os.path.jo
                check=True, stdout=subprocess.DEVNULL)
 vol = os.path.join(out, "volumes/fog_sphere.nvdb")
 W, H = os.environ.get("W", "128"), os.environ.get("H", "128")
-common = ["--volume", vol, "--density-scale", os.environ.get("SCALE", "20"),
-          "--width", W, "--height", H, "--seed", "1", "--quiet", "--no-save-grid"]
+RES = os.environ.get("RES", "16")
+default_scene = os.environ.get("SCENE", "fog") == "default"
+scene_args = ["--default"] if default_scene else \
+    ["--volume", vol, "--density-scale", os.environ.get("SCALE", "20")]
+common = scene_args + ["--width", W, "--height", H, "--grid-res", RES, "--seed", "1",
+                       "--quiet", "--no-save-grid"]
 passes = os.environ.get("PASSES", "32")
 ref_passes = os.environ.get("REF", "512")
 budget_passes = int(os.environ.get("BUDGET_PASSES", "32"))
@@ -44,7 +52,9 @@ def render(name, extra):
 
 probe = render("probe", ["--mode", "oracle", "--passes", "1"])
 cmax = probe["max_extinction"]
-modes = [("progressive", ["--mode", "progressive"]),
+probe_rates = [p for p in os.environ.get("PROBES", "").split(",") if p]
+modes = [("progressive", ["--mode", "progressive", "--probe-rate", "0"])] + \
+        [("progressive+probes:" + c, ["--mode", "progressive", "--probe-rate", c]) for c in probe_rates] + [
          ("oracle", ["--mode", "oracle"]),
          ("constant", ["--mode", "constant:%g" % cmax]),
          ("fixed", ["--mode", "fixed"])]
@@ -55,7 +65,7 @@ refexr = os.path.join(out, "reference.exr")
 
 rows_equal = []
 for name, m in modes:
-    s = render("equal_passes_" + name, m + ["--passes", passes, "--reference", refexr])
+    s = render("equal_passes_" + name.replace(":", "_"), m + ["--passes", passes, "--reference", refexr])
     rows_equal.append((name, s))
 
 oracle_cost = render("budget_probe", ["--mode", "oracle", "--passes", str(budget_passes)])["evaluations"]
@@ -63,25 +73,27 @@ rows_budget = []
 cap = 16 * budget_passes
 for name, m in modes:
     # the pass cap stops modes that barely evaluate (fixed: 0.01 everywhere)
-    s = render("budget_" + name, m + ["--evals", str(oracle_cost), "--passes", str(cap),
+    s = render("budget_" + name.replace(":", "_"), m + ["--evals", str(oracle_cost), "--passes", str(cap),
                                       "--reference", refexr])
     rows_budget.append((name, s))
 
 lines = []
-lines.append("Scene: generated NanoVDB fog sphere, %sx%s, extinction scale %s (max extinction %.4g), "
-             "grid 16^3, %s threads. Reference: oracle, %s passes (%.1f s)."
-             % (W, H, os.environ.get("SCALE", "20"), cmax, rows_equal[0][1]["threads"], ref_passes,
+scene_name = "built-in default scene (procedural cloud)" if default_scene else \
+    "generated NanoVDB fog sphere, extinction scale %s" % os.environ.get("SCALE", "20")
+lines.append("Scene: %s, %sx%s (max extinction %.4g), "
+             "grid %s^3, %s threads. Reference: oracle, %s passes (%.1f s)."
+             % (scene_name, W, H, cmax, RES, rows_equal[0][1]["threads"], ref_passes,
                 ref["seconds"]))
 lines.append("")
 lines.append("Equal passes (%s passes x 1 spp):" % passes)
 lines.append("")
-lines.append("| mode | time (s) | density evaluations | evals/pixel/pass | exceeded | RMSE vs reference |")
-lines.append("|---|---:|---:|---:|---:|---:|")
+lines.append("| mode | time (s) | density evaluations | evals/pixel/pass | probes | exceeded | RMSE vs reference |")
+lines.append("|---|---:|---:|---:|---:|---:|---:|")
 npx = int(W) * int(H)
 for name, s in rows_equal:
     label = name if name != "constant" else "constant:%.3g" % cmax
-    lines.append("| %s | %.2f | %d | %.2f | %.3f%% | %.5f |" % (
-        label, s["seconds"], s["evaluations"], s["evaluations"] / npx / s["passes"],
+    lines.append("| %s | %.2f | %d | %.2f | %d | %.3f%% | %.5f |" % (
+        label, s["seconds"], s["evaluations"], s["evaluations"] / npx / s["passes"], s.get("probes", 0),
         100.0 * s["exceeded"] / max(1, s["evaluations"]), s["rmse"]))
 lines.append("")
 lines.append("Equal cost (budget: %d density evaluations = the oracle's %d passes; at most %d passes):"
@@ -102,11 +114,11 @@ if png_out:
     matplotlib.use("Agg")
     import matplotlib.image as mpimg
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, 5, figsize=(15, 3.4))
+    fig, axes = plt.subplots(1, 1 + len(rows_budget), figsize=(3 * (1 + len(rows_budget)), 3.4))
     panels = [("reference (oracle, %s passes)" % ref_passes, "reference", None)] + \
              [(n, "budget_" + n, s) for n, s in rows_budget]
     for ax, (title, name, s) in zip(axes, panels):
-        ax.imshow(mpimg.imread(os.path.join(out, name + ".png")))
+        ax.imshow(mpimg.imread(os.path.join(out, name.replace(":", "_") + ".png")))
         ax.axis("off")
         if s is not None:
             label = title if title != "constant" else "constant:%.3g" % cmax
