@@ -4,7 +4,8 @@ if(NOT TARGET pnt_pbrt)
 endif()
 
 add_executable(pnt_pbrt_tests test_handles.cpp test_clamp.cpp
-  test_iterators.cpp test_progressive.cpp test_convergence.cpp)
+  test_iterators.cpp test_progressive.cpp test_convergence.cpp
+  test_probes.cpp)
 target_link_libraries(pnt_pbrt_tests PRIVATE pnt::pbrt GTest::gtest_main)
 target_compile_options(pnt_pbrt_tests PRIVATE ${PNT_WARNINGS})
 gtest_discover_tests(pnt_pbrt_tests DISCOVERY_MODE PRE_TEST

@@ -11,6 +11,19 @@
 // SamplePoint and the integrator's callback; for any other iterator type
 // ClampAndRecord does nothing.
 //
+// Discovery probes ("float majorantproberate" c > 0): SampleT_maj calls
+// Probe(iter, segment, sample_point) once per visited segment. A segment
+// whose majorant still equals the grid's initial value is probed with
+// probability min(1, c / (1 + n)^decay) (n = passes ended): the medium is
+// evaluated once at a uniform point of the segment and the density is only
+// recorded (so the cell can be raised at the pass end), never used in the
+// estimate. The coin and the point come from a hash of the ray (medium-space
+// origin and direction), the segment's index along it and the pass, not from
+// pbrt's sampler or RNG: every estimate, free flight and weight of the pass
+// is bit-identical with probes on or off, so each pass stays an exact
+// estimator of its clamped medium; probes only make later grids larger
+// earlier. See docs/trackers.md, "Discovery probes".
+//
 // Pass boundary: the integrator calls EndPass() between sample waves (after
 // its ParallelFor returned); PrintStats() and SaveLearned() at the end.
 #ifndef PNT_PBRT_MEDIUM_HPP
@@ -20,7 +33,9 @@
 #include "progressive.hpp"
 #include "segment_iterator.hpp"
 
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -90,7 +105,10 @@ class ProgressiveIterator {
     const float d[3] = {float(direction.x), float(direction.y),
                         float(direction.z)};
     progressive_ = true;
+    state_ = state;
     recorder_ = state->LocalRecorder();
+    if (state->probe_probability() > 0.f)
+      probe_key_ = ProbeKey(o, d, pnt_grid_pass_count(state->grid().get()));
     pnt_ = SegmentIterator<Spectrum, N>(state->grid().get(), o, d, tMin, tMax,
                                         sigma_t);
   }
@@ -101,6 +119,7 @@ class ProgressiveIterator {
     if (!s) return Optional();
     cell_ = s->cell;
     majorant_ = s->majorant;
+    ++segment_index_;
     return Optional(Segment{s->tMin, s->tMax, s->sigma_maj});
   }
 
@@ -109,11 +128,54 @@ class ProgressiveIterator {
   uint32_t cell() const { return cell_; }        // of the last segment
   float majorant() const { return majorant_; }   // of the last segment
   const StockIterator &stock() const { return stock_; }
+  uint32_t segment_index() const { return segment_index_; }  // 1 = first
+
+  // The probe decision for the last segment (see the top of this file):
+  // true and *u = the point's position in [0, 1) along the segment if it is
+  // to be probed. Deterministic in (ray, segment index, pass).
+  bool ProbeDecision(float *u) const {
+    if (!progressive_ || majorant_ != state_->initial_majorant()) return false;
+    const float p = state_->probe_probability();
+    if (!(p > 0.f)) return false;
+    uint64_t h = Mix(probe_key_ ^ (uint64_t(segment_index_) * 0xd1b54a32d192ed03ull));
+    if (p < 1.f) {
+      if (Unit(h) >= p) return false;
+      h = Mix(h);
+    }
+    *u = Unit(h);
+    return true;
+  }
+
+  ProgressiveMajorants *state() const { return state_; }
 
  private:
+  static uint64_t Mix(uint64_t x) {  // splitmix64's finaliser
+    x += 0x9e3779b97f4a7c15ull;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+    return x ^ (x >> 31);
+  }
+  static float Unit(uint64_t h) {  // 24 bits -> [0, 1)
+    return float(h >> 40) * (1.f / 16777216.f);
+  }
+  static uint64_t ProbeKey(const float o[3], const float d[3], uint64_t pass) {
+    uint64_t h = Mix(pass);
+    for (int i = 0; i < 3; ++i) {
+      uint32_t bo, bd;
+      std::memcpy(&bo, &o[i], 4);
+      std::memcpy(&bd, &d[i], 4);
+      h = Mix(h ^ ((uint64_t(bo) << 32) | bd));
+    }
+    return h;
+  }
+
+
   StockIterator stock_{};
   SegmentIterator<Spectrum, N> pnt_{};
   pnt_recorder *recorder_ = nullptr;
+  ProgressiveMajorants *state_ = nullptr;
+  uint64_t probe_key_ = 0;
+  uint32_t segment_index_ = 0;
   uint32_t cell_ = 0;
   float majorant_ = 0.f;
   bool progressive_ = false;
@@ -132,6 +194,32 @@ void ClampAndRecord(const ProgressiveIterator<StockIterator, N> &it,
   if (it.progressive())
     ClampScattering<N>(it.recorder(), it.cell(), it.majorant(), sigma_maj,
                        sigma_a, sigma_s);
+}
+
+// The discovery probe of SampleT_maj, once per segment it visits: a no-op for
+// stock iterators...
+template <typename Iterator, typename Segment, typename SamplePoint>
+void Probe(const Iterator &, const Segment &, SamplePoint &&) {}
+
+// ...and, for a progressive medium, maybe one density evaluation at a point
+// of `segment` (tMin, tMax, sigma_maj: the segment Next() just returned):
+// sample_point(t) returns pbrt's MediumProperties at ray(t). Recorded only.
+template <typename StockIterator, int N, typename Segment, typename SamplePoint>
+void Probe(const ProgressiveIterator<StockIterator, N> &it,
+           const Segment &segment, SamplePoint &&sample_point) {
+  float u;
+  if (!it.ProbeDecision(&u)) return;
+  float t = float(segment.tMin) + u * (float(segment.tMax) - float(segment.tMin));
+  if (!(t < float(segment.tMax))) t = float(segment.tMin);  // rounding, infinite
+  if (!std::isfinite(t)) return;
+  auto mp = sample_point(t);
+  auto sigma_a = mp.sigma_a, sigma_s = mp.sigma_s;
+  // Measured like a tentative point (largest ratio over the wavelengths),
+  // against the segment's majorant; no recorder: nothing counted or clamped.
+  const float density = ClampScattering<N>(nullptr, it.cell(), it.majorant(),
+                                           segment.sigma_maj, sigma_a, sigma_s);
+  pnt_recorder_record(it.recorder(), it.cell(), density);
+  it.state()->CountProbe();
 }
 
 // For pbrt's type-erased Medium::SampleRay (a TaggedPointer over the stock

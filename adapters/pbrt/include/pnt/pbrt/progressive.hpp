@@ -15,7 +15,10 @@
 
 #include <pnt/pnt.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cinttypes>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <mutex>
@@ -35,6 +38,9 @@ struct Settings {
   std::string save_path;          // "string majorantfile": save at the end
                                   // (relative: beside the image)
   std::string load_path;          // "string loadmajorants": warm start
+  float probe_rate = 0.f;         // "float majorantproberate": discovery
+                                  // probes (0: off), see medium.hpp
+  float probe_decay = 1.f;        // "float majorantprobedecay"
 };
 
 // Reads Settings from a pbrt-v4 ParameterDictionary (or anything with its
@@ -53,6 +59,14 @@ std::string ReadSettings(const Params &params, int default_resolution,
       static_cast<float>(params.GetOneFloat("majorantdeltarelative", 0.f));
   s.save_path = params.GetOneString("majorantfile", "");
   s.load_path = params.GetOneString("loadmajorants", "");
+  s.probe_rate =
+      static_cast<float>(params.GetOneFloat("majorantproberate", 0.f));
+  s.probe_decay =
+      static_cast<float>(params.GetOneFloat("majorantprobedecay", 1.f));
+  if (!(s.probe_rate >= 0.f) || !std::isfinite(s.probe_rate))
+    return "\"majorantproberate\" must be finite and >= 0";
+  if (!(s.probe_decay >= 0.f) || !std::isfinite(s.probe_decay))
+    return "\"majorantprobedecay\" must be finite and >= 0";
   std::vector<int> res = params.GetIntArray("majorantres");
   if (res.empty()) res = {default_resolution};
   if (res.size() != 1 && res.size() != 3)
@@ -72,6 +86,7 @@ std::string ReadSettings(const Params &params, int default_resolution,
 struct PassRecord {
   pnt_pass_stats stats;
   pnt_grid_summary after;
+  uint64_t probes;  // discovery-probe density evaluations (not in stats)
 };
 
 // The state of one progressive medium.
@@ -112,11 +127,24 @@ class ProgressiveMajorants {
   // The calling thread's recorder (see ThreadRecorders::Local).
   pnt_recorder *LocalRecorder() { return recorders_->Local(); }
 
+  // The probability that a segment still at the initial majorant is probed
+  // in the current pass: min(1, rate / (1 + passes ended)^decay); 0 = off.
+  // Read by workers, changed only at pass boundaries.
+  float probe_probability() const { return probe_probability_; }
+  float initial_majorant() const { return initial_majorant_; }
+
+  // Counts one discovery probe (a density evaluation outside the estimate).
+  void CountProbe() { probes_.fetch_add(1, std::memory_order_relaxed); }
+  // Probes of the current pass so far.
+  uint64_t probes() const { return probes_.load(std::memory_order_relaxed); }
+
   // Pass boundary for this medium (ThreadRecorders' contract).
   pnt_status EndPass(PassRecord *record = nullptr) {
     PassRecord r{};
     pnt_status status = recorders_->EndPass(grid_.get(), &r.stats);
     if (status != PNT_OK) return status;
+    r.probes = probes_.exchange(0, std::memory_order_relaxed);
+    UpdateProbeProbability();
     r.after = grid_.summary();
     history_.push_back(r);
     if (record) *record = r;
@@ -130,13 +158,26 @@ class ProgressiveMajorants {
       : name_(std::move(name)),
         settings_(settings),
         grid_(std::move(grid)),
-        recorders_(new ThreadRecorders(grid_.get())) {}
+        recorders_(new ThreadRecorders(grid_.get())) {
+    initial_majorant_ = grid_.desc().initial_majorant;
+    UpdateProbeProbability();
+  }
+
+  void UpdateProbeProbability() {
+    const double n = double(pnt_grid_pass_count(grid_.get()));
+    const double p = double(settings_.probe_rate) /
+                     std::pow(1.0 + n, double(settings_.probe_decay));
+    probe_probability_ = float(std::min(1.0, p));
+  }
 
   std::string name_;
   Settings settings_;
   Grid grid_;
   std::unique_ptr<ThreadRecorders> recorders_;  // stable address
   std::vector<PassRecord> history_;
+  float initial_majorant_ = 0.f;
+  float probe_probability_ = 0.f;
+  std::atomic<uint64_t> probes_{0};
 };
 
 // Owns every progressive medium of a render. Thread-safe registration (pbrt
@@ -195,7 +236,8 @@ class Registry {
       out += line;
       out += "  pass   evaluations        clamps  exceeded    raised"
              "  max_excess  mean_majorant  majorant_integral\n";
-      uint64_t evaluations = 0, clamps = 0, invalid = 0, dropped = 0;
+      uint64_t evaluations = 0, clamps = 0, invalid = 0, dropped = 0,
+               probes = 0;
       const auto &h = m.history();
       for (size_t p = 0; p < h.size(); ++p) {
         const pnt_pass_stats &s = h[p].stats;
@@ -203,6 +245,7 @@ class Registry {
         clamps += s.clamps;
         invalid += s.invalid;
         dropped += s.dropped;
+        probes += h[p].probes;
         bool shown = p < 16 || (p & (p + 1)) == 0 || p + 1 == h.size();
         if (!shown) continue;
         std::snprintf(line, sizeof line,
@@ -218,6 +261,14 @@ class Registry {
                     " clamps, %" PRIu64 " invalid, %" PRIu64 " dropped\n",
                     h.size(), evaluations, clamps, invalid, dropped);
       out += line;
+      if (m.settings().probe_rate > 0.f) {
+        std::snprintf(line, sizeof line,
+                      "  probes: rate %g, decay %g: %" PRIu64
+                      " density evaluations (not in the table above)\n",
+                      double(m.settings().probe_rate),
+                      double(m.settings().probe_decay), probes);
+        out += line;
+      }
       if (h.empty())
         out += "  warning: no pass ever ended: this integrator has no pass"
                " boundary, so the majorants were never raised\n";
