@@ -53,8 +53,9 @@ const char *kUsage =
     "  --free-flight F         delta (default) | weighted-delta\n"
     "  --nee E                 ratio (default) | adaptive-ratio | track-length | residual-ratio\n"
     "  --no-walk-on            stop ratio tracking once its weight is 0\n"
-    "  --probe-rate C          progressive: discovery probes, rate C (0 = off, the default)\n"
-    "                          recorded-only: estimates unchanged, grids learn faster\n"
+    "  --probe-rate C          progressive: discovery probes at rate C (0.25; 0 = off,\n"
+    "                          the paper's method); recorded-only evaluations: each\n"
+    "                          pass's estimate is unchanged, later grids learn faster\n"
     "  --probe-decay A         probe probability min(1, C/(1+pass)^A) (1)\n"
     "  --skip-first-pass       leave pass 1 out of the average\n"
     "passes and budgets (the first reached stops; default: the scene's pixelsamples):\n"
@@ -395,10 +396,11 @@ int main(int argc, char **argv) {
   pnt_grid_summarize(r.grid(), &gs);
   const double total = double(r.total_evaluations());
   std::printf("pnt-render: %s: %" PRIu64 " passes x %d spp, %dx%d, %d threads, %.2f s, "
-              "%" PRIu64 " density evaluations (%.3g/s), exceeded %.4f%%, majorant integral %.4g%s\n",
+              "%" PRIu64 " density evaluations (%.3g/s; %" PRIu64 " probes), exceeded %.4f%%, "
+              "majorant integral %.4g%s\n",
               mode_name(rs.mode), r.passes(), rs.spp, r.width(), r.height(), r.thread_count(),
               render_seconds, r.total_evaluations(), render_seconds > 0 ? total / render_seconds : 0.0,
-              total > 0 ? 100.0 * double(r.total_exceeded()) / total : 0.0, gs.majorant_integral,
+              r.total_probes(), total > 0 ? 100.0 * double(r.total_exceeded()) / total : 0.0, gs.majorant_integral,
               err_rmse >= 0 ? (", RMSE vs reference " + std::to_string(err_rmse)).c_str() : "");
   std::printf("pnt-render: wrote %s.exr, %s.png%s\n", base.c_str(), base.c_str(),
               save_grid ? (" and " + grid_path).c_str() : "");
