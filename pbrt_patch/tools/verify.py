@@ -157,6 +157,9 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default="/tmp/pnt-pbrt-verify")
     ap.add_argument("--scenes", default="cloud,uniformgrid,nanovdb")
+    ap.add_argument("--probe-rates", default="0,0.25",
+                    help="majorantproberate values for the probes check")
+    ap.add_argument("--probe-spp", default="128,512,2048")
     ap.add_argument("checks", nargs="*",
                     default=["identity", "abort", "converge", "mse", "evals"])
     args = ap.parse_args()
@@ -293,6 +296,46 @@ def main():
             passes, ev, cl = pnt_totals(log)
             print("  %-34s %d spp: %.1f evaluations/sample, %d clamps, %d passes,"
                   " %.2f s" % (scene, spp, ev / (px * spp), cl, passes, s))
+
+    if "probes" in args.checks:
+        # From 0.01, one render (seed 1) per rate and spp; image-mean bias vs
+        # the stock set (128 spp x seeds); density evaluations per sample:
+        # the estimator's (pnt's table) plus the probes. "nanovdb64" is the
+        # nanovdb scene with the stock 64^3 resolution for the learned grid.
+        print("probes: progressive from 0.01, image mean vs stock, by majorantproberate")
+        px = 64 * 64
+        for sc in scenes:
+            base = "nanovdb" if sc == "nanovdb64" else sc
+            st, _ = r.seeds(S, base + ".pbrt", args.spp, "cv-stock-" + base, 1000)
+            gs = tile_means(st).mean(axis=(1, 2))
+            sm, se = gs.mean(), gs.std(ddof=1) / np.sqrt(len(gs))
+            print("  %-10s stock %.5f +- %.5f" % (sc, sm, se))
+            text = open(os.path.join(SCENES, base + "-progressive.pbrt")).read()
+            if sc == "nanovdb64":
+                text = text.replace('"integer majorantres" 16', '"integer majorantres" 64')
+            for rate in args.probe_rates.split(","):
+                key = '"bool progressive" true'
+                name = ".verify-probe%s-%s.pbrt" % (rate, sc)
+                with open(os.path.join(SCENES, name), "w") as f:
+                    f.write(text.replace(key, key + ' "float majorantproberate" ' + rate, 1))
+                for spp in map(int, args.probe_spp.split(",")):
+                    img, t, log, rc = r.render(P, name, spp, 1, "pr-%s-c%s" % (sc, rate),
+                                               ("--stats",))
+                    if img is None:
+                        sys.exit("%s failed (rc %d):\n%s" % (name, rc, log[-2000:]))
+                    passes, ev, cl = pnt_totals(log)
+                    m = re.search(r"probes: rate \S+, decay \S+: (\d+) density", log)
+                    pr = int(m.group(1)) if m else 0
+                    mean = tile_means(img[None]).mean()
+                    # z, approximately: the one render's SE taken as the
+                    # stock renders' spread scaled to its spp
+                    one = se * np.sqrt(len(gs) * args.spp / spp)
+                    print("  %-10s rate %-5s %5d spp: mean %.5f, bias %+6.2f%% "
+                          "(z ~ %+6.1f), evaluations/sample %.3f + probes %.3f = %.3f,"
+                          " %d clamps, %.1f s" % (
+                              sc, rate, spp, mean, 100 * (mean - sm) / sm,
+                              (mean - sm) / np.hypot(se, one), ev / (px * spp), pr / (px * spp),
+                              (ev + pr) / (px * spp), cl, t))
 
 
 if __name__ == "__main__":
