@@ -45,9 +45,9 @@ struct RenderSettings {
   bool walk_on = true;         // ratio tracking walks on after weight 0
   // progressive: discovery probes of the trackers (pnt_tracker.probe_rate /
   // probe_decay; recorded-only evaluations, the estimates are unchanged).
-  // 0.25: best of 0.25/1/4 at equal evaluations in docs/render.md (0: the
-  // paper's method, no probes).
-  float probe_rate = 0.25f;
+  // 0.1: best of 0.05/0.1/0.25/1/4 at equal evaluations in docs/render.md
+  // (0: the paper's method, no probes).
+  float probe_rate = 0.1f;
   float probe_decay = 1.0f;
   bool skip_first_pass = false; // leave pass 1 out of the average (image())
   int spp = 1;                 // samples per pixel per pass
