@@ -53,7 +53,7 @@ const char *kUsage =
     "  --free-flight F         delta (default) | weighted-delta\n"
     "  --nee E                 ratio (default) | adaptive-ratio | track-length | residual-ratio\n"
     "  --no-walk-on            stop ratio tracking once its weight is 0\n"
-    "  --probe-rate C          progressive: discovery probes at rate C (0.1; 0 = off, \n"
+    "  --probe-rate C          progressive: discovery probes at rate C (0.1; 0 = off,\n"
     "                          the paper's method); recorded-only evaluations: each\n"
     "                          pass's estimate is unchanged, later grids learn faster\n"
     "  --probe-decay A         probe probability min(1, C/(1+pass)^A) (1)\n"
