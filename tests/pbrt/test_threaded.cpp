@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <condition_variable>
 #include <functional>
 #include <mutex>
@@ -157,4 +158,58 @@ TEST(PbrtThreadRecorders, DestroyedPoolIsNeverConfusedWithANewOne) {
     ASSERT_EQ(pool.EndPass(grid.get(), &stats), PNT_OK);
     EXPECT_EQ(stats.evaluations, 1u);  // only this pool's recorder
   }
+}
+
+namespace {
+
+struct ProbeProps {  // like pbrt's MediumProperties
+  Spectrum4 sigma_a, sigma_s;
+};
+
+// Discovery probes only (no tentative points): rays along +x through a
+// medium of density 3 * y, split over `threads` workers for `passes` passes.
+std::vector<float> ProbeRender(int threads, int passes, int rays,
+                               std::vector<uint64_t> *probes) {
+  pnt::Registry registry;
+  Params params;
+  params.bools["progressive"] = true;
+  params.ints["majorantres"] = {8};
+  params.floats["majorantproberate"] = 0.5f;
+  pnt::pbrt::MediumMajorants mm;
+  EXPECT_EQ(mm.Attach(params, "probe", Bounds{{0, 0, 0}, {1, 1, 1}}, 16, registry), "");
+  using It = pnt::pbrt::ProgressiveIterator<StockHomogeneousIterator, 4>;
+  const Spectrum4 sigma_t = Spec(1.f, 1.f, 1.f, 1.f);
+  Pool pool(threads);
+  for (int p = 0; p < passes; ++p) {
+    pool.Run([&](int worker) {
+      for (int k = worker; k < rays; k += threads) {
+        const float y = (float(k % 97) + 0.5f) / 97.f;
+        const float z = (float(k / 97) + 0.5f) / float(rays / 97 + 1);
+        It it(StockHomogeneousIterator(0.f, 1.f, sigma_t), mm, XYZ{0, y, z},
+              XYZ{1, 0, 0}, 0.f, 1.f, sigma_t);
+        while (auto s = it.Next())
+          pnt::pbrt::Probe(it, *s, [&](float) {
+            ProbeProps m;
+            for (int i = 0; i < 4; ++i) m.sigma_a[i] = m.sigma_s[i] = 1.5f * y;
+            return m;
+          });
+      }
+    });
+    EXPECT_EQ(registry.EndPassAll(), PNT_OK);
+  }
+  for (const auto &r : mm.get()->history()) probes->push_back(r.probes);
+  const pnt::Grid &g = mm.get()->grid();
+  return std::vector<float>(g.majorants(), g.majorants() + g.cell_count());
+}
+
+}  // namespace
+
+TEST(PbrtProbesThreaded, ThreadCountIndependent) {
+  std::vector<uint64_t> p1, p4;
+  std::vector<float> one = ProbeRender(1, 3, 3000, &p1);
+  std::vector<float> four = ProbeRender(4, 3, 3000, &p4);
+  EXPECT_EQ(p1, p4);
+  EXPECT_EQ(one, four);
+  EXPECT_GT(p1[0], 0u);
+  EXPECT_GT(*std::max_element(one.begin(), one.end()), 2.f);  // raised by probes alone
 }
