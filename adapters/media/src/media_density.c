@@ -32,6 +32,16 @@ uint32_t pnt_media_hash32(uint32_t x) {
   return x;
 }
 
+/* The gradient at lattice corner i + (dx, dy, dz): shared by the float
+ * cloud and its double-precision twin, so both see the same lattice. */
+static const float *lattice_gradient(const int32_t i[3], int dx, int dy, int dz,
+                                     uint32_t seed) {
+  const uint32_t h = ((uint32_t)(i[0] + dx) * 0x8da6b343u) ^
+                     ((uint32_t)(i[1] + dy) * 0xd8163841u) ^
+                     ((uint32_t)(i[2] + dz) * 0xcb1ab31fu) ^ seed;
+  return pnt_media_gradients[pnt_media_hash32(h) & 15u];
+}
+
 static float fade(float f) { return f * f * f * (f * (f * 6.0f - 15.0f) + 10.0f); }
 
 static float lerp(float a, float b, float t) { return a + t * (b - a); }
@@ -48,10 +58,7 @@ float pnt_media_noise(const float q[3], uint32_t seed) {
   float corner[8];
   for (int c = 0; c < 8; ++c) {
     const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
-    uint32_t h = ((uint32_t)(i[0] + dx) * 0x8da6b343u) ^
-                 ((uint32_t)(i[1] + dy) * 0xd8163841u) ^
-                 ((uint32_t)(i[2] + dz) * 0xcb1ab31fu) ^ seed;
-    const float *g = pnt_media_gradients[pnt_media_hash32(h) & 15u];
+    const float *g = lattice_gradient(i, dx, dy, dz, seed);
     corner[c] = g[0] * (f[0] - (float)dx) + g[1] * (f[1] - (float)dy) +
                 g[2] * (f[2] - (float)dz);
   }
@@ -278,10 +285,7 @@ static double noise_d(const double q[3], uint32_t seed) {
   double corner[8];
   for (int c = 0; c < 8; ++c) {
     const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
-    uint32_t h = ((uint32_t)(i[0] + dx) * 0x8da6b343u) ^
-                 ((uint32_t)(i[1] + dy) * 0xd8163841u) ^
-                 ((uint32_t)(i[2] + dz) * 0xcb1ab31fu) ^ seed;
-    const float *g = pnt_media_gradients[pnt_media_hash32(h) & 15u];
+    const float *g = lattice_gradient(i, dx, dy, dz, seed);
     corner[c] = g[0] * (f[0] - dx) + g[1] * (f[1] - dy) + g[2] * (f[2] - dz);
   }
   double x00 = corner[0] + u[0] * (corner[1] - corner[0]);
