@@ -13,6 +13,7 @@
 
 #include "nanovdb_test_volume.h"
 #include "pnt/pnt_simd.h"
+#include "sample_moments.h"
 
 namespace {
 
@@ -27,18 +28,6 @@ const NanoVdbSphere &Sphere() {
 const float kOrigin[3] = {-1.6f, -0.5f, -0.3f};
 const float kDir[3] = {1.0f, 0.35f, 0.2f};
 
-struct Moments {
-  double mean, se;
-};
-Moments Stats(const std::vector<float> &x) {
-  double s = 0, s2 = 0;
-  for (float v : x) {
-    s += v;
-    s2 += (double)v * v;
-  }
-  const double n = (double)x.size(), mean = s / n;
-  return {mean, std::sqrt(std::max(0.0, s2 / n - mean * mean) / (n - 1))};
-}
 
 TEST(SimdNanoVdb, TheVolumeLoads) {
   ASSERT_TRUE(pnt_simd_has_nanovdb());

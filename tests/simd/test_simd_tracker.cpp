@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "pnt/pnt_simd.h"
+#include "sample_moments.h"
 
 namespace {
 
@@ -54,19 +55,6 @@ struct Batch {
 const float kOrigin[3] = {-0.2f, 0.13f, 0.31f};
 const float kDir[3] = {1.0f, 0.52f, 0.27f}; // crosses the unit box obliquely
 
-struct Moments {
-  double mean, se;
-};
-Moments Stats(const std::vector<float> &x) {
-  double s = 0, s2 = 0;
-  for (float v : x) {
-    s += v;
-    s2 += (double)v * v;
-  }
-  const double n = (double)x.size(), mean = s / n;
-  const double var = std::max(0.0, s2 / n - mean * mean);
-  return {mean, std::sqrt(var / (n - 1))};
-}
 
 TEST(SimdTargets, ReportsCompiledAndChosen) {
   const std::string compiled = pnt_simd_compiled_targets();
