@@ -5,6 +5,7 @@ add_library(pnt_trackers STATIC
   src/trackers_common.c
   src/transmittance.c
   src/free_flight.c
+  src/discover.c
 )
 target_include_directories(pnt_trackers PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include)

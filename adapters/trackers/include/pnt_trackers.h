@@ -150,6 +150,21 @@ typedef struct pnt_tracker_counts {
                            pnt_tracker.probe_rate); never in an estimate   */
   uint64_t probe_exceeded; /* probes above their segment majorant: each one
                            recorded, so its cell is raised at the pass end */
+  /* The bias indicator (every mode; docs/trackers.md). The majorant path a
+   * call walked: the length (in the grid's space, |direction| x parameter)
+   * of the majorant segments it visited, the last one up to where the walk
+   * stopped (collision, settled weight). initial_path_length is the part
+   * lying in cells whose majorant still equals the grid's initial majorant.
+   * Their ratio is the share of the walked path that the grid has not
+   * learned yet: a cell still at the initial value gets only
+   * initial x length tentative points, so its excess is rarely even
+   * evaluated and the clamp rate cannot show it. In PROGRESSIVE mode every
+   * call also adds its path once to the recorder (pnt_recorder_add_path),
+   * so the pass statistics carry it. Cells whose density never exceeds the
+   * initial value (empty space) stay initial forever: the fraction settles
+   * at their share of the path, not at 0. */
+  double path_length;
+  double initial_path_length;
 } pnt_tracker_counts;
 
 /* One tracker per thread: it holds the thread's recorder and counters.
@@ -323,6 +338,32 @@ PNT_API pnt_status pnt_sample_free_flight(pnt_tracker *tracker,
                                           const float direction[3],
                                           float t_min, float t_max,
                                           pnt_rng *rng, pnt_collision *out);
+
+/* ======================================================================== */
+/* Discovery (before the first image pass; see pnt/pnt_schedule.h)          */
+/* ======================================================================== */
+/*
+ * A probe-only walk of one ray: for EVERY majorant segment [t0, t1) of the
+ * ray the density is evaluated once, at t0 + u (t1 - t0) with u a float of
+ * rng (t0 if that rounds to t1), and only RECORDED (pnt_recorder_record),
+ * never used in an estimate; each evaluation is also added to the
+ * recorder's counts (pnt_recorder_add_counts: an evaluation, and a clamp
+ * when it exceeded the segment), so a discovery round's pnt_pass_stats
+ * count its probes. Trace the renderer's own first rays (camera rays) with
+ * it, end the round with pnt_grid_end_pass, and repeat while the schedule
+ * says so: the image passes that follow start from a grid learned where the
+ * image looks. The image passes stay exact for their grids (discovery only
+ * changes which grid a pass has, never a pass's estimator).
+ * Cost: one evaluation per visited segment (counts.evaluations and
+ * counts.probes; *evaluations, may be NULL, gets this call's). PROGRESSIVE
+ * mode only (INVALID_ARGUMENT otherwise); other errors as for
+ * pnt_estimate_transmittance. The walked path enters the indicator
+ * (path_length) like any call.
+ */
+PNT_API pnt_status pnt_tracker_discover(pnt_tracker *tracker, const float origin[3],
+                                        const float direction[3], float t_min,
+                                        float t_max, pnt_rng *rng,
+                                        uint64_t *evaluations);
 
 #ifdef __cplusplus
 }

@@ -47,6 +47,7 @@ pnt_status pnt_sample_free_flight(pnt_tracker *tracker,
         /* probability min(1, mu/m), weight unchanged */
         if (u * m < s.mu) {
           collide(out, origin, direction, t, &seg, s, w);
+          pnt_tr_finish(tracker, &walk, t);
           return PNT_OK;
         }
         continue;
@@ -58,11 +59,13 @@ pnt_status pnt_sample_free_flight(pnt_tracker *tracker,
       const float factor = (s.mu + a) / m;
       if (u < q) {
         collide(out, origin, direction, t, &seg, s, w * factor);
+        pnt_tr_finish(tracker, &walk, t);
         return PNT_OK;
       }
       w *= -factor;
     }
   }
+  pnt_tr_finish(tracker, &walk, INFINITY);
   out->weight = w;
   return PNT_OK;
 }

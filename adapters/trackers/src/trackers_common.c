@@ -71,18 +71,38 @@ pnt_status pnt_tr_begin(pnt_tracker *tracker, pnt_tr_walk *walk,
   walk->origin = origin;
   walk->direction = direction;
   walk->probe_probability = 0.0f;
-  walk->initial_majorant = 0.0f;
+  walk->initial_majorant = pnt_tr_initial_majorant(tracker->grid);
+  walk->length_scale = sqrt((double)direction[0] * direction[0] +
+                            (double)direction[1] * direction[1] +
+                            (double)direction[2] * direction[2]);
+  walk->path = 0.0;
+  walk->initial_path = 0.0;
+  walk->have_current = 0;
   if (tracker->mode == PNT_MAJORANT_PROGRESSIVE && tracker->probe_rate > 0.0f) {
-    pnt_grid_desc desc;
-    pnt_grid_get_desc(tracker->grid, &desc);
     const double n = (double)pnt_grid_pass_count(tracker->grid);
     const double p = (double)tracker->probe_rate / pow(1.0 + n, (double)tracker->probe_decay);
     walk->probe_probability = p < 1.0 ? (float)p : 1.0f;
-    walk->initial_majorant = desc.initial_majorant;
     pnt_tracker_probe_rng(rng, &walk->probe_rng);
   }
   tracker->counts.calls += 1;
   return PNT_OK;
+}
+
+void pnt_tr_finish(pnt_tracker *tr, pnt_tr_walk *walk, float t_end) {
+  if (walk->have_current) {
+    const pnt_segment *c = &walk->current;
+    const float end = t_end < c->t1 ? t_end : c->t1;
+    const double len = end > c->t0 ? (double)(end - c->t0) : 0.0;
+    walk->path += len;
+    if (c->majorant == walk->initial_majorant) walk->initial_path += len;
+    walk->have_current = 0;
+  }
+  const double path = walk->path * walk->length_scale;
+  const double initial = walk->initial_path * walk->length_scale;
+  tr->counts.path_length += path;
+  tr->counts.initial_path_length += initial;
+  if (tr->mode == PNT_MAJORANT_PROGRESSIVE && path > 0.0)
+    pnt_recorder_add_path(tr->recorder, path, initial);
 }
 
 void pnt_tr_probe(pnt_tracker *tr, pnt_tr_walk *walk, const pnt_segment *seg) {

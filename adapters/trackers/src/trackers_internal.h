@@ -21,7 +21,20 @@ typedef struct pnt_tr_walk {
   float probe_probability; /* per initial-majorant segment; 0: no probes */
   float initial_majorant;  /* the grid's initial majorant                */
   pnt_rng probe_rng;       /* derived from the ray's stream              */
+  /* The bias indicator's path (pnt_tracker_counts.path_length): finished
+   * segments are summed here, the current one is added by pnt_tr_finish. */
+  double length_scale;     /* |direction|: ray parameter -> length       */
+  double path;             /* majorant path of the finished segments     */
+  double initial_path;     /* of it: in cells at the initial majorant    */
+  pnt_segment current;     /* the segment being walked                   */
+  int have_current;
 } pnt_tr_walk;
+
+/* The grid's initial majorant (cells still at it count as "initial" in the
+ * bias indicator and get discovery probes). */
+static inline float pnt_tr_initial_majorant(const pnt_grid *grid) {
+  return pnt_grid_initial_majorant(grid);
+}
 
 /* Validates the tracker and starts the segment walk; PNT_OK or an error. */
 pnt_status pnt_tr_begin(pnt_tracker *tracker, pnt_tr_walk *walk,
@@ -36,11 +49,24 @@ void pnt_tr_probe(pnt_tracker *tracker, pnt_tr_walk *walk, const pnt_segment *se
  * discovery probe. */
 static inline int pnt_tr_next_segment(pnt_tracker *tracker, pnt_tr_walk *walk,
                                       pnt_segment *seg) {
+  if (walk->have_current) { /* the previous segment was walked to its end */
+    const double len = (double)(walk->current.t1 - walk->current.t0);
+    walk->path += len;
+    if (walk->current.majorant == walk->initial_majorant) walk->initial_path += len;
+    walk->have_current = 0;
+  }
   if (!pnt_segment_iterator_next(&walk->it, seg)) return 0;
+  walk->current = *seg;
+  walk->have_current = 1;
   tracker->counts.segments += 1;
   if (walk->probe_probability > 0.0f) pnt_tr_probe(tracker, walk, seg);
   return 1;
 }
+
+/* Ends a call's walk at ray parameter t_end (INFINITY: the walk reached
+ * t_max): adds the walked majorant path to tracker->counts and, in
+ * PROGRESSIVE mode, to the recorder (pnt_recorder_add_path, once per call). */
+void pnt_tr_finish(pnt_tracker *tracker, pnt_tr_walk *walk, float t_end);
 
 /* Exponential step of rate `rate` (> 0): -ln(1 - u) / rate, u in [0,1). */
 static inline float pnt_tr_step(pnt_rng *rng, float rate) {

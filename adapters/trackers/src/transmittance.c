@@ -16,9 +16,10 @@ static float ratio_tracking(pnt_tracker *tr, pnt_tr_walk *walk,
       if (t >= seg.t1) break;
       pnt_tr_sample s = pnt_tr_density(tr, &seg, o, d, t);
       w *= 1.0f - s.mu / m;
-      if (w == 0.0f && !tr->walk_on) return 0.0f;
+      if (w == 0.0f && !tr->walk_on) { pnt_tr_finish(tr, walk, t); return 0.0f; }
     }
   }
+  pnt_tr_finish(tr, walk, INFINITY);
   return w;
 }
 
@@ -33,9 +34,13 @@ static float track_length(pnt_tracker *tr, pnt_tr_walk *walk,
       t = pnt_tr_advance(t, pnt_tr_step(rng, m));
       if (t >= seg.t1) break;
       pnt_tr_sample s = pnt_tr_density(tr, &seg, o, d, t);
-      if (pnt_rng_next_float(rng) * m < s.mu) return 0.0f;
+      if (pnt_rng_next_float(rng) * m < s.mu) {
+        pnt_tr_finish(tr, walk, t);
+        return 0.0f;
+      }
     }
   }
+  pnt_tr_finish(tr, walk, INFINITY);
   return 1.0f;
 }
 
@@ -67,9 +72,10 @@ static float residual_ratio(pnt_tracker *tr, pnt_tr_walk *walk,
       if (t >= seg.t1) break;
       pnt_tr_sample s = pnt_tr_density(tr, &seg, o, d, t);
       w *= 1.0f - (s.mu - c) / r;
-      if (w == 0.0f && !tr->walk_on) return 0.0f;
+      if (w == 0.0f && !tr->walk_on) { pnt_tr_finish(tr, walk, t); return 0.0f; }
     }
   }
+  pnt_tr_finish(tr, walk, INFINITY);
   return w;
 }
 
@@ -102,9 +108,10 @@ static float adaptive_ratio(pnt_tracker *tr, pnt_tr_walk *walk,
       mu_last = s.mu;
       have_mu = 1;
       lambda = fmaxf(m - s.mu, f * m);
-      if (w == 0.0f && !tr->walk_on) return 0.0f;
+      if (w == 0.0f && !tr->walk_on) { pnt_tr_finish(tr, walk, t); return 0.0f; }
     }
   }
+  pnt_tr_finish(tr, walk, INFINITY);
   return w;
 }
 
