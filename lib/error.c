@@ -29,7 +29,11 @@ const char *pnt_last_error_message(void) { return pnt_last_message; }
 
 void pnt_clear_last_error(void) { pnt_last_message[0] = '\0'; }
 
-pnt_status pnt_fail(pnt_status status, const char *format, ...) {
+pnt_status pnt_set_error(pnt_status status, const char *format, ...) {
+  if (!format) {
+    pnt_last_message[0] = '\0';
+    return status;
+  }
   /* Format into a local buffer first: an argument may be the current
    * message itself (a wrapper adding context to an inner error). */
   char message[PNT_MESSAGE_CAPACITY];

@@ -122,6 +122,10 @@ uint32_t pnt_grid_cell_count(const pnt_grid *grid) {
   return grid ? grid->cell_count : 0;
 }
 
+float pnt_grid_initial_majorant(const pnt_grid *grid) {
+  return grid ? grid->desc.initial_majorant : 0.0f;
+}
+
 uint64_t pnt_grid_pass_count(const pnt_grid *grid) {
   return grid ? grid->pass_count : 0;
 }

@@ -1,4 +1,5 @@
 /* The pass boundary: merge recorders' maxima and raise exceeded cells. */
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -32,6 +33,20 @@ static void apply_cell(pnt_grid *grid, uint32_t cell, float density,
 static void begin_stats(const pnt_grid *grid, pnt_pass_stats *stats) {
   memset(stats, 0, sizeof *stats);
   stats->pass_index = grid->pass_count;
+}
+
+/* Device counts may carry anything: non-finite or negative lengths are
+ * dropped (counted invalid) rather than poisoning the indicator. */
+static void finish_indicator(pnt_pass_stats *stats) {
+  if (!(stats->path_length >= 0.0 && stats->path_length <= DBL_MAX) ||
+      !(stats->initial_path_length >= 0.0 && stats->initial_path_length <= DBL_MAX)) {
+    stats->path_length = stats->initial_path_length = 0.0;
+    stats->invalid++;
+  }
+  if (stats->initial_path_length > stats->path_length)
+    stats->initial_path_length = stats->path_length;
+  stats->initial_path_fraction =
+      stats->path_length > 0.0 ? stats->initial_path_length / stats->path_length : 0.0;
 }
 
 static pnt_status check_recorders(const pnt_grid *grid, pnt_recorder *const *recorders,
@@ -93,7 +108,10 @@ pnt_status pnt_grid_end_pass(pnt_grid *grid, pnt_recorder *const *recorders,
     s->clamps += c->clamps;
     s->invalid += c->invalid;
     s->dropped += c->dropped;
+    s->path_length += c->path_length;
+    s->initial_path_length += c->initial_path_length;
   }
+  finish_indicator(s);
   if (n_recorders > 0) apply_map(grid, source, s);
   pnt_excess_map_free(&merged);
   for (size_t i = 0; i < n_recorders; ++i) pnt_recorder_reset(recorders[i]);
@@ -117,7 +135,10 @@ pnt_status pnt_grid_end_pass_dense(pnt_grid *grid, const float *max_density,
     s->clamps = counts->clamps;
     s->invalid = counts->invalid;
     s->dropped = counts->dropped;
+    s->path_length = counts->path_length;
+    s->initial_path_length = counts->initial_path_length;
   }
+  finish_indicator(s);
   for (uint32_t c = 0; c < grid->cell_count; ++c) {
     const float d = max_density[c];
     if (!isfinite(d) || d < 0.0f) {

@@ -34,12 +34,8 @@ struct pnt_recorder {
   pnt_excess_map map;
 };
 
-/* Sets the calling thread's message (printf-style) and returns status. */
-pnt_status pnt_fail(pnt_status status, const char *format, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
+/* The core's own name for the public pnt_set_error (pnt_common.h). */
+#define pnt_fail pnt_set_error
 
 /* Excess map operations shared by recorders and the merge. */
 /* Keeps max(density) for cell; returns 0 when it could not grow. */

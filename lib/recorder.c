@@ -1,4 +1,5 @@
 /* Recorders: the clamp query and the sparse per-thread max-density map. */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -162,6 +163,19 @@ void pnt_recorder_add_counts(pnt_recorder *recorder, uint64_t evaluations,
   if (!recorder) return;
   recorder->counts.evaluations += evaluations;
   recorder->counts.clamps += clamps;
+}
+
+void pnt_recorder_add_path(pnt_recorder *recorder, double length,
+                           double initial_length) {
+  if (!recorder) return;
+  if (!(length >= 0.0 && length <= DBL_MAX) ||
+      !(initial_length >= 0.0 && initial_length <= DBL_MAX)) {
+    recorder->counts.invalid++;
+    return;
+  }
+  recorder->counts.path_length += length;
+  recorder->counts.initial_path_length +=
+      initial_length < length ? initial_length : length;
 }
 
 void pnt_recorder_get_counts(const pnt_recorder *recorder,

@@ -36,13 +36,13 @@ extern "C" {
 /* Compile-time version of the headers. Compare with pnt_version_number() at
  * run time to detect a mismatched shared library. */
 #define PNT_VERSION_MAJOR 0
-#define PNT_VERSION_MINOR 1
+#define PNT_VERSION_MINOR 2
 #define PNT_VERSION_PATCH 0
 #define PNT_VERSION_NUMBER \
   (PNT_VERSION_MAJOR * 10000 + PNT_VERSION_MINOR * 100 + PNT_VERSION_PATCH)
 /* The ABI version is the shared library's SONAME suffix (libpnt.so.N). It is
  * bumped whenever a public struct changes size or a function disappears. */
-#define PNT_ABI_VERSION 0
+#define PNT_ABI_VERSION 1
 
 /* Run-time version of the linked library: MAJOR*10000 + MINOR*100 + PATCH. */
 PNT_API unsigned pnt_version_number(void);
@@ -74,6 +74,21 @@ PNT_API const char *pnt_last_error_message(void);
 
 /* Clears the calling thread's last error message. */
 PNT_API void pnt_clear_last_error(void);
+
+/* Sets the calling thread's message, printf-style (truncated to 511 bytes),
+ * and returns `status` unchanged, so a failing call can end with
+ * `return pnt_set_error(PNT_ERROR_IO, "cannot open %s", path);`.
+ * This is the one error channel of pnt: the adapters (trackers, media, SIMD,
+ * OpenCL, VDB, renderers) and code that embeds pnt report through it, so a
+ * user always reads pnt_last_error_message() after any failing pnt call.
+ * An argument may point into the current message (it is formatted into a
+ * local buffer first). A NULL format clears the message. Thread-safe: it
+ * touches only the calling thread's message. */
+PNT_API pnt_status pnt_set_error(pnt_status status, const char *format, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
 
 #ifdef __cplusplus
 }

@@ -77,6 +77,12 @@ PNT_API void pnt_grid_get_desc(const pnt_grid *grid, pnt_grid_desc *desc);
 /* Number of cells (res[0]*res[1]*res[2]). */
 PNT_API uint32_t pnt_grid_cell_count(const pnt_grid *grid);
 
+/* The descriptor's initial_majorant: a cell whose majorant still equals it
+ * was never raised (nor set to another value), so density there may still be
+ * hidden by the clamp. Trackers compare segment majorants with it for the
+ * bias indicator (pnt_recorder_add_path). */
+PNT_API float pnt_grid_initial_majorant(const pnt_grid *grid);
+
 /* Number of passes ended on this grid so far (merges, loads carry it). */
 PNT_API uint64_t pnt_grid_pass_count(const pnt_grid *grid);
 

@@ -39,6 +39,15 @@ typedef struct pnt_pass_stats {
                             already at max_majorant cannot go up)           */
   float max_excess;      /* largest (density - majorant) seen, 0 if none    */
   uint32_t max_excess_cell; /* its cell (smallest index on ties), 0 if none */
+  /* The bias indicator (see pnt_recorder_add_path). The clamp rate alone
+   * cannot show a grid that is far from bounding: a cell still at its tiny
+   * initial majorant receives almost no tentative points, so it is rarely
+   * evaluated and rarely clamps. The share of traversed path in such cells
+   * can. Cells in truly empty space stay at the initial value for good, so
+   * the fraction falls to a floor, not to zero: judge it by its settling. */
+  double path_length;            /* summed over recorders / from counts   */
+  double initial_path_length;    /* of which in never-raised cells        */
+  double initial_path_fraction;  /* initial / path, 0 when no path        */
 } pnt_pass_stats;
 
 /* Ends a pass: merges the recorders (all bound to `grid`; n may be 0), raises
@@ -58,7 +67,7 @@ PNT_API pnt_status pnt_grid_end_pass(pnt_grid *grid,
  * pass, or 0 (or anything <= the cell's majorant) for "not exceeded".
  * Entries that are NaN, negative or infinite are skipped and counted as
  * invalid. `counts` (may be NULL) adds evaluation/clamp/invalid counts made
- * on the device to the statistics. n_cells must equal the cell count
+ * on the device (and the indicator's path lengths) to the statistics. n_cells must equal the cell count
  * (MISMATCH otherwise). The array is not modified.
  *
  * Device note: for non-negative IEEE floats, a < b exactly when their bit

@@ -44,6 +44,11 @@ typedef struct pnt_recorder_counts {
   uint64_t clamps;      /* evaluations whose density exceeded the cell    */
   uint64_t invalid;     /* NaN / negative / infinite densities, bad cells */
   uint64_t dropped;     /* exceeded records lost to a failed allocation   */
+  /* The bias indicator's inputs, reported by trackers (pnt_recorder_add_path):
+   * majorant-segment length traversed, and the part of it that lay in cells
+   * whose majorant still equals the grid's initial majorant. */
+  double path_length;
+  double initial_path_length;
 } pnt_recorder_counts;
 
 /* Creates a recorder bound to one grid (it reads the grid's majorants; the
@@ -75,6 +80,17 @@ PNT_API void pnt_recorder_record(pnt_recorder *recorder, uint32_t cell,
 /* Adds evaluation and clamp counts done outside pnt_clamp. */
 PNT_API void pnt_recorder_add_counts(pnt_recorder *recorder,
                                      uint64_t evaluations, uint64_t clamps);
+
+/* Reports traversed path for the bias indicator: `length` of majorant
+ * segments walked (ray-parameter units, summed over segments) and the part
+ * `initial_length` (<= length) in cells whose segment majorant equalled
+ * pnt_grid_initial_majorant() -- cells never raised, where the clamp may
+ * still hide density that no tentative point has found. Call it once per ray
+ * (or per batch) with locally summed values; it costs two additions.
+ * Negative or non-finite values are ignored and counted as invalid;
+ * initial_length is capped at length. Not thread-safe on one recorder. */
+PNT_API void pnt_recorder_add_path(pnt_recorder *recorder, double length,
+                                   double initial_length);
 
 /* Reads the counters since the last pass boundary. */
 PNT_API void pnt_recorder_get_counts(const pnt_recorder *recorder,

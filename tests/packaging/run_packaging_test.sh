@@ -38,7 +38,7 @@ so="$libdir/libpnt.so.$abi"
 [ -L "$libdir/libpnt.so" ] || fail "no libpnt.so development symlink"
 soname=$(readelf -d "$so" | sed -n 's/.*(SONAME).*\[\(.*\)\]/\1/p')
 [ "$soname" = "libpnt.so.$abi" ] || fail "SONAME is '$soname', want libpnt.so.$abi"
-# Defined dynamic symbols; the version node PNT_0 shows as an absolute 'A'.
+# Defined dynamic symbols; the version node PNT_<ABI> shows as an absolute 'A'.
 exported=$(nm -D --defined-only "$so" | awk '$2 != "A" {print $3}' | sed 's/@.*//')
 [ -n "$exported" ] || fail "nothing exported"
 leaked=$(printf '%s\n' "$exported" | grep -v '^pnt_' || true)

@@ -54,7 +54,7 @@ def current_facts(args):
     facts.add("soname " + (m.group(1) if m else "<none>"))
     for line in run([args.nm, "-D", "--defined-only", args.library]).splitlines():
         parts = line.split()
-        if len(parts) < 3 or parts[1] == "A":  # 'A': the version node PNT_0
+        if len(parts) < 3 or parts[1] == "A":  # 'A': the version node PNT_<ABI>
             continue
         facts.add("symbol %s %s" % (parts[2].split("@")[0], parts[1]))
     for line in run([args.layout_tool]).splitlines():

@@ -49,6 +49,8 @@ int main(void) {
   FIELD(pnt_recorder_counts, clamps);
   FIELD(pnt_recorder_counts, invalid);
   FIELD(pnt_recorder_counts, dropped);
+  FIELD(pnt_recorder_counts, path_length);
+  FIELD(pnt_recorder_counts, initial_path_length);
 
   STRUCT(pnt_pass_stats);
   FIELD(pnt_pass_stats, pass_index);
@@ -60,6 +62,9 @@ int main(void) {
   FIELD(pnt_pass_stats, cells_raised);
   FIELD(pnt_pass_stats, max_excess);
   FIELD(pnt_pass_stats, max_excess_cell);
+  FIELD(pnt_pass_stats, path_length);
+  FIELD(pnt_pass_stats, initial_path_length);
+  FIELD(pnt_pass_stats, initial_path_fraction);
 
   printf("struct pnt_status size %zu align %zu\n", sizeof(pnt_status),
          alignof(pnt_status));
