@@ -8,6 +8,7 @@ set(PNT_CORE_SOURCES
   traversal.c
   recorder.c
   pass.c
+  schedule.c
   io.c
   crc32.c
 )

@@ -35,6 +35,7 @@
 #include "pnt_io.h"
 #include "pnt_pass.h"
 #include "pnt_recorder.h"
+#include "pnt_schedule.h"
 #include "pnt_traversal.h"
 
 #endif /* PNT_H */

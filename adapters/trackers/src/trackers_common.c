@@ -7,7 +7,7 @@ static _Thread_local const char *pnt_tr_last_message = "";
 
 pnt_status pnt_tr_fail(pnt_status status, const char *message) {
   pnt_tr_last_message = message;
-  return status;
+  return pnt_set_error(status, "%s", message); /* the one channel of pnt */
 }
 
 const char *pnt_trackers_last_error(void) { return pnt_tr_last_message; }
