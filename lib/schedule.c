@@ -45,6 +45,7 @@ static void observe(pnt_schedule *s, const pnt_pass_stats *st) {
   const int fraction_ok =
       s->have_fraction && s->last_fraction - f <= s->desc.settle_fraction_change * s->last_fraction + 1e-3;
   s->last_settled = clamps_ok && fraction_ok;
+  s->last_clamps = st->clamps;
   s->last_fraction = f;
   s->have_fraction = 1;
 }
@@ -57,9 +58,14 @@ static uint64_t warmup_cap(const pnt_schedule *s) {
 int pnt_schedule_discovering(const pnt_schedule *s) {
   if (!s || s->passes > 0 || s->rounds >= s->desc.discovery_rounds) return 0;
   if (s->rounds == 0) return 1;
-  if (s->last_settled) return 0;
+  if (s->last_clamps == 0) return 0; /* the last round found nothing new */
   const double budget = s->desc.discovery_budget;
-  return budget <= 0.0 || s->discovery_evaluations + s->last_round_evaluations <= budget;
+  return budget <= 0.0 || s->discovery_evaluations + 2.0 * s->last_round_evaluations <= budget;
+}
+
+uint32_t pnt_schedule_discovery_points(const pnt_schedule *s) {
+  if (!s) return 1u;
+  return s->rounds >= 16u ? 65536u : (1u << s->rounds);
 }
 
 void pnt_schedule_end_round(pnt_schedule *s, const pnt_pass_stats *st) {

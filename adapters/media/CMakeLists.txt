@@ -3,6 +3,7 @@
 add_library(pnt_media STATIC
   src/media_density.c
   src/media_standard.c
+  src/media_hard.c
   src/media_quadrature.c
   src/media_depth.c
   src/media_max.c

@@ -13,11 +13,15 @@
  *    renderer's own first rays with probes only (pnt_tracker_discover in the
  *    trackers adapter: one recorded-only density evaluation per majorant
  *    segment) and ends with pnt_grid_end_pass, before any pass enters the
- *    image. Rule: the first round always runs (when discovery_rounds > 0);
- *    another runs while rounds < discovery_rounds, the last round was not
- *    settled (below) and the evaluations spent so far plus the last round's
- *    stay within discovery_budget (the renderer's bound, e.g. one pass's
- *    worth). Discovery changes only the grid the first image pass starts
+ *    image. Round r (0, 1, ...) probes every segment at 2^r stratified
+ *    points (pnt_schedule_discovery_points), so its cost doubles and thin
+ *    features along the rays are found for sure once the strata are shorter
+ *    than them. Rule: the first round always runs (when discovery_rounds >
+ *    0); another runs while rounds < discovery_rounds, the last round still
+ *    found excess (clamps > 0) and the evaluations spent so far plus twice
+ *    the last round's stay within discovery_budget (the renderer's bound;
+ *    pnt-render and the pbrt adapter use 16 x the grid's largest resolution
+ *    per primary ray). Discovery changes only the grid the first image pass starts
  *    from, never an estimator: every image pass stays exact for its grid.
  * 2. WARM-UP: "does the next pass enter the image?" Passes are warm-up (weight
  *    0) until the grid has settled; after the first settled pass every pass
@@ -75,6 +79,7 @@ typedef struct pnt_schedule {
   double entered_samples;      /* the image's total weight                 */
   int warming;                 /* 1: the next pass is warm-up              */
   int last_settled;            /* the last record was settled              */
+  uint64_t last_clamps;        /* clamps of the last record                */
   int have_fraction;
   double last_fraction;        /* initial_path_fraction of the last record */
 } pnt_schedule;
@@ -90,6 +95,10 @@ PNT_API pnt_status pnt_schedule_init(pnt_schedule *schedule,
 
 /* 1: run (another) discovery round now; 0: discovery is over. */
 PNT_API int pnt_schedule_discovering(const pnt_schedule *schedule);
+
+/* Stratified probe points per segment of the next discovery round: 2^rounds
+ * (capped at 65536). */
+PNT_API uint32_t pnt_schedule_discovery_points(const pnt_schedule *schedule);
 
 /* Feeds the statistics of the discovery round just ended. */
 PNT_API void pnt_schedule_end_round(pnt_schedule *schedule,

@@ -13,3 +13,10 @@ add_executable(pnt_tracker_stat_tests test_unbiased.cpp test_progressive.cpp)
 target_link_libraries(pnt_tracker_stat_tests PRIVATE pnt_media pnt_trackers GTest::gtest_main)
 target_compile_options(pnt_tracker_stat_tests PRIVATE ${PNT_WARNINGS})
 gtest_discover_tests(pnt_tracker_stat_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS nosan)
+
+# Right at every pass count on the hard media (defaults vs the paper's
+# method); statistical, so not in the sanitizer builds.
+add_executable(pnt_tracker_bias_tests test_bias.cpp)
+target_link_libraries(pnt_tracker_bias_tests PRIVATE pnt_media pnt_trackers GTest::gtest_main)
+target_compile_options(pnt_tracker_bias_tests PRIVATE ${PNT_WARNINGS})
+gtest_discover_tests(pnt_tracker_bias_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS nosan)

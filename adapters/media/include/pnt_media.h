@@ -193,6 +193,29 @@ PNT_API pnt_status pnt_media_standard(uint32_t index, pnt_medium *out,
 /* "constant", "ramp", "gaussians", "sine", "voxels", "cloud". */
 PNT_API const char *pnt_medium_kind_name(pnt_medium_kind kind);
 
+/* ---- The hard test set (unit box): features far smaller than a majorant
+ * cell and far above the initial majorant. Exact optical depths (VOXELS,
+ * GAUSSIANS). -------------------------------------------------------------- */
+#define PNT_MEDIA_HARD_COUNT 3
+#define PNT_MEDIA_HARD_SHELL_RES 65u
+#define PNT_MEDIA_HARD_CORE_RES 33u
+#define PNT_MEDIA_HARD_VOXEL_COUNT (65u * 65u * 65u)
+
+/* Medium `index`: 0 "shell" (a thin dense spherical shell, radius 0.3,
+ * about 1/32 thick, density 40), 1 "peaks" (six Gaussians, sigma 0.008,
+ * height 400, centred on corners, edges and faces of the 8^3 and 16^3 cell
+ * lattices), 2 "core" (exactly empty except a cube of side 1/8 around
+ * (0.5625, 0.4375, 0.5), density up to 30). Shell and core point into
+ * voxel_storage (PNT_MEDIA_HARD_VOXEL_COUNT floats, caller-owned; may be NULL
+ * for peaks). Errors: INVALID_ARGUMENT (index, NULL). */
+PNT_API pnt_status pnt_media_hard(uint32_t index, pnt_medium *out,
+                                  float *voxel_storage);
+/* "shell", "peaks", "core", "unknown". */
+PNT_API const char *pnt_media_hard_name(uint32_t index);
+/* The k-th feature point of hard medium `index` (a point of the shell, a
+ * peak centre, the core centre): test rays aimed through features. */
+PNT_API void pnt_media_hard_feature(uint32_t index, uint32_t k, float point[3]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -343,9 +343,11 @@ PNT_API pnt_status pnt_sample_free_flight(pnt_tracker *tracker,
 /* Discovery (before the first image pass; see pnt/pnt_schedule.h)          */
 /* ======================================================================== */
 /*
- * A probe-only walk of one ray: for EVERY majorant segment [t0, t1) of the
- * ray the density is evaluated once, at t0 + u (t1 - t0) with u a float of
- * rng (t0 if that rounds to t1), and only RECORDED (pnt_recorder_record),
+ * A probe-only walk of one ray: EVERY majorant segment [t0, t1) of the ray
+ * is cut into `points` equal strata (1..65536) and the density is evaluated
+ * once in each, at t0 + (k + u)/points (t1 - t0) with u a float of rng (t0 if
+ * that rounds to t1), stratified so that a thin feature along the ray is
+ * found for sure once the strata are shorter than it, and only RECORDED (pnt_recorder_record),
  * never used in an estimate; each evaluation is also added to the
  * recorder's counts (pnt_recorder_add_counts: an evaluation, and a clamp
  * when it exceeded the segment), so a discovery round's pnt_pass_stats
@@ -354,7 +356,7 @@ PNT_API pnt_status pnt_sample_free_flight(pnt_tracker *tracker,
  * says so: the image passes that follow start from a grid learned where the
  * image looks. The image passes stay exact for their grids (discovery only
  * changes which grid a pass has, never a pass's estimator).
- * Cost: one evaluation per visited segment (counts.evaluations and
+ * Cost: `points` evaluations per visited segment (counts.evaluations and
  * counts.probes; *evaluations, may be NULL, gets this call's). PROGRESSIVE
  * mode only (INVALID_ARGUMENT otherwise); other errors as for
  * pnt_estimate_transmittance. The walked path enters the indicator
@@ -362,7 +364,7 @@ PNT_API pnt_status pnt_sample_free_flight(pnt_tracker *tracker,
  */
 PNT_API pnt_status pnt_tracker_discover(pnt_tracker *tracker, const float origin[3],
                                         const float direction[3], float t_min,
-                                        float t_max, pnt_rng *rng,
+                                        float t_max, uint32_t points, pnt_rng *rng,
                                         uint64_t *evaluations);
 
 #ifdef __cplusplus

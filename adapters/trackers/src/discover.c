@@ -1,10 +1,12 @@
 /* discover.c — the probe-only walk of discovery (pnt_tracker_discover). */
 #include "trackers_internal.h"
 
-/* One recorded-only evaluation at a uniform point of the segment. */
+/* One recorded-only evaluation at a uniform point of stratum k of n of the
+ * segment. */
 static void probe_segment(pnt_tracker *tr, pnt_tr_walk *walk, const pnt_segment *seg,
-                          pnt_rng *rng) {
-  float t = seg->t0 + pnt_rng_next_float(rng) * (seg->t1 - seg->t0);
+                          uint32_t k, uint32_t n, pnt_rng *rng) {
+  const float u = ((float)k + pnt_rng_next_float(rng)) / (float)n;
+  float t = seg->t0 + u * (seg->t1 - seg->t0);
   if (!(t < seg->t1)) t = seg->t0; /* keep the point inside this cell */
   const float *o = walk->origin, *d = walk->direction;
   const float p[3] = {o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]};
@@ -25,8 +27,10 @@ static void probe_segment(pnt_tracker *tr, pnt_tr_walk *walk, const pnt_segment 
 
 pnt_status pnt_tracker_discover(pnt_tracker *tracker, const float origin[3],
                                 const float direction[3], float t_min, float t_max,
-                                pnt_rng *rng, uint64_t *evaluations) {
+                                uint32_t points, pnt_rng *rng, uint64_t *evaluations) {
   if (evaluations) *evaluations = 0;
+  if (points < 1u || points > 65536u)
+    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery points must be in 1..65536");
   if (tracker && tracker->mode != PNT_MAJORANT_PROGRESSIVE)
     return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery needs progressive mode");
   pnt_tr_walk walk;
@@ -35,7 +39,8 @@ pnt_status pnt_tracker_discover(pnt_tracker *tracker, const float origin[3],
   walk.probe_probability = 0.0f; /* the walk probes every segment itself */
   const uint64_t before = tracker->counts.evaluations;
   pnt_segment seg;
-  while (pnt_tr_next_segment(tracker, &walk, &seg)) probe_segment(tracker, &walk, &seg, rng);
+  while (pnt_tr_next_segment(tracker, &walk, &seg))
+    for (uint32_t k = 0; k < points; ++k) probe_segment(tracker, &walk, &seg, k, points, rng);
   pnt_tr_finish(tracker, &walk, INFINITY);
   if (evaluations) *evaluations = tracker->counts.evaluations - before;
   return PNT_OK;
