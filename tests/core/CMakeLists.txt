@@ -6,7 +6,8 @@ add_executable(pnt_core_tests
   test_recorder.cpp
   test_pass.cpp
   test_io.cpp
-  test_indicator.cpp)
+  test_indicator.cpp
+  test_schedule.cpp)
 target_link_libraries(pnt_core_tests PRIVATE pnt::pnt GTest::gtest_main)
 target_compile_options(pnt_core_tests PRIVATE -Wall -Wextra)
 gtest_discover_tests(pnt_core_tests DISCOVERY_MODE PRE_TEST
