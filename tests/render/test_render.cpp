@@ -100,8 +100,12 @@ void render_n(Renderer &r, int n) {
   std::string err;
   for (int i = 0; i < n; ++i) ASSERT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
 }
-RenderSettings prog_settings(int threads, float probe_rate = 0.0f, bool skip_first = false) {
+// The paper's pass mechanics (no discovery, no warm-up) unless `defaults`.
+RenderSettings prog_settings(int threads, float probe_rate = 0.0f, bool skip_first = false,
+                             bool defaults = false) {
   RenderSettings rs;
+  rs.discovery = defaults;
+  rs.warmup = defaults;
   rs.probe_rate = probe_rate;
   rs.skip_first_pass = skip_first;
   rs.mode = MajorantMode::Progressive;
@@ -114,16 +118,16 @@ RenderSettings prog_settings(int threads, float probe_rate = 0.0f, bool skip_fir
 }  // namespace
 
 namespace {
-void resume_equals_uninterrupted(float probe_rate, bool skip_first) {
+void resume_equals_uninterrupted(float probe_rate, bool skip_first, bool defaults = false) {
   Scene s = box_scene(12, 10, 0.5f, true);
   Renderer a, b, c;
-  const RenderSettings rs = prog_settings(1, probe_rate, skip_first);
+  const RenderSettings rs = prog_settings(1, probe_rate, skip_first, defaults);
   ASSERT_TRUE(setup(a, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), rs));
   render_n(a, 9);
   ASSERT_TRUE(setup(b, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), rs));
   render_n(b, 4);
   std::string ck = tmpdir() + "/resume_test" + std::to_string(int(probe_rate)) +
-                   (skip_first ? "s" : "") + ".ckpt", err;
+                   (skip_first ? "s" : "") + (defaults ? "d" : "") + ".ckpt", err;
   ASSERT_TRUE(b.save_checkpoint(ck, &err)) << err;
   ASSERT_TRUE(setup(c, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), rs));
   ASSERT_TRUE(c.load_checkpoint(ck, &err)) << err;
@@ -141,12 +145,14 @@ void resume_equals_uninterrupted(float probe_rate, bool skip_first) {
   if (probe_rate > 0) EXPECT_GT(a.total_probes(), 0u);
   // A checkpoint of other settings is refused (seed, probe rate, skip), a
   // damaged one too.
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < 5; ++k) {
     Renderer d;
     RenderSettings other = rs;
     if (k == 0) other.seed = 5;
     if (k == 1) other.probe_rate = probe_rate + 0.5f;
     if (k == 2) other.skip_first_pass = !skip_first;
+    if (k == 3) other.discovery = !defaults;
+    if (k == 4) other.warmup = !defaults;
     ASSERT_TRUE(setup(d, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), other));
     EXPECT_FALSE(d.load_checkpoint(ck, &err)) << k;
   }
@@ -165,6 +171,31 @@ void resume_equals_uninterrupted(float probe_rate, bool skip_first) {
 TEST(Render, ResumeEqualsUninterrupted) { resume_equals_uninterrupted(0.0f, false); }
 TEST(Render, ResumeEqualsUninterruptedWithProbesAndSkipFirstPass) {
   resume_equals_uninterrupted(2.0f, true);
+}
+TEST(Render, ResumeEqualsUninterruptedWithDiscoveryAndWarmup) {
+  resume_equals_uninterrupted(0.1f, false, true);
+}
+
+TEST(Render, DiscoveryRunsBeforePassOneWithinItsBudgetAndWarmupIsBounded) {
+  Scene s = box_scene(12, 10, 0.5f, true);
+  Renderer r;
+  RenderSettings rs = prog_settings(1, 0.1f, false, true);
+  ASSERT_TRUE(setup(r, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), rs));
+  r.set_image_passes(16);
+  std::string err;
+  while (r.image_passes() < 16) ASSERT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+  EXPECT_GE(r.discovery_rounds(), 1u);
+  EXPECT_GT(r.discovery_evaluations(), 0u);
+  EXPECT_LE(double(r.discovery_evaluations()), rs.discovery_budget * rs.grid_res * 12 * 10);
+  EXPECT_LE(r.warmup_passes(), 2u);  // floor(16 / 8)
+  EXPECT_EQ(r.passes(), r.image_passes() + r.warmup_passes());
+  // the indicator: one value per round and per pass, all in [0, 1]
+  ASSERT_EQ(r.indicator_history().size(), r.discovery_rounds() + r.passes());
+  EXPECT_DOUBLE_EQ(r.indicator_history()[0], 1.0);  // round 1: all initial
+  for (double f : r.indicator_history()) EXPECT_TRUE(f >= 0.0 && f <= 1.0) << f;
+  std::vector<float> ip;
+  r.aov_initial_path_last(&ip);
+  EXPECT_EQ(ip.size(), size_t(12 * 10));
 }
 
 TEST(Render, ProbesLeaveTheFirstPassBitIdentical) {

@@ -58,9 +58,15 @@ const char *kUsage =
     "                          pass's estimate is unchanged, later grids learn faster\n"
     "  --probe-decay A         probe probability min(1, C/(1+pass)^A) (1)\n"
     "  --skip-first-pass       leave pass 1 out of the average\n"
+    "  --no-discovery          progressive: no discovery rounds before pass 1\n"
+    "  --discovery-budget B    discovery evaluations per camera ray, x grid-res (16)\n"
+    "  --no-warmup             progressive: every pass enters the image\n"
+    "  --paper                 the paper's method: --no-discovery --no-warmup\n"
+    "                          --probe-rate 0\n"
     "passes and budgets (the first reached stops; default: the scene's pixelsamples):\n"
     "  --spp N                 samples per pixel per pass (1)\n"
-    "  --passes N              number of passes\n"
+    "  --passes N              passes in the image (warm-up passes, at most N/8,\n"
+    "                          come on top)\n"
     "  --time SECONDS          time budget\n"
     "  --evals N               density-evaluation budget (the paper's equal-cost unit)\n"
     "  --threads N             worker threads (default: all cores)\n"
@@ -68,7 +74,7 @@ const char *kUsage =
     "output:\n"
     "  -o, --output FILE.exr   image (PNG preview beside it); default out/<film name>\n"
     "  --aov                   add EXR channels aov.evaluations, aov.clamp_rate_last,\n"
-    "                          aov.clamp_rate_all\n"
+    "                          aov.clamp_rate_all, aov.initial_path_last\n"
     "  --intermediate          also write images after 1, 2, 4, 8, ... passes\n"
     "  --exposure E            PNG exposure in stops (0)\n"
     "  --stats FILE            write a JSON summary (times, evaluations, errors)\n"
@@ -228,6 +234,10 @@ int main(int argc, char **argv) {
     else if (a == "--probe-rate") { const char *v = need(a.c_str()); if (!parse_float(v, &rs.probe_rate) || !(rs.probe_rate >= 0) || !std::isfinite(rs.probe_rate)) bad(v); }
     else if (a == "--probe-decay") { const char *v = need(a.c_str()); if (!parse_float(v, &rs.probe_decay) || !(rs.probe_decay >= 0) || !std::isfinite(rs.probe_decay)) bad(v); }
     else if (a == "--skip-first-pass") rs.skip_first_pass = true;
+    else if (a == "--no-discovery") rs.discovery = false;
+    else if (a == "--no-warmup") rs.warmup = false;
+    else if (a == "--paper") { rs.discovery = false; rs.warmup = false; rs.probe_rate = 0; }
+    else if (a == "--discovery-budget") { const char *v = need(a.c_str()); if (!parse_float(v, &f) || !(f >= 0) || !std::isfinite(f)) bad(v); rs.discovery_budget = f; }
     else if (a == "--spp") { const char *v = need(a.c_str()); if (!parse_u64(v, &u) || u < 1 || u > 65536) bad(v); rs.spp = int(u); }
     else if (a == "--passes") { const char *v = need(a.c_str()); if (!parse_u64(v, &passes) || passes < 1) bad(v); }
     else if (a == "--time") { const char *v = need(a.c_str()); if (!parse_float(v, &f) || !(f > 0)) bad(v); time_budget = f; }
@@ -305,14 +315,16 @@ int main(int argc, char **argv) {
   std::signal(SIGTERM, on_signal);
 
   auto write_images = [&](const std::string &b) {
-    std::vector<float> img, ev, cl, ca;
+    std::vector<float> img, ev, cl, ca, ip;
     r.image(&img);
     std::vector<Channel> ch;
     if (aov) {
       r.aov_evaluations(&ev);
       r.aov_clamp_rate_last(&cl);
       r.aov_clamp_rate_all(&ca);
-      ch = {{"aov.evaluations", &ev}, {"aov.clamp_rate_last", &cl}, {"aov.clamp_rate_all", &ca}};
+      r.aov_initial_path_last(&ip);
+      ch = {{"aov.evaluations", &ev}, {"aov.clamp_rate_last", &cl}, {"aov.clamp_rate_all", &ca},
+            {"aov.initial_path_last", &ip}};
     }
     std::string e;
     bool ok = true;
@@ -327,15 +339,16 @@ int main(int argc, char **argv) {
     return ok;
   };
 
+  r.set_image_passes(passes);
   Progress progress(!quiet, passes, time_budget, evals_budget);
-  progress.start(r.passes(), r.total_evaluations());
+  progress.start(r.image_passes(), r.total_evaluations());
   const auto t_start = std::chrono::steady_clock::now();
   double render_seconds = 0;
   bool interrupted = false;
   PassReport last{};
   while (true) {
     double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    if (passes && r.passes() >= passes) break;
+    if (passes && r.image_passes() >= passes) break;
     if (time_budget > 0 && elapsed >= time_budget) break;
     if (evals_budget && r.total_evaluations() >= evals_budget) break;
     PassReport rep;
@@ -346,7 +359,7 @@ int main(int argc, char **argv) {
     }
     last = rep;
     render_seconds += rep.seconds;
-    progress.update(r.passes(), r.total_evaluations(), rep);
+    progress.update(r.image_passes(), r.total_evaluations(), rep);
     uint64_t n = r.passes();
     if (intermediate && (n & (n - 1)) == 0) {
       char suffix[32];
@@ -402,6 +415,12 @@ int main(int argc, char **argv) {
               render_seconds, r.total_evaluations(), render_seconds > 0 ? total / render_seconds : 0.0,
               r.total_probes(), total > 0 ? 100.0 * double(r.total_exceeded()) / total : 0.0, gs.majorant_integral,
               err_rmse >= 0 ? (", RMSE vs reference " + std::to_string(err_rmse)).c_str() : "");
+  if (rs.mode == MajorantMode::Progressive)
+    std::printf("pnt-render: discovery %u rounds, %" PRIu64 " evaluations; warm-up %" PRIu64
+                " passes; %" PRIu64 " passes in the image; initial-majorant path %.2f%% in the "
+                "last pass\n",
+                r.discovery_rounds(), r.discovery_evaluations(), r.warmup_passes(), r.image_passes(),
+                100.0 * last.initial_path_fraction);
   std::printf("pnt-render: wrote %s.exr, %s.png%s\n", base.c_str(), base.c_str(),
               save_grid ? (" and " + grid_path).c_str() : "");
   if (!stats_file.empty()) {
@@ -416,7 +435,15 @@ int main(int argc, char **argv) {
        << ", \"last_pass_exceeded\": " << last.exceeded << ", \"last_pass_cells_raised\": "
        << last.cells_raised << ", \"majorant_integral\": " << gs.majorant_integral
        << ", \"rmse\": " << err_rmse << ", \"max_extinction\": " << max_ext
-       << ", \"max_extinction_exact\": " << (max_exact ? "true" : "false") << "}\n";
+       << ", \"max_extinction_exact\": " << (max_exact ? "true" : "false")
+       << ", \"image_passes\": " << r.image_passes() << ", \"warmup_passes\": " << r.warmup_passes()
+       << ", \"discovery_rounds\": " << r.discovery_rounds()
+       << ", \"discovery_evaluations\": " << r.discovery_evaluations()
+       << ", \"initial_path_fraction_last\": " << last.initial_path_fraction
+       << ", \"initial_path_fraction\": [";
+    const std::vector<double> &ind = r.indicator_history();
+    for (size_t k = 0; k < ind.size(); ++k) js << (k ? ", " : "") << ind[k];
+    js << "]}\n";
   }
   return ok ? 0 : 1;
 }

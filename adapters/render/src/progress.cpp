@@ -48,15 +48,21 @@ void Progress::update(uint64_t passes_done, uint64_t evals_done, const PassRepor
   for (int i = 0; i < width; ++i) bar[i] = i < fill ? '#' : '.';
   bar[width] = 0;
   double clamp = last.evaluations ? 100.0 * double(last.exceeded) / double(last.evaluations) : 0;
+  // the bias indicator: share of walked majorant path in cells still at the
+  // initial majorant; "(warm-up)": the pass stayed out of the image
+  const double initial = 100.0 * last.initial_path_fraction;
+  const char *warm = last.weight > 0 ? "" : " (warm-up)";
   char target[24] = "";
   if (pass_target_) std::snprintf(target, sizeof target, "/%" PRIu64, pass_target_);
   if (tty_) {
-    std::fprintf(stderr, "\r[%s] pass %" PRIu64 "%s  ETA %5.1fs  %s evals (%s/s)  clamp %.3f%%  raised %u   ",
-                 bar, passes_done, target, eta, ev, rt, clamp, last.cells_raised);
+    std::fprintf(stderr, "\r[%s] pass %" PRIu64 "%s%s  ETA %5.1fs  %s evals (%s/s)  clamp %.3f%%  "
+                 "init-path %.2f%%  raised %u   ",
+                 bar, passes_done, target, warm, eta, ev, rt, clamp, initial, last.cells_raised);
     drawn_ = true;
   } else if ((passes_done & (passes_done - 1)) == 0 || (pass_target_ && passes_done == pass_target_)) {
-    std::fprintf(stderr, "pass %" PRIu64 "%s  %.1fs  ETA %.1fs  %s evals (%s/s)  clamp %.3f%%  raised %u\n",
-                 passes_done, target, el, eta, ev, rt, clamp, last.cells_raised);
+    std::fprintf(stderr, "pass %" PRIu64 "%s%s  %.1fs  ETA %.1fs  %s evals (%s/s)  clamp %.3f%%  "
+                 "init-path %.2f%%  raised %u\n",
+                 passes_done, target, warm, el, eta, ev, rt, clamp, initial, last.cells_raised);
   }
   std::fflush(stderr);
 }

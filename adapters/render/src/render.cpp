@@ -136,6 +136,26 @@ bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> med
     workers_.push_back(std::move(w));
   }
   size_t px = size_t(width_) * size_t(height_);
+  const bool progressive = tracker_mode_ == PNT_MAJORANT_PROGRESSIVE;
+  if (!(settings.discovery_budget >= 0 && std::isfinite(settings.discovery_budget))) {
+    *err = "discovery budget must be finite and >= 0";
+    return false;
+  }
+  pnt_schedule_desc sd;
+  pnt_schedule_desc_init(&sd);
+  sd.discovery_rounds = progressive && settings.discovery ? sd.discovery_rounds : 0u;
+  sd.discovery_budget = settings.discovery_budget * double(settings.grid_res) * double(px) *
+                        double(settings.spp);
+  sd.warmup = progressive && settings.warmup ? 1 : 0;
+  if (pnt_schedule_init(&schedule_, &sd, 0) != PNT_OK) {
+    *err = std::string("schedule: ") + pnt_last_error_message();
+    return false;
+  }
+  discovered_ = sd.discovery_rounds == 0;
+  image_passes_ = discovery_evals_ = 0;
+  weight_sum_ = 0;
+  indicator_.clear();
+  last_initial_.assign(px, 0.0f);
   sum_.assign(3 * px, 0.0);
   last_.assign(3 * px, 0.0f);
   evals_.assign(px, 0);
@@ -258,6 +278,7 @@ void Renderer::render_rows(Worker &w, std::atomic<int> &next_row, const std::ato
     for (int x = 0; x < width_; ++x) {
       const size_t i = size_t(y) * size_t(width_) + size_t(x);
       const uint64_t e0 = w.tracker.counts.evaluations, x0 = w.tracker.counts.exceeded;
+      const double p0 = w.tracker.counts.path_length, q0 = w.tracker.counts.initial_path_length;
       Rgb acc(0.0f);
       for (int s = 0; s < settings_.spp; ++s) {
         pnt_rng rng;
@@ -278,60 +299,147 @@ void Renderer::render_rows(Worker &w, std::atomic<int> &next_row, const std::ato
       for (int c = 0; c < 3; ++c) pass_rgb_[3 * i + size_t(c)] = acc[c];
       pass_evals_[i] = uint32_t(std::min<uint64_t>(w.tracker.counts.evaluations - e0, UINT32_MAX));
       pass_exceeded_[i] = uint32_t(std::min<uint64_t>(w.tracker.counts.exceeded - x0, UINT32_MAX));
+      const double path = w.tracker.counts.path_length - p0;
+      pass_initial_[i] = path > 0 ? float((w.tracker.counts.initial_path_length - q0) / path) : 0.0f;
     }
   }
 }
 
-bool Renderer::render_pass(PassReport *report, const std::atomic<bool> *cancel, std::string *err) {
-  auto start = std::chrono::steady_clock::now();
-  for (auto &w : workers_) pnt_tracker_reset_counts(&w->tracker);
-  pass_rgb_.resize(last_.size());
-  pass_evals_.resize(last_evals_.size());
-  pass_exceeded_.resize(last_exceeded_.size());
+// Discovery round: every camera ray of the pass (pixels x spp, with their
+// own jitter streams (seed, pixel, round, 2^31 + sample), never a pass's)
+// walked with `points` stratified probes per majorant segment.
+void Renderer::discover_rows(Worker &w, std::atomic<int> &next_row, uint32_t points,
+                             const std::atomic<bool> *cancel, std::atomic<bool> &cancelled) {
+  const Mat4 &mfr = medium_->medium_from_render();
+  for (int y; (y = next_row.fetch_add(1)) < height_;) {
+    if (cancel && cancel->load(std::memory_order_relaxed)) {
+      cancelled = true;
+      return;
+    }
+    for (int x = 0; x < width_; ++x) {
+      const size_t i = size_t(y) * size_t(width_) + size_t(x);
+      for (int s = 0; s < settings_.spp; ++s) {
+        pnt_rng rng;
+        pnt_rng_init(&rng, settings_.seed, uint32_t(i), schedule_.rounds, 0x80000000u | uint32_t(s));
+        float jx = 0.5f, jy = 0.5f;
+        if (settings_.jitter) {
+          jx = pnt_rng_next_float(&rng);
+          jy = pnt_rng_next_float(&rng);
+        }
+        Vec3 o, d;
+        camera_ray(x, y, jx, jy, &o, &d);
+        float t0, t1;
+        if (!intersect_boundary(scene_.boundary, object_from_render_, o, d, &t0, &t1)) continue;
+        Vec3 om = mfr.point(o), dm = mfr.vector(d);
+        const float fo[3] = {om.x, om.y, om.z}, fd[3] = {dm.x, dm.y, dm.z};
+        pnt_tracker_discover(&w.tracker, fo, fd, t0, t1, points, &rng, nullptr);
+      }
+    }
+  }
+}
+
+// Runs rows(worker, next_row, cancel, cancelled) on every worker thread;
+// false when cancelled (the recorders are then reset: nothing of it stays).
+template <class Rows>
+bool Renderer::run_rows(Rows rows, const std::atomic<bool> *cancel) {
   std::atomic<int> next_row{0};
   std::atomic<bool> cancelled{false};
   std::vector<std::thread> pool;
   for (size_t t = 1; t < workers_.size(); ++t)
-    pool.emplace_back([&, t] { render_rows(*workers_[t], next_row, cancel, cancelled); });
-  render_rows(*workers_[0], next_row, cancel, cancelled);
+    pool.emplace_back([&, t] { rows(*workers_[t], next_row, cancel, cancelled); });
+  rows(*workers_[0], next_row, cancel, cancelled);
   for (std::thread &t : pool) t.join();
+  if (cancelled)
+    for (auto &w : workers_) pnt_recorder_reset(w->recorder);
+  return !cancelled;
+}
 
+bool Renderer::end_pass(pnt_pass_stats *st, std::string *err) {
   std::vector<pnt_recorder *> recs;
   for (auto &w : workers_) recs.push_back(w->recorder);
-  if (cancelled) {
-    for (pnt_recorder *r : recs) pnt_recorder_reset(r);  // drop the partial pass
+  if (pnt_grid_end_pass(grid_, recs.data(), recs.size(), st) != PNT_OK) {
+    *err = std::string("end of pass: ") + pnt_last_error_message();
+    return false;
+  }
+  return true;
+}
+
+void Renderer::set_image_passes(uint64_t n) {
+  if (passes_ == 0) schedule_.image_passes = n;
+}
+
+bool Renderer::discover(const std::atomic<bool> *cancel, std::string *err) {
+  while (!discovered_ && pnt_schedule_discovering(&schedule_)) {
+    const uint32_t points = pnt_schedule_discovery_points(&schedule_);
+    for (auto &w : workers_) pnt_tracker_reset_counts(&w->tracker);
+    auto rows = [&](Worker &w, std::atomic<int> &next, const std::atomic<bool> *c,
+                    std::atomic<bool> &cancelled) { discover_rows(w, next, points, c, cancelled); };
+    if (!run_rows(rows, cancel)) {
+      *err = "cancelled";
+      return false;
+    }
+    pnt_pass_stats st;
+    if (!end_pass(&st, err)) return false;
+    pnt_schedule_end_round(&schedule_, &st);
+    discovery_evals_ += st.evaluations;
+    total_evals_ += st.evaluations;
+    total_probes_ += st.evaluations;
+    indicator_.push_back(st.initial_path_fraction);
+  }
+  discovered_ = true;
+  return true;
+}
+
+bool Renderer::render_pass(PassReport *report, const std::atomic<bool> *cancel, std::string *err) {
+  auto start = std::chrono::steady_clock::now();
+  if (!discovered_ && !discover(cancel, err)) return false;
+  const bool progressive = tracker_mode_ == PNT_MAJORANT_PROGRESSIVE;
+  // the weight is fixed before the pass: it never depends on its outcome
+  double weight = progressive ? pnt_schedule_pass_weight(&schedule_, double(settings_.spp))
+                              : double(settings_.spp);
+  if (settings_.skip_first_pass && passes_ == 0) weight = 0;
+  for (auto &w : workers_) pnt_tracker_reset_counts(&w->tracker);
+  pass_rgb_.resize(last_.size());
+  pass_evals_.resize(last_evals_.size());
+  pass_exceeded_.resize(last_exceeded_.size());
+  pass_initial_.resize(last_initial_.size());
+  auto rows = [&](Worker &w, std::atomic<int> &next, const std::atomic<bool> *c,
+                  std::atomic<bool> &cancelled) { render_rows(w, next, c, cancelled); };
+  if (!run_rows(rows, cancel)) {  // the partial pass is dropped
     *err = "cancelled";
     return false;
   }
   PassReport r;
   r.pass = passes_;
+  r.weight = weight;
   for (auto &w : workers_) {
     r.evaluations += w->tracker.counts.evaluations;
     r.exceeded += w->tracker.counts.exceeded;
     r.invalid += w->tracker.counts.invalid;
     r.probes += w->tracker.counts.probes;
   }
-  if (tracker_mode_ == PNT_MAJORANT_PROGRESSIVE) {
+  if (progressive) {
     pnt_pass_stats st;
-    if (pnt_grid_end_pass(grid_, recs.data(), recs.size(), &st) != PNT_OK) {
-      *err = std::string("end of pass: ") + pnt_last_error_message();
-      return false;
-    }
+    if (!end_pass(&st, err)) return false;
     r.cells_exceeded = st.cells_exceeded;
     r.cells_raised = st.cells_raised;
+    r.initial_path_fraction = st.initial_path_fraction;
+    pnt_schedule_end_pass(&schedule_, &st, double(settings_.spp));
+    indicator_.push_back(st.initial_path_fraction);
   }
   last_.swap(pass_rgb_);
   last_evals_.swap(pass_evals_);
   last_exceeded_.swap(pass_exceeded_);
-  // skip_first_pass: pass 1 stays out of sum_ (image() shows it alone
-  // until a second pass exists; last_ holds it and is checkpointed)
-  const bool into_sum = !(settings_.skip_first_pass && passes_ == 0);
+  last_initial_.swap(pass_initial_);
+  // sum_ holds samples-weighted radiance: last_ is the pass's spp average
   for (size_t i = 0; i < last_evals_.size(); ++i) {
-    if (into_sum)
-      for (int c = 0; c < 3; ++c) sum_[3 * i + size_t(c)] += double(last_[3 * i + size_t(c)]);
+    if (weight > 0)
+      for (int c = 0; c < 3; ++c) sum_[3 * i + size_t(c)] += weight * double(last_[3 * i + size_t(c)]);
     evals_[i] += last_evals_[i];
     exceeded_[i] += last_exceeded_[i];
   }
+  weight_sum_ += weight;
+  if (weight > 0) ++image_passes_;
   ++passes_;
   total_evals_ += r.evaluations;
   total_exceeded_ += r.exceeded;
@@ -343,14 +451,15 @@ bool Renderer::render_pass(PassReport *report, const std::atomic<bool> *cancel, 
 
 void Renderer::image(std::vector<float> *rgb) const {
   rgb->resize(sum_.size());
-  if (settings_.skip_first_pass && passes_ == 1) {  // only pass 1 exists: show it
+  if (weight_sum_ <= 0) {  // only warm-up passes so far (or none): the last one
     for (size_t i = 0; i < sum_.size(); ++i) (*rgb)[i] = last_[i];
     return;
   }
-  const uint64_t n = settings_.skip_first_pass && passes_ > 0 ? passes_ - 1 : passes_;
-  double inv = n ? 1.0 / double(n) : 0.0;
+  const double inv = 1.0 / weight_sum_;
   for (size_t i = 0; i < sum_.size(); ++i) (*rgb)[i] = float(sum_[i] * inv);
 }
+
+void Renderer::aov_initial_path_last(std::vector<float> *out) const { *out = last_initial_; }
 
 void Renderer::aov_evaluations(std::vector<float> *out) const {
   out->resize(evals_.size());
@@ -380,7 +489,8 @@ std::string Renderer::fingerprint() const {
     << mode_name(r.mode) << " init" << r.initial << " delta" << r.delta << "/" << r.delta_relative
     << " res" << r.grid_res << " const" << r.constant << " ff" << int(r.free_flight) << " nee"
     << int(r.nee) << " walk" << r.walk_on << " probe" << r.probe_rate << "/" << r.probe_decay
-    << " skip1" << r.skip_first_pass << " depth" << max_depth_ << " jitter" << r.jitter
+    << " skip1" << r.skip_first_pass << " disc" << r.discovery << "/" << r.discovery_budget
+    << " warmup" << r.warmup << " depth" << max_depth_ << " jitter" << r.jitter
     << " fov" << scene_.fov << " warm[" << r.warm_start << "]";
   // The scene's content, hashed: camera, lights, medium box and response.
   uint64_t h = 1469598103934665603ull;
@@ -444,7 +554,7 @@ bool write_file_atomic(const std::string &path, const std::string &data, std::st
 bool Renderer::save_checkpoint(const std::string &path, std::string *err) const {
   Writer w;
   w.raw(kMagic, 8);
-  w.put(uint32_t(2));  // 2: total_probes after total_exceeded
+  w.put(uint32_t(3));  // 3: the schedule (discovery, warm-up, weights) added
   std::string fp = fingerprint();
   w.put(uint32_t(fp.size()));
   w.raw(fp.data(), fp.size());
@@ -454,12 +564,20 @@ bool Renderer::save_checkpoint(const std::string &path, std::string *err) const 
   w.put(total_evals_);
   w.put(total_exceeded_);
   w.put(total_probes_);
+  w.put(weight_sum_);
+  w.put(image_passes_);
+  w.put(discovery_evals_);
+  w.put(uint8_t(discovered_));
+  w.put(schedule_);
+  w.put(uint64_t(indicator_.size()));
+  w.vec(indicator_);
   w.vec(sum_);
   w.vec(evals_);
   w.vec(exceeded_);
   w.vec(last_evals_);
   w.vec(last_exceeded_);
   w.vec(last_);
+  w.vec(last_initial_);
   uint64_t gsize = pnt_grid_serialized_size(grid_);
   std::string g(gsize, '\0');
   uint64_t written = 0;
@@ -491,7 +609,7 @@ bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
   uint32_t version = 0, fplen = 0, w = 0, h = 0;
   r.get(&version);
   r.get(&fplen);
-  if (version != 2 || fplen > 4096) { *err = path + ": unsupported checkpoint version"; return false; }
+  if (version != 3 || fplen > 4096) { *err = path + ": unsupported checkpoint version"; return false; }
   std::string fp(fplen, '\0');
   r.raw(&fp[0], fplen);
   r.get(&w);
@@ -506,11 +624,28 @@ bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
   r.get(&te);
   r.get(&tx);
   r.get(&tp);
+  double wsum = 0;
+  uint64_t ipasses = 0, devals = 0, nind = 0;
+  uint8_t disc = 0;
+  pnt_schedule sched;
+  r.get(&wsum);
+  r.get(&ipasses);
+  r.get(&devals);
+  r.get(&disc);
+  r.get(&sched);
+  r.get(&nind);
+  if (!r.ok || nind > (uint64_t(1) << 32) || nind * 8 > data.size()) {
+    *err = path + ": truncated checkpoint";
+    return false;
+  }
+  std::vector<double> ind(nind);
+  r.vec(&ind);
+  std::vector<float> linit(last_initial_.size());
   std::vector<double> sum(sum_.size());
   std::vector<uint64_t> ev(evals_.size()), ex(exceeded_.size());
   std::vector<uint32_t> lev(last_evals_.size()), lex(last_exceeded_.size());
   std::vector<float> last(last_.size());
-  r.vec(&sum); r.vec(&ev); r.vec(&ex); r.vec(&lev); r.vec(&lex); r.vec(&last);
+  r.vec(&sum); r.vec(&ev); r.vec(&ex); r.vec(&lev); r.vec(&lex); r.vec(&last); r.vec(&linit);
   r.get(&gsize);
   if (!r.ok || gsize > data.size() - r.at) { *err = path + ": truncated checkpoint"; return false; }
   pnt_grid *g = nullptr;
@@ -545,6 +680,9 @@ bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
   passes_ = passes; total_evals_ = te; total_exceeded_ = tx; total_probes_ = tp;
   sum_.swap(sum); evals_.swap(ev); exceeded_.swap(ex);
   last_evals_.swap(lev); last_exceeded_.swap(lex); last_.swap(last);
+  last_initial_.swap(linit);
+  weight_sum_ = wsum; image_passes_ = ipasses; discovery_evals_ = devals;
+  discovered_ = disc != 0; schedule_ = sched; indicator_.swap(ind);
   return true;
 }
 

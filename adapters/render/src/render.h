@@ -3,7 +3,11 @@
 //
 // A pass renders spp samples per pixel with the majorant grid fixed; then
 // (progressive mode) pnt_grid_end_pass merges every thread's recorder and
-// raises the exceeded cells. The image is the average of all passes.
+// raises the exceeded cells. Progressive mode by default (pnt_schedule.h):
+// discovery rounds trace the camera rays with probes only before the first
+// pass, warm-up passes stay out of the image until the grid has settled,
+// and the image is the average of the passes that entered, weighted by
+// their samples. Oracle, constant and fixed modes: every pass enters.
 // Determinism: a pixel's samples in pass p use the random stream
 // (seed, pixel, p, sample), and the merge is order-independent, so the
 // result is bit-identical for any thread count and after a resume.
@@ -50,6 +54,13 @@ struct RenderSettings {
   float probe_rate = 0.1f;
   float probe_decay = 1.0f;
   bool skip_first_pass = false; // leave pass 1 out of the average (image())
+  // progressive: discovery before the first pass (pnt_schedule.h; off: the
+  // paper's method). Budget: discovery_budget x grid_res evaluations per
+  // camera ray (pixels x spp), in rounds of 1, 2, 4, ... stratified probes
+  // per majorant segment.
+  bool discovery = true;
+  double discovery_budget = 16.0;
+  bool warmup = true;          // progressive: the warm-up rule (pnt_schedule.h)
   int spp = 1;                 // samples per pixel per pass
   int max_depth = -1;          // -1: the scene's (Integrator maxdepth)
   int threads = 0;             // 0: all cores
@@ -67,6 +78,10 @@ struct PassReport {
   uint64_t invalid = 0;
   uint64_t probes = 0;         // of `evaluations`: discovery probes
   uint32_t cells_exceeded = 0, cells_raised = 0;
+  // the bias indicator: share of the walked majorant path in cells still at
+  // the initial majorant (progressive; pnt_pass_stats)
+  double initial_path_fraction = 0;
+  double weight = 0;           // the pass's weight in the image (0: warm-up)
   double seconds = 0;
 };
 
@@ -87,10 +102,22 @@ class Renderer {
   // becomes true mid-pass, the pass is dropped (nothing changes) and false
   // is returned with *err = "cancelled".
   bool render_pass(PassReport *report, const std::atomic<bool> *cancel, std::string *err);
+  // The number of passes meant to enter the image (--passes N), which
+  // bounds the warm-up (pnt_schedule.h); 0: open-ended. Before pass 1.
+  void set_image_passes(uint64_t n);
+  // Runs the discovery rounds now (render_pass does it before pass 1 when
+  // they have not run). Progressive mode with discovery on; else a no-op.
+  bool discover(const std::atomic<bool> *cancel, std::string *err);
 
   int width() const { return width_; }
   int height() const { return height_; }
-  uint64_t passes() const { return passes_; }
+  uint64_t passes() const { return passes_; }  // rendered, warm-up included
+  uint64_t image_passes() const { return image_passes_; }  // in the image
+  uint64_t warmup_passes() const { return passes_ - image_passes_; }
+  uint32_t discovery_rounds() const { return schedule_.rounds; }
+  uint64_t discovery_evaluations() const { return discovery_evals_; }
+  // per discovery round and per pass: the indicator (initial_path_fraction)
+  const std::vector<double> &indicator_history() const { return indicator_; }
   uint64_t total_evaluations() const { return total_evals_; }
   uint64_t total_exceeded() const { return total_exceeded_; }
   uint64_t total_probes() const { return total_probes_; }
@@ -102,8 +129,10 @@ class Renderer {
   // top; d is unit length.
   void camera_ray(int x, int y, float jx, float jy, Vec3 *o, Vec3 *d) const;
 
-  // The average of all passes (without pass 1 if skip_first_pass and more
-  // than one pass is done), RGB float, row-major from the top-left.
+  // The samples-weighted average of the passes in the image (see above; with
+  // skip_first_pass pass 1 weighs 0). While no pass has entered yet (warm-up)
+  // it is the last pass, so there is always a picture. RGB float,
+  // row-major from the top-left.
   void image(std::vector<float> *rgb) const;
   // The last pass's image (spp average), RGB.
   const std::vector<float> &last_pass() const { return last_; }
@@ -112,6 +141,9 @@ class Renderer {
   void aov_evaluations(std::vector<float> *out) const;
   void aov_clamp_rate_last(std::vector<float> *out) const;
   void aov_clamp_rate_all(std::vector<float> *out) const;
+  // The bias indicator per pixel: share of the pixel's walked majorant path
+  // in cells still at the initial majorant, in the last pass.
+  void aov_initial_path_last(std::vector<float> *out) const;
 
   // Checkpoints: the accumulated sums, pass count and counters, the settings
   // fingerprint and the grid, written atomically (temp file + rename).
@@ -124,6 +156,10 @@ class Renderer {
   struct Worker;
   void render_rows(Worker &w, std::atomic<int> &next_row, const std::atomic<bool> *cancel,
                    std::atomic<bool> &cancelled);
+  void discover_rows(Worker &w, std::atomic<int> &next_row, uint32_t points,
+                     const std::atomic<bool> *cancel, std::atomic<bool> &cancelled);
+  template <class Rows> bool run_rows(Rows rows, const std::atomic<bool> *cancel);
+  bool end_pass(pnt_pass_stats *st, std::string *err);
   Rgb trace(Worker &w, Vec3 o, Vec3 d, pnt_rng &rng) const;
   Rgb environment(Vec3 d) const;
 
@@ -147,7 +183,14 @@ class Renderer {
   // cancelled pass leaves no trace)
   std::vector<float> pass_rgb_;
   std::vector<uint32_t> pass_evals_, pass_exceeded_;
+  std::vector<float> last_initial_, pass_initial_;  // per pixel indicator
   uint64_t passes_ = 0, total_evals_ = 0, total_exceeded_ = 0, total_probes_ = 0;
+  // discovery + warm-up (progressive), the image's weight
+  pnt_schedule schedule_{};
+  bool discovered_ = false;
+  uint64_t image_passes_ = 0, discovery_evals_ = 0;
+  double weight_sum_ = 0;
+  std::vector<double> indicator_;
 };
 
 }  // namespace pntr
