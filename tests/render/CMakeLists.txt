@@ -18,6 +18,10 @@ target_link_libraries(pnt_render_convergence_tests PRIVATE pnt_render_core GTest
 gtest_discover_tests(pnt_render_convergence_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS nosan)
 
+add_executable(pnt_render_bias_tests test_render_bias.cpp)
+target_link_libraries(pnt_render_bias_tests PRIVATE pnt_render_core GTest::gtest_main)
+gtest_discover_tests(pnt_render_bias_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS nosan)
+
 add_executable(pnt_render_threaded_tests test_render_threads.cpp)
 target_link_libraries(pnt_render_threaded_tests PRIVATE pnt_render_core GTest::gtest_main)
 gtest_discover_tests(pnt_render_threaded_tests DISCOVERY_MODE PRE_TEST
