@@ -14,8 +14,8 @@ void pnt_schedule_desc_init(pnt_schedule_desc *desc) {
   desc->discovery_budget = 0.0;
   desc->warmup = 1;
   desc->warmup_max_share = 0.125;
-  desc->settle_clamp_rate = 1e-3;
-  desc->settle_fraction_change = 0.05;
+  desc->settle_clamp_rate = 1e-2;
+  desc->settle_fraction_change = 0.1;
 }
 
 static int finite_nonneg(double v) { return v >= 0.0 && v < INFINITY; }
@@ -58,7 +58,7 @@ static uint64_t warmup_cap(const pnt_schedule *s) {
 int pnt_schedule_discovering(const pnt_schedule *s) {
   if (!s || s->passes > 0 || s->rounds >= s->desc.discovery_rounds) return 0;
   if (s->rounds == 0) return 1;
-  if (s->last_clamps == 0) return 0; /* the last round found nothing new */
+  if (s->last_clamps == 0 || s->last_settled) return 0; /* nothing (much) new */
   const double budget = s->desc.discovery_budget;
   return budget <= 0.0 || s->discovery_evaluations + 2.0 * s->last_round_evaluations <= budget;
 }

@@ -18,15 +18,17 @@
  *    features along the rays are found for sure once the strata are shorter
  *    than them. Rule: the first round always runs (when discovery_rounds >
  *    0); another runs while rounds < discovery_rounds, the last round still
- *    found excess (clamps > 0) and the evaluations spent so far plus twice
- *    the last round's stay within discovery_budget (the renderer's bound;
- *    pnt-render and the pbrt adapter use 16 x the grid's largest resolution
- *    per primary ray). Discovery changes only the grid the first image pass starts
+ *    found excess (clamps > 0) and was not settled (below), and the
+ *    evaluations spent so far plus twice the last round's stay within
+ *    discovery_budget (the renderer's bound; pnt-render uses 16 probes per
+ *    grid cell: 16 x cell count). Round 1's cost is one evaluation per
+ *    majorant segment of every first ray, whatever the budget. Discovery
+ *    changes only the grid the first image pass starts
  *    from, never an estimator: every image pass stays exact for its grid.
  * 2. WARM-UP: "does the next pass enter the image?" Passes are warm-up (weight
  *    0) until the grid has settled; after the first settled pass every pass
  *    enters (warm-up is a prefix). A pass, or discovery round, is SETTLED when
- *      clamps <= settle_clamp_rate x evaluations, and
+ *      clamps <= settle_clamp_rate x evaluations (1%), and
  *      its initial_path_fraction f fell by at most
  *        settle_fraction_change x f_prev + 0.001 from the previous one's
  *        f_prev (the first record has no previous one: not settled).
@@ -63,8 +65,8 @@ typedef struct pnt_schedule_desc {
   int warmup;                  /* 1 (default): the warm-up rule; 0: every
                                   pass enters (the paper's method)         */
   double warmup_max_share;     /* in [0, 1]; default 0.125                 */
-  double settle_clamp_rate;    /* >= 0; default 1e-3                       */
-  double settle_fraction_change; /* >= 0, relative; default 0.05           */
+  double settle_clamp_rate;    /* >= 0; default 1e-2                       */
+  double settle_fraction_change; /* >= 0, relative; default 0.1            */
 } pnt_schedule_desc;
 
 typedef struct pnt_schedule {

@@ -26,6 +26,8 @@ TEST(Schedule, DefaultsAndValidation) {
   EXPECT_EQ(d.discovery_rounds, 4u);
   EXPECT_EQ(d.warmup, 1);
   EXPECT_DOUBLE_EQ(d.warmup_max_share, 0.125);
+  EXPECT_DOUBLE_EQ(d.settle_clamp_rate, 1e-2);
+  EXPECT_DOUBLE_EQ(d.settle_fraction_change, 0.1);
   pnt_schedule s;
   EXPECT_EQ(pnt_schedule_init(&s, &d, 64), PNT_OK);
   EXPECT_EQ(pnt_schedule_init(nullptr, &d, 64), PNT_ERROR_INVALID_ARGUMENT);

@@ -186,7 +186,9 @@ TEST(Render, DiscoveryRunsBeforePassOneWithinItsBudgetAndWarmupIsBounded) {
   while (r.image_passes() < 16) ASSERT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
   EXPECT_GE(r.discovery_rounds(), 1u);
   EXPECT_GT(r.discovery_evaluations(), 0u);
-  EXPECT_LE(double(r.discovery_evaluations()), rs.discovery_budget * rs.grid_res * 12 * 10);
+  // round 1 always runs; later ones only within 16 evaluations per cell
+  EXPECT_TRUE(r.discovery_rounds() == 1 ||
+              double(r.discovery_evaluations()) <= rs.discovery_budget * 8 * 8 * 8);
   EXPECT_LE(r.warmup_passes(), 2u);  // floor(16 / 8)
   EXPECT_EQ(r.passes(), r.image_passes() + r.warmup_passes());
   // the indicator: one value per round and per pass, all in [0, 1]

@@ -13,7 +13,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 
 namespace {
@@ -51,7 +50,7 @@ std::vector<TestRay> hard_rays(const HardMedium &h, uint32_t index, int n, uint6
 // Estimator e: the four transmittance estimators, then the escape weight of
 // the two free-flight samplers (E = T as well).
 const int kEstimators = PNT_ESTIMATOR_COUNT + 2;
-const double kBudgetPerRay = std::getenv("PNT_BUDGET") ? std::atof(std::getenv("PNT_BUDGET")) : 16.0;
+const int kRays = 512;  // the "pixels" of a pass
 std::string estimator_label(int e) {
   if (e < PNT_ESTIMATOR_COUNT) return pnt_estimator_name(pnt_transmittance_estimator(e));
   return std::string("ff-") + pnt_free_flight_name(pnt_free_flight_method(e - PNT_ESTIMATOR_COUNT));
@@ -101,7 +100,7 @@ BiasRun render(const HardMedium &h, const std::vector<TestRay> &rays, int e, boo
   tr.control = tenth_majorant;
   pnt_schedule_desc sd;
   pnt_schedule_desc_init(&sd);
-  sd.discovery_budget = double(rays.size()) * kBudgetPerRay * res;  // pnt-render's rule
+  sd.discovery_budget = 16.0 * res * res * res;  // pnt-render's rule: 16 per cell
   if (!defaults) {
     sd.discovery_rounds = 0;
     sd.warmup = 0;
@@ -159,7 +158,7 @@ class HardMediaBias : public ::testing::TestWithParam<Case> {};
 TEST_P(HardMediaBias, DefaultsAreWithin3SEAt64_256_1024PassesThePapersMethodIsNot) {
   const Case c = GetParam();
   HardMedium h(c.medium);
-  auto rays = hard_rays(h, c.medium, 96, 4000 + c.medium);
+  auto rays = hard_rays(h, c.medium, kRays, 4000 + c.medium);
   const BiasRun def = render(h, rays, c.estimator, true, {64, 256, 1024});
   const BiasRun paper = render(h, rays, c.estimator, false, {64});
   std::printf("%s %s: discovery %llu rounds, %.0f evaluations (%.2f passes' worth), warm-up "

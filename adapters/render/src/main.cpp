@@ -59,7 +59,7 @@ const char *kUsage =
     "  --probe-decay A         probe probability min(1, C/(1+pass)^A) (1)\n"
     "  --skip-first-pass       leave pass 1 out of the average\n"
     "  --no-discovery          progressive: no discovery rounds before pass 1\n"
-    "  --discovery-budget B    discovery evaluations per camera ray, x grid-res (16)\n"
+    "  --discovery-budget B    discovery evaluations per majorant cell (16)\n"
     "  --no-warmup             progressive: every pass enters the image\n"
     "  --paper                 the paper's method: --no-discovery --no-warmup\n"
     "                          --probe-rate 0\n"

@@ -51,7 +51,9 @@ void Progress::update(uint64_t passes_done, uint64_t evals_done, const PassRepor
   // the bias indicator: share of walked majorant path in cells still at the
   // initial majorant; "(warm-up)": the pass stayed out of the image
   const double initial = 100.0 * last.initial_path_fraction;
-  const char *warm = last.weight > 0 ? "" : " (warm-up)";
+  char warm[40] = "";
+  if (!(last.weight > 0))
+    std::snprintf(warm, sizeof warm, " (warm-up pass %" PRIu64 ")", last.pass + 1);
   char target[24] = "";
   if (pass_target_) std::snprintf(target, sizeof target, "/%" PRIu64, pass_target_);
   if (tty_) {
@@ -59,7 +61,8 @@ void Progress::update(uint64_t passes_done, uint64_t evals_done, const PassRepor
                  "init-path %.2f%%  raised %u   ",
                  bar, passes_done, target, warm, eta, ev, rt, clamp, initial, last.cells_raised);
     drawn_ = true;
-  } else if ((passes_done & (passes_done - 1)) == 0 || (pass_target_ && passes_done == pass_target_)) {
+  } else if (((passes_done & (passes_done - 1)) == 0 && (last.weight > 0 || passes_done == 0)) ||
+             (pass_target_ && passes_done == pass_target_)) {
     std::fprintf(stderr, "pass %" PRIu64 "%s%s  %.1fs  ETA %.1fs  %s evals (%s/s)  clamp %.3f%%  "
                  "init-path %.2f%%  raised %u\n",
                  passes_done, target, warm, el, eta, ev, rt, clamp, initial, last.cells_raised);

@@ -144,8 +144,7 @@ bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> med
   pnt_schedule_desc sd;
   pnt_schedule_desc_init(&sd);
   sd.discovery_rounds = progressive && settings.discovery ? sd.discovery_rounds : 0u;
-  sd.discovery_budget = settings.discovery_budget * double(settings.grid_res) * double(px) *
-                        double(settings.spp);
+  sd.discovery_budget = settings.discovery_budget * double(pnt_grid_cell_count(grid_));
   sd.warmup = progressive && settings.warmup ? 1 : 0;
   if (pnt_schedule_init(&schedule_, &sd, 0) != PNT_OK) {
     *err = std::string("schedule: ") + pnt_last_error_message();

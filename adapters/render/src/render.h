@@ -55,9 +55,9 @@ struct RenderSettings {
   float probe_decay = 1.0f;
   bool skip_first_pass = false; // leave pass 1 out of the average (image())
   // progressive: discovery before the first pass (pnt_schedule.h; off: the
-  // paper's method). Budget: discovery_budget x grid_res evaluations per
-  // camera ray (pixels x spp), in rounds of 1, 2, 4, ... stratified probes
-  // per majorant segment.
+  // paper's method). Budget: discovery_budget evaluations per grid cell
+  // (16 x 16^3 = 65536 by default), in rounds of 1, 2, 4, ... stratified
+  // probes per majorant segment of every camera ray (round 1 always runs).
   bool discovery = true;
   double discovery_budget = 16.0;
   bool warmup = true;          // progressive: the warm-up rule (pnt_schedule.h)
