@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 namespace {
@@ -160,7 +161,10 @@ TEST_P(HardMediaBias, DefaultsAreWithin3SEAt64_256_1024PassesThePapersMethodIsNo
   HardMedium h(c.medium);
   auto rays = hard_rays(h, c.medium, kRays, 4000 + c.medium);
   const BiasRun def = render(h, rays, c.estimator, true, {64, 256, 1024});
-  const BiasRun paper = render(h, rays, c.estimator, false, {64});
+  // PNT_BIAS_TABLE=1 (outside CI): the paper's method at all pass counts too
+  const bool table = std::getenv("PNT_BIAS_TABLE") != nullptr;
+  const BiasRun paper = render(h, rays, c.estimator, false,
+                               table ? std::vector<uint64_t>{64, 256, 1024} : std::vector<uint64_t>{64});
   std::printf("%s %s: discovery %llu rounds, %.0f evaluations (%.2f passes' worth), warm-up "
               "%llu passes\n",
               pnt_media_hard_name(c.medium), estimator_label(c.estimator).c_str(),
@@ -172,9 +176,10 @@ TEST_P(HardMediaBias, DefaultsAreWithin3SEAt64_256_1024PassesThePapersMethodIsNo
   for (const Check &k : def.checks)
     std::printf("  defaults, %4llu passes: bias %+.2e +- %.1e (%+.1f SE)\n",
                 (unsigned long long)k.passes, k.mean, k.se, k.mean / k.se);
+  for (const Check &k : paper.checks)
+    std::printf("  paper's method, %4llu passes: bias %+.2e +- %.1e (%+.1f SE)\n",
+                (unsigned long long)k.passes, k.mean, k.se, k.mean / k.se);
   const Check &p = paper.checks[0];
-  std::printf("  paper's method, 64 passes: bias %+.2e +- %.1e (%+.1f SE)\n", p.mean, p.se,
-              p.mean / p.se);
   for (const Check &k : def.checks)
     EXPECT_LT(std::fabs(k.mean), 3.0 * k.se) << "defaults biased at " << k.passes << " passes";
   EXPECT_GT(std::fabs(p.mean), 3.0 * p.se) << "negative control: the paper's method passes";
