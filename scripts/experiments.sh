@@ -8,7 +8,8 @@
 #       out/experiments/long/       512 rays x 4096 passes, the main methods
 #                                   (more passes for the same evaluations);
 #       out/experiments/long-wide/  4096 rays x 2048 passes, oracle, prog,
-#                                   prog-probe (the default passes, 8x more).
+#                                   prog-probe, default (the default passes, 8x
+#                                   more rays).
 # Builds build/experiments (Release) if needed; plots with Debian's
 # matplotlib (/usr/bin/python3).
 set -euo pipefail
@@ -36,8 +37,8 @@ run() {
 }
 if [ "$long" = 1 ]; then
   run out/experiments/long --rays 512 --passes 4096 \
-    --methods oracle,conserv,prog,prog-adapt,prog-probe,prog-adapt-probe "$@"
-  run out/experiments/long-wide --rays 4096 --passes 2048 --methods oracle,prog,prog-probe "$@"
+    --methods oracle,conserv,prog,prog-adapt,prog-probe,prog-adapt-probe,default "$@"
+  run out/experiments/long-wide --rays 4096 --passes 2048 --methods oracle,prog,prog-probe,default "$@"
 else
   run out/experiments "$@"
 fi

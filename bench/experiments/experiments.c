@@ -15,7 +15,12 @@
  *     prog-adapt progressive with adaptive ratio tracking (walk on);
  *     prog-probe, prog-adapt-probe: prog / prog-adapt with discovery probes
  *                (pnt_tracker.probe_rate; not in the paper), whose
- *                evaluations count like any other.
+ *                evaluations count like any other;
+ *     default    pnt-render's defaults: prog with probes 0.1, discovery
+ *                rounds over the rays before pass 1 (pnt_tracker_discover,
+ *                16 evaluations per cell) and the warm-up rule
+ *                (pnt_schedule.h); --passes P passes enter the average,
+ *                and discovery and warm-up evaluations count.
  *  2. majorant discovery from 0.01: non-bounding cells (majorant below the
  *     cell's true maximum), their fraction, cells still at the initial
  *     majorant and the tentative points they get, and the clamp rate per
@@ -52,6 +57,7 @@ enum {
   M_PROG_ADAPT,
   M_PROG_PROBE,
   M_PROG_ADAPT_PROBE,
+  M_DEFAULT,
   M_RUN_COUNT,
   /* derived from the prog-probe run: the average of passes 2..N (pass 1,
    * run at 0.01 everywhere, only discovers); its evaluations include pass 1 */
@@ -60,15 +66,15 @@ enum {
 };
 static const char *method_name[M_COUNT] = {
     "oracle",     "conserv",          "lowfixed",   "prog",      "prog-stop",
-    "prog-adapt", "prog-probe",       "prog-adapt-probe", "probe-skip1"};
+    "prog-adapt", "prog-probe",       "prog-adapt-probe", "default", "probe-skip1"};
 /* Column labels of the printed tables (11 characters at most). */
 static const char *method_label[M_COUNT] = {
     "oracle",     "conserv",    "lowfixed",    "prog",       "prog-stop",
-    "prog-adapt", "prog-probe", "adapt-probe", "probe-skip1"};
+    "prog-adapt", "prog-probe", "adapt-probe", "default", "probe-skip1"};
 /* Progressive methods (from 0.01); the others use a fixed grid. */
 static int is_progressive(int method) { return method >= M_PROG && method < M_RUN_COUNT; }
 static int uses_probes(int method) {
-  return method == M_PROG_PROBE || method == M_PROG_ADAPT_PROBE;
+  return method == M_PROG_PROBE || method == M_PROG_ADAPT_PROBE || method == M_DEFAULT;
 }
 static int uses_adaptive(int method) {
   return method == M_PROG_ADAPT || method == M_PROG_ADAPT_PROBE;
@@ -236,6 +242,22 @@ typedef struct files {
   FILE *relmse, *discovery, *bias;
 } files;
 
+/* The default method's discovery rounds over the rays (pnt_schedule.h). */
+static void run_discovery(pnt_tracker *tr, pnt_grid *g, pnt_recorder *rec, pnt_schedule *s,
+                          const ray *rays, int n) {
+  while (pnt_schedule_discovering(s)) {
+    const uint32_t points = pnt_schedule_discovery_points(s);
+    for (int i = 0; i < n; ++i) {
+      pnt_rng rng;
+      pnt_rng_init(&rng, 77, (uint32_t)i, s->rounds, 0x80000000u);
+      pnt_tracker_discover(tr, rays[i].o, rays[i].d, 0.0f, 1.0f, points, &rng, NULL);
+    }
+    pnt_pass_stats st;
+    pnt_grid_end_pass(g, &rec, 1, &st);
+    pnt_schedule_end_round(s, &st);
+  }
+}
+
 /* Runs one method on one medium; fills its curve (and for prog-probe the
  * derived probe-skip1 curve `skip`) and, for the progressive methods, writes
  * the discovery (and for prog, prog-probe the bias) rows. */
@@ -265,9 +287,16 @@ static void run_method(const config *cfg, const pnt_medium *m, int method, const
   tr.recorder = rec;
   tr.walk_on = method != M_PROG_STOP;
   if (uses_probes(method)) {
-    tr.probe_rate = cfg->probe_rate;
-    tr.probe_decay = cfg->probe_decay;
+    tr.probe_rate = method == M_DEFAULT ? 0.1f : cfg->probe_rate;
+    tr.probe_decay = method == M_DEFAULT ? 1.0f : cfg->probe_decay;
   }
+  pnt_schedule sched;
+  pnt_schedule_desc sd;
+  pnt_schedule_desc_init(&sd);
+  sd.discovery_budget = 16.0 * n_cells;
+  if (method != M_DEFAULT) sd.discovery_rounds = 0, sd.warmup = 0;
+  pnt_schedule_init(&sched, &sd, (uint64_t)cfg->passes);
+  if (method == M_DEFAULT) run_discovery(&tr, g, rec, &sched, rays, cfg->rays);
   const pnt_transmittance_estimator est =
       uses_adaptive(method) ? PNT_ESTIMATOR_ADAPTIVE_RATIO : PNT_ESTIMATOR_RATIO;
 
@@ -276,18 +305,22 @@ static void run_method(const config *cfg, const pnt_medium *m, int method, const
   if (skip) skip->n = 0;
   bias_ray *br = NULL;
   double bias_sum = 0.0;
-  if (method == M_PROG || method == M_PROG_PROBE) { /* table 3 */
+  if (method == M_PROG || method == M_PROG_PROBE || method == M_DEFAULT) { /* table 3 */
     br = calloc((size_t)cfg->bias_rays, sizeof(bias_ray));
     for (int i = 0; i < cfg->bias_rays; ++i) bias_ray_init(&br[i], g, &rays[i]);
   }
   out->n = 0;
   out->last_clamp_pass = 0;
-  for (int p = 0; p < cfg->passes; ++p) {
-    if (br) /* E[this pass] per ray, before the pass changes the grid */
+  int entered = 0; /* passes in the average (all but the default's warm-up) */
+  for (int p = 0; entered < cfg->passes; ++p) {
+    const int enters = pnt_schedule_pass_weight(&sched, 1.0) > 0.0;
+    if (br && enters) /* E[this pass] per ray, before the pass changes the grid */
       for (int i = 0; i < cfg->bias_rays; ++i)
         bias_sum += (bias_ray_Tc(&br[i], m, g, &rays[i]) - rays[i].T) / rays[i].T;
     const uint64_t evals_before = tr.counts.evaluations, probes_before = tr.counts.probes;
-    const int logged = ((p + 1) & p) == 0; /* pass count p + 1 is a power of two */
+    entered += enters;
+    /* the count of passes in the average is a power of two */
+    const int logged = enters && ((entered & (entered - 1)) == 0);
     const double initial_tentative = /* a diagnostic: only at logged passes */
         progressive && logged ? initial_tentative_per_ray(g, rays, cfg->rays, m0) : NAN;
     for (int i = 0; i < cfg->rays; ++i) {
@@ -295,7 +328,7 @@ static void run_method(const config *cfg, const pnt_medium *m, int method, const
       pnt_rng_init(&rng, (uint64_t)method + 1u, (uint32_t)i, (uint32_t)p, 0);
       float x = 0.0f;
       pnt_estimate_transmittance(&tr, est, rays[i].o, rays[i].d, 0.0f, 1.0f, &rng, &x);
-      sum[i] += x;
+      if (enters) sum[i] += x;
       if (p > 0) sum_skip[i] += x;
     }
     pnt_pass_stats st;
@@ -307,9 +340,10 @@ static void run_method(const config *cfg, const pnt_medium *m, int method, const
         at_initial += pnt_grid_majorant(g, c) == m0;
       }
       pnt_grid_end_pass(g, &rec, 1, &st);
+      pnt_schedule_end_pass(&sched, &st, 1.0);
       if (st.clamps > 0) out->last_clamp_pass = p + 1;
     }
-    const int n_done = p + 1;
+    const int n_done = entered;
     if (logged) {
       double rel = 0.0, err = 0.0;
       for (int i = 0; i < cfg->rays; ++i) {
@@ -628,9 +662,10 @@ int main(int argc, char **argv) {
 
   /* Table 1: relMSE at equal evaluations per ray (probe evaluations
    * included), and the ratios of the progressive variants to the oracle. */
-  static const int ratio_of[] = {M_PROG, M_PROG_PROBE, M_PROG_ADAPT_PROBE, M_PROBE_SKIP1};
-  static const char *ratio_name[] = {"prog/or", "probe/or", "ad-pr/or", "skip/or"};
-  const int n_ratios = 4;
+  static const int ratio_of[] = {M_PROG, M_PROG_PROBE, M_PROG_ADAPT_PROBE, M_PROBE_SKIP1,
+                                 M_DEFAULT};
+  static const char *ratio_name[] = {"prog/or", "probe/or", "ad-pr/or", "skip/or", "def/or"};
+  const int n_ratios = 5;
   printf("\nTable 1. relMSE of ratio tracking at equal density evaluations per ray\n");
   printf("%-10s %7s", "medium", "evals");
   for (int k = 0; k < M_COUNT; ++k)
@@ -715,7 +750,8 @@ int main(int argc, char **argv) {
     pnt_medium m;
     pnt_media_standard(mi, &m, voxels);
     for (int method = M_PROG; method < M_COUNT; ++method) {
-      if (!cfg.run[method] || (method != M_PROG && method != M_PROG_PROBE)) continue;
+      if (!cfg.run[method] || (method != M_PROG && method != M_PROG_PROBE && method != M_DEFAULT))
+        continue;
       const curve *c = &curves[mi][method];
       printf("%-10s %-16s", pnt_medium_kind_name(m.kind), method_name[method]);
       for (int k = 0; k < c->n; k += 2)
@@ -733,7 +769,8 @@ int main(int argc, char **argv) {
     pnt_medium m;
     pnt_media_standard(mi, &m, voxels);
     for (int method = M_PROG; method < M_COUNT; ++method) {
-      if (!cfg.run[method] || (method != M_PROG && method != M_PROG_PROBE)) continue;
+      if (!cfg.run[method] || (method != M_PROG && method != M_PROG_PROBE && method != M_DEFAULT))
+        continue;
       const curve *c = &curves[mi][method];
       printf("%-10s %-16s %-6s", pnt_medium_kind_name(m.kind), method_name[method], "bias");
       for (int k = 0; k < c->n; k += 2) printf(" %10.3e", c->bias[k]);

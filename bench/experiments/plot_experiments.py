@@ -21,6 +21,7 @@ STYLE = {
     "prog-stop": ("tab:olive", "-."),
     "prog-adapt": ("tab:purple", "-"),
     "prog-probe": ("tab:orange", "-"),
+    "default": ("black", "-"),
     "prog-adapt-probe": ("tab:brown", "--"),
     "probe-skip1": ("tab:pink", ":"),
 }
