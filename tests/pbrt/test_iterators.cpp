@@ -117,6 +117,10 @@ TEST(PbrtProgressiveIterator, ProgressiveWalksThePntGridAndClampsItsCell) {
   ASSERT_EQ(h.size(), 1u);
   EXPECT_EQ(h[0].stats.evaluations, 4u);
   EXPECT_EQ(h[0].stats.cells_raised, 4u);
+  // the indicator: the whole chord (length 2) lay in initial cells
+  EXPECT_NEAR(h[0].stats.path_length, 2.0, 1e-5);
+  EXPECT_NEAR(h[0].stats.initial_path_fraction, 1.0, 1e-6);
+  EXPECT_NE(registry.Report().find("init_path"), std::string::npos);
   EXPECT_NEAR(mm.get()->grid().majorant(2), 2.2f, 1e-5f);
   EXPECT_FLOAT_EQ(mm.get()->grid().majorant(4), 0.5f);  // y = 1 row untouched
 }

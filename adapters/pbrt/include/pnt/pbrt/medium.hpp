@@ -35,6 +35,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <type_traits>
@@ -107,6 +108,8 @@ class ProgressiveIterator {
     progressive_ = true;
     state_ = state;
     recorder_ = state->LocalRecorder();
+    length_scale_ = std::sqrt(double(d[0]) * d[0] + double(d[1]) * d[1] +
+                              double(d[2]) * d[2]);
     if (state->probe_probability() > 0.f)
       probe_key_ = ProbeKey(o, d, pnt_grid_pass_count(state->grid().get()));
     pnt_ = SegmentIterator<Spectrum, N>(state->grid().get(), o, d, tMin, tMax,
@@ -120,6 +123,12 @@ class ProgressiveIterator {
     cell_ = s->cell;
     majorant_ = s->majorant;
     ++segment_index_;
+    // The bias indicator (pnt_pass_stats.initial_path_fraction): every
+    // segment handed to the integrator counts whole (pbrt abandons the
+    // iterator at a collision, so the path is reported per segment).
+    const double len = double(s->tMax - s->tMin) * length_scale_;
+    pnt_recorder_add_path(recorder_, len,
+                          majorant_ == state_->initial_majorant() ? len : 0.0);
     return Optional(Segment{s->tMin, s->tMax, s->sigma_maj});
   }
 
@@ -174,6 +183,7 @@ class ProgressiveIterator {
   SegmentIterator<Spectrum, N> pnt_{};
   pnt_recorder *recorder_ = nullptr;
   ProgressiveMajorants *state_ = nullptr;
+  double length_scale_ = 1.0;  // |direction|
   uint64_t probe_key_ = 0;
   uint32_t segment_index_ = 0;
   uint32_t cell_ = 0;

@@ -235,7 +235,7 @@ class Registry {
                     double(d.delta_absolute), double(d.delta_relative));
       out += line;
       out += "  pass   evaluations        clamps  exceeded    raised"
-             "  max_excess  mean_majorant  majorant_integral\n";
+             "  max_excess  mean_majorant  majorant_integral  init_path\n";
       uint64_t evaluations = 0, clamps = 0, invalid = 0, dropped = 0,
                probes = 0;
       const auto &h = m.history();
@@ -250,10 +250,11 @@ class Registry {
         if (!shown) continue;
         std::snprintf(line, sizeof line,
                       "  %4" PRIu64 " %13" PRIu64 " %13" PRIu64
-                      " %9u %9u %11.4g %14.6g %18.6g\n",
+                      " %9u %9u %11.4g %14.6g %18.6g %9.2f%%\n",
                       s.pass_index, s.evaluations, s.clamps, s.cells_exceeded,
                       s.cells_raised, double(s.max_excess),
-                      h[p].after.mean_majorant, h[p].after.majorant_integral);
+                      h[p].after.mean_majorant, h[p].after.majorant_integral,
+                      100.0 * s.initial_path_fraction);
         out += line;
       }
       std::snprintf(line, sizeof line,
@@ -269,6 +270,9 @@ class Registry {
                       double(m.settings().probe_decay), probes);
         out += line;
       }
+      out += "  init_path: share of the majorant path handed to the integrator"
+             " that lay in cells still at the initial majorant (the bias"
+             " indicator; it settles at the share of empty space)\n";
       if (h.empty())
         out += "  warning: no pass ever ended: this integrator has no pass"
                " boundary, so the majorants were never raised\n";
