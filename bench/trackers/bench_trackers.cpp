@@ -151,7 +151,7 @@ int main(int argc, char **argv) {
   pnt_cl_context_desc cdesc;
   pnt_cl_context_desc_init(&cdesc);
   if (pnt_cl_context_create(&cdesc, &cl) != PNT_OK) {
-    std::fprintf(stderr, "OpenCL: %s (skipped)\n", pnt_cl_last_error_message());
+    std::fprintf(stderr, "OpenCL: %s (skipped)\n", pnt_last_error_message());
     cl = nullptr;
   }
 #endif

@@ -24,7 +24,7 @@ class ClEnv : public ::testing::Environment {
   void SetUp() override {
     pnt_cl_context_desc desc;
     pnt_cl_context_desc_init(&desc);
-    ASSERT_EQ(pnt_cl_context_create(&desc, &g_ctx), PNT_OK) << pnt_cl_last_error_message();
+    ASSERT_EQ(pnt_cl_context_create(&desc, &g_ctx), PNT_OK) << pnt_last_error_message();
   }
   void TearDown() override { pnt_cl_context_destroy(g_ctx); }
 };
@@ -40,7 +40,7 @@ pnt_cl_medium *DeviceSphere() {
   static pnt_cl_medium *m = nullptr;
   if (!m) {
     EXPECT_EQ(pnt_cl_medium_create_nanovdb(g_ctx, Sphere().data(), Sphere().handle.size(), &m),
-              PNT_OK) << pnt_cl_last_error_message();
+              PNT_OK) << pnt_last_error_message();
   }
   return m;
 }
@@ -74,7 +74,7 @@ TEST_P(ClNanoVdbUnbiased, OracleGridGivesTheExactTransmittance) {
   desc.estimator = est;
   ASSERT_EQ(pnt_cl_estimate_transmittance(rec, dev, &desc, o.data(), d.data(), nullptr, nullptr,
                                           n, rngs.data(), out.data()), PNT_OK)
-      << pnt_cl_last_error_message() << "\n" << pnt_cl_context_build_log(g_ctx);
+      << pnt_last_error_message() << "\n" << pnt_cl_context_build_log(g_ctx);
   double s = 0, s2 = 0;
   for (float v : out) {
     s += v;
@@ -131,7 +131,7 @@ TEST(ClNanoVdbVsScalar, SameStreamsSameEstimatesAndRecords) {
     std::vector<float> cl(n), scalar(n);
     ASSERT_EQ(pnt_cl_estimate_transmittance(dev, dev_medium, &desc, o.data(), d.data(), nullptr,
                                             nullptr, n, rngs.data(), cl.data()), PNT_OK)
-        << pnt_cl_last_error_message();
+        << pnt_last_error_message();
     pnt_recorder *rec = nullptr;
     ASSERT_EQ(pnt_recorder_create(grid, &rec), PNT_OK);
     pnt_tracker tr;
@@ -176,7 +176,7 @@ TEST(ClNanoVdbErrors, NotANanoVdbGridIsAStatus) {
   EXPECT_EQ(pnt_cl_medium_create_nanovdb(g_ctx, junk, sizeof junk, &m),
             PNT_ERROR_INVALID_ARGUMENT);
   EXPECT_EQ(m, nullptr);
-  EXPECT_NE(std::string(pnt_cl_last_error_message()).find("NanoVDB"), std::string::npos);
+  EXPECT_NE(std::string(pnt_last_error_message()).find("NanoVDB"), std::string::npos);
   EXPECT_EQ(pnt_cl_medium_create_nanovdb(g_ctx, Sphere().data(), 64, &m),
             PNT_ERROR_INVALID_ARGUMENT); // truncated
   EXPECT_EQ(pnt_cl_medium_create_nanovdb(g_ctx, nullptr, 0, &m), PNT_ERROR_INVALID_ARGUMENT);

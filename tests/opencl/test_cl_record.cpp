@@ -17,7 +17,7 @@ struct ClFixture : ::testing::Test {
     pnt_cl_context_desc desc;
     pnt_cl_context_desc_init(&desc);
     ASSERT_EQ(pnt_cl_context_create(&desc, &ctx), PNT_OK)
-        << pnt_cl_last_error_message();
+        << pnt_last_error_message();
   }
   void TearDown() override { pnt_cl_context_destroy(ctx); }
 };
@@ -42,7 +42,7 @@ TEST_F(ClFixture, BuildErrorIsAStatusWithTheLog) {
   EXPECT_EQ(pnt_cl_context_check_source(ctx, bad, nullptr), PNT_ERROR_CORRUPT_DATA);
   EXPECT_NE(std::strstr(pnt_cl_context_build_log(ctx), "undefined_thing"), nullptr)
       << pnt_cl_context_build_log(ctx);
-  EXPECT_NE(std::strstr(pnt_cl_last_error_message(), "build failed"), nullptr);
+  EXPECT_NE(std::strstr(pnt_last_error_message(), "build failed"), nullptr);
   const char *good = "__kernel void k(__global float *x) { x[0] = 1.0f; }";
   EXPECT_EQ(pnt_cl_context_check_source(ctx, good, nullptr), PNT_OK);
   EXPECT_EQ(pnt_cl_context_check_source(nullptr, good, nullptr),
@@ -101,7 +101,7 @@ TEST_F(ClFixture, DeviceMergeEqualsCpuMerge) {
     ASSERT_EQ(pnt_cl_recorder_begin_pass(dev), PNT_OK);
     ASSERT_EQ(pnt_cl_recorder_clamp_values(dev, cells.data(), dens.data(), n,
                                            dev_out.data()), PNT_OK)
-        << pnt_cl_last_error_message();
+        << pnt_last_error_message();
     cpu_out = dens;
     pnt_clamp_n(cpu[0], cells.data(), cpu_out.data(), n / 2);
     pnt_clamp_n(cpu[1], cells.data() + n / 2, cpu_out.data() + n / 2, n - n / 2);
@@ -111,7 +111,7 @@ TEST_F(ClFixture, DeviceMergeEqualsCpuMerge) {
 
     pnt_pass_stats dev_stats, cpu_stats;
     ASSERT_EQ(pnt_cl_recorder_end_pass(dev, &dev_stats), PNT_OK)
-        << pnt_cl_last_error_message();
+        << pnt_last_error_message();
     ASSERT_EQ(pnt_grid_end_pass(cpu_grid, cpu, 2, &cpu_stats), PNT_OK);
     EXPECT_EQ(dev_stats.evaluations, cpu_stats.evaluations);
     EXPECT_EQ(dev_stats.clamps, cpu_stats.clamps);

@@ -16,7 +16,7 @@ class ClEnv : public ::testing::Environment {
   void SetUp() override {
     pnt_cl_context_desc desc;
     pnt_cl_context_desc_init(&desc);
-    ASSERT_EQ(pnt_cl_context_create(&desc, &g_ctx), PNT_OK) << pnt_cl_last_error_message();
+    ASSERT_EQ(pnt_cl_context_create(&desc, &g_ctx), PNT_OK) << pnt_last_error_message();
   }
   void TearDown() override { pnt_cl_context_destroy(g_ctx); }
 };
@@ -28,7 +28,7 @@ struct Medium {
   pnt_cl_medium *dev = nullptr;
   explicit Medium(uint32_t index) {
     EXPECT_EQ(pnt_media_standard(index, &m, voxels.data()), PNT_OK);
-    EXPECT_EQ(pnt_cl_medium_create(g_ctx, &m, &dev), PNT_OK) << pnt_cl_last_error_message();
+    EXPECT_EQ(pnt_cl_medium_create(g_ctx, &m, &dev), PNT_OK) << pnt_last_error_message();
   }
   ~Medium() { pnt_cl_medium_destroy(dev); }
 };
@@ -76,7 +76,7 @@ TEST_P(ClUnbiased, ClampedMatchesExactTransmittance) {
   desc.mode = PNT_MAJORANT_CLAMPED;
   ASSERT_EQ(pnt_cl_estimate_transmittance(rec, med.dev, &desc, o.data(), d.data(), nullptr,
                                           nullptr, n, rngs.data(), out.data()), PNT_OK)
-      << pnt_cl_last_error_message() << "\n" << pnt_cl_context_build_log(g_ctx);
+      << pnt_last_error_message() << "\n" << pnt_cl_context_build_log(g_ctx);
   double s = 0, s2 = 0;
   for (float v : out) {
     s += v;
@@ -132,7 +132,7 @@ TEST(ClVsScalar, SameStreamsSameEstimatesAndRaises) {
       std::vector<float> cl(n), scalar(n);
       ASSERT_EQ(pnt_cl_estimate_transmittance(dev, med.dev, &desc, o.data(), d.data(), nullptr,
                                               nullptr, n, rngs.data(), cl.data()), PNT_OK)
-          << pnt_cl_last_error_message();
+          << pnt_last_error_message();
       pnt_recorder *rec = nullptr;
       ASSERT_EQ(pnt_recorder_create(grid, &rec), PNT_OK);
       pnt_tracker tr;
@@ -197,7 +197,7 @@ TEST(ClProgressive, DiscoveryFromTinyMajorantsBoundsTheConstantMedium) {
     ASSERT_EQ(pnt_cl_estimate_transmittance(dev, med.dev, &desc, o.data(), d.data(), nullptr,
                                             nullptr, n, rngs.data(), out.data()), PNT_OK);
     pnt_pass_stats stats;
-    ASSERT_EQ(pnt_cl_recorder_end_pass(dev, &stats), PNT_OK) << pnt_cl_last_error_message();
+    ASSERT_EQ(pnt_cl_recorder_end_pass(dev, &stats), PNT_OK) << pnt_last_error_message();
     last_clamps = stats.clamps;
   }
   uint32_t not_bounding = 0;

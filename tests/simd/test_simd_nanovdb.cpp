@@ -64,7 +64,7 @@ TEST_P(SimdNanoVdbUnbiased, OracleGridGivesTheExactTransmittance) {
   }
   pnt_ray_batch rays{o.data(), d.data(), nullptr, nullptr, n};
   ASSERT_EQ(pnt_simd_estimate_transmittance(&tr, est, &rays, rngs.data(), out.data()), PNT_OK)
-      << pnt_simd_last_error();
+      << pnt_last_error_message();
   const Moments s = Stats(out);
   EXPECT_LT(std::fabs(s.mean - T), 4 * s.se + 1e-6)
       << pnt_estimator_name(est) << ": mean " << s.mean << " T " << T << " se " << s.se;
@@ -151,7 +151,7 @@ TEST(SimdNanoVdbVsScalar, SameStreamsSameEstimatesOnEveryTarget) {
       st.recorder = rec_simd;
       std::vector<float> simd(n), scalar(n);
       ASSERT_EQ(pnt_simd_estimate_transmittance(&st, est, &rays, rngs.data(), simd.data()),
-                PNT_OK) << pnt_simd_last_error();
+                PNT_OK) << pnt_last_error_message();
       pnt_tracker tr;
       pnt_tracker_init(&tr, grid, pnt_test::VdbDensityFn, sph.volume);
       tr.mode = PNT_MAJORANT_PROGRESSIVE;
@@ -206,7 +206,7 @@ TEST(SimdNanoVdbErrors, NotANanoVdbGridIsAStatus) {
   float out = -1;
   EXPECT_EQ(pnt_simd_estimate_transmittance(&tr, PNT_ESTIMATOR_RATIO, &rays, &rng, &out),
             PNT_ERROR_INVALID_ARGUMENT);
-  EXPECT_NE(std::string(pnt_simd_last_error()).find("NanoVDB"), std::string::npos);
+  EXPECT_NE(std::string(pnt_last_error_message()).find("NanoVDB"), std::string::npos);
   tr.nanovdb_grid = static_cast<const unsigned char *>(sph.data()) + 4; // misaligned
   EXPECT_EQ(pnt_simd_estimate_transmittance(&tr, PNT_ESTIMATOR_RATIO, &rays, &rng, &out),
             PNT_ERROR_INVALID_ARGUMENT);

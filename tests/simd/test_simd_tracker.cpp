@@ -90,7 +90,7 @@ TEST_P(SimdUnbiased, ClampedMatchesExactTransmittance) {
   Batch b(20000, kOrigin, kDir, 77 + medium_index);
   std::vector<float> est_out(b.rays.count);
   ASSERT_EQ(pnt_simd_estimate_transmittance(&tr, est, &b.rays, b.rngs.data(), est_out.data()),
-            PNT_OK) << pnt_simd_last_error();
+            PNT_OK) << pnt_last_error_message();
   const Moments s = Stats(est_out);
   EXPECT_LT(std::fabs(s.mean - T), 4 * s.se + 1e-6)
       << pnt_medium_kind_name(med.m.kind) << " " << pnt_estimator_name(est) << ": mean "

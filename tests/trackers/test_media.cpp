@@ -220,7 +220,7 @@ TEST(Media, BadInputIsRejectedWithAMessage) {
   Medium ramp(1);
   ramp.m.ramp_base = 0.1f;  // the -0.5 z slope now goes below zero
   EXPECT_EQ(pnt_medium_validate(&ramp.m), PNT_ERROR_INVALID_ARGUMENT);
-  EXPECT_STRNE(pnt_media_last_error(), "");
+  EXPECT_STRNE(pnt_last_error_message(), "");
   Medium sine(3);
   sine.m.sine_mean = 1.0f;
   EXPECT_EQ(pnt_medium_validate(&sine.m), PNT_ERROR_INVALID_ARGUMENT);

@@ -25,7 +25,7 @@ TEST(TrackerApi, ValidateRejectsBadTrackers) {
   EXPECT_EQ(pnt_tracker_validate(nullptr), PNT_ERROR_INVALID_ARGUMENT);
   pnt_tracker t = make_tracker(nullptr, &med.m);
   EXPECT_EQ(pnt_tracker_validate(&t), PNT_ERROR_INVALID_ARGUMENT);
-  EXPECT_STRNE(pnt_trackers_last_error(), "");
+  EXPECT_STRNE(pnt_last_error_message(), "");
   t = make_tracker(g.get(), &med.m);
   t.density = nullptr;
   EXPECT_EQ(pnt_tracker_validate(&t), PNT_ERROR_INVALID_ARGUMENT);

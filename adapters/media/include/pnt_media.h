@@ -122,10 +122,8 @@ PNT_API uint32_t pnt_media_hash32(uint32_t x);
 /* Gradient noise of the cloud at q (roughly in [-1, 1]). */
 PNT_API float pnt_media_noise(const float q[3], uint32_t seed);
 
-/* PNT_OK or INVALID_ARGUMENT (message in pnt_media_last_error()). */
+/* PNT_OK or INVALID_ARGUMENT (message in pnt_last_error_message()). */
 PNT_API pnt_status pnt_medium_validate(const pnt_medium *medium);
-/* The message of the last failing media call on this thread, "" if none. */
-PNT_API const char *pnt_media_last_error(void);
 
 /* The density at p (0 outside the support box). No checks: validate once. */
 PNT_API float pnt_medium_density(const pnt_medium *medium, const float p[3]);

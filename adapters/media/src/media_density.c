@@ -5,14 +5,9 @@
 #include <math.h>
 #include <string.h>
 
-static _Thread_local const char *pnt_media_message = "";
-
 pnt_status pnt_media_fail(pnt_status status, const char *message) {
-  pnt_media_message = message;
-  return status;
+  return pnt_set_error(status, "%s", message);
 }
-
-const char *pnt_media_last_error(void) { return pnt_media_message; }
 
 /* The 12 edge directions of a cube, the first four repeated (Perlin 2002),
  * so h & 15 picks one without a modulo. */

@@ -75,7 +75,7 @@ pnt_status pnt_cl_medium_create(pnt_cl_context *ctx, const pnt_medium *medium,
     return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "context or medium is NULL");
   if (pnt_medium_validate(medium) != PNT_OK)
     return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "invalid medium: %s",
-                       pnt_media_last_error());
+                       pnt_last_error_message());
   pnt_cl_medium *m = (pnt_cl_medium *)calloc(1, sizeof *m);
   if (!m) return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate medium");
   m->ctx = ctx;

@@ -79,7 +79,7 @@ bool Medium::create(const MediumDesc &d, const Boundary &boundary, std::unique_p
       pm.cloud_octaves = 5;
       pm.cloud_seed = 7;
       if (pnt_medium_validate(&pm) != PNT_OK) {
-        *err = d.where + "cloud: " + pnt_media_last_error();
+        *err = d.where + "cloud: " + pnt_last_error_message();
         return false;
       }
       for (int k = 0; k < 3; ++k) { slo[k] = d.p0[k]; shi[k] = d.p1[k]; }
@@ -118,7 +118,7 @@ bool Medium::create_analytic(const pnt_medium &pm, float k, Rgb albedo, float g,
                              const Boundary &boundary, std::unique_ptr<Medium> *out,
                              std::string *err) {
   if (pnt_medium_validate(&pm) != PNT_OK) {
-    *err = pnt_media_last_error();
+    *err = pnt_last_error_message();
     return false;
   }
   std::unique_ptr<Medium> m(new Medium);

@@ -17,11 +17,8 @@
 namespace pnt_simd {
 namespace {
 
-thread_local const char *g_message = "";
-
 pnt_status Fail(pnt_status status, const char *message) {
-  g_message = message;
-  return status;
+  return pnt_set_error(status, "%s", message);
 }
 
 // Face positions per axis, float, from the same formula as pnt's DDA.
@@ -113,7 +110,7 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
     pnt_status st = CheckNanoVdb(tr->nanovdb_grid);
     if (st != PNT_OK) return st;
   } else if (!MediumIsValid(tr->medium)) {
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, pnt_media_last_error());
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, pnt_last_error_message());
   }
   if (tr->mode != PNT_MAJORANT_FIXED && tr->mode != PNT_MAJORANT_CLAMPED &&
       tr->mode != PNT_MAJORANT_PROGRESSIVE)
@@ -306,6 +303,5 @@ int pnt_simd_force_target(const char *name) {
   return 0;
 }
 
-const char *pnt_simd_last_error(void) { return g_message; }
 
 }  // extern "C"

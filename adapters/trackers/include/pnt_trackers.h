@@ -217,9 +217,6 @@ PNT_API void pnt_tracker_init(pnt_tracker *tracker, const pnt_grid *grid,
  * grid), with the message set. Every entry point below checks this. */
 PNT_API pnt_status pnt_tracker_validate(const pnt_tracker *tracker);
 
-/* The message of the last failing tracker call on this thread ("" if none).
- * (pnt's own pnt_last_error_message() covers core calls only.) */
-PNT_API const char *pnt_trackers_last_error(void);
 
 /* Zeroes tracker->counts. */
 PNT_API void pnt_tracker_reset_counts(pnt_tracker *tracker);

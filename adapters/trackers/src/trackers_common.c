@@ -3,14 +3,9 @@
 
 #include <string.h>
 
-static _Thread_local const char *pnt_tr_last_message = "";
-
 pnt_status pnt_tr_fail(pnt_status status, const char *message) {
-  pnt_tr_last_message = message;
-  return status;
+  return pnt_set_error(status, "%s", message);
 }
-
-const char *pnt_trackers_last_error(void) { return pnt_tr_last_message; }
 
 void pnt_tracker_init(pnt_tracker *tracker, const pnt_grid *grid,
                       pnt_density_fn density, void *density_user) {

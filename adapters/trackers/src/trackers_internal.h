@@ -7,9 +7,7 @@
 
 #include <math.h>
 
-/* Sets the thread's message through a failing core call is not possible from
- * an adapter, so adapters keep their own last message (see
- * pnt_trackers_last_error). */
+/* Reports through the core's per-thread message (pnt_set_error). */
 pnt_status pnt_tr_fail(pnt_status status, const char *message);
 
 /* One call's walk along its ray: the segment iterator, the ray, and the

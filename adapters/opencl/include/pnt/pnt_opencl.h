@@ -24,7 +24,7 @@
  *
  * Threading: a context, and everything made from it, is used by one host
  * thread at a time. Errors: every call returns a pnt_status; the message is
- * in pnt_cl_last_error_message() (per host thread).
+ * pnt's one per-thread channel, pnt_last_error_message().
  */
 #ifndef PNT_OPENCL_H
 #define PNT_OPENCL_H
@@ -173,8 +173,6 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
                                          size_t n, pnt_rng *rngs,
                                          float *estimates);
 
-/* The calling thread's message for the last failing pnt_cl_* call. */
-const char *pnt_cl_last_error_message(void);
 
 #ifdef __cplusplus
 }

@@ -114,8 +114,6 @@ unsigned pnt_simd_lanes(void);
  * while no tracker runs. */
 int pnt_simd_force_target(const char *name);
 
-/* The calling thread's message for the last failing pnt_simd_* call. */
-const char *pnt_simd_last_error(void);
 
 #ifdef __cplusplus
 }
