@@ -1,6 +1,6 @@
 # Adapters depend on the core, never the reverse. Listed in dependency order;
 # each folder owns its CMakeLists.txt and finds its optional dependencies.
-foreach(part media trackers simd opencl vdb render pbrt)
+foreach(part cpp media trackers simd opencl vdb render pbrt)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
   endif()

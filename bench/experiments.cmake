@@ -5,6 +5,6 @@
 if(TARGET pnt_trackers AND TARGET pnt_media)
   find_package(Threads REQUIRED)
   add_executable(pnt-experiments ${CMAKE_CURRENT_LIST_DIR}/experiments/experiments.c)
-  target_link_libraries(pnt-experiments PRIVATE pnt_trackers pnt_media Threads::Threads m)
+  target_link_libraries(pnt-experiments PRIVATE pnt::trackers pnt::media Threads::Threads m)
   target_compile_options(pnt-experiments PRIVATE ${PNT_WARNINGS})
 endif()

@@ -6,7 +6,7 @@ add_library(pnt_pbrt INTERFACE)
 target_include_directories(pnt_pbrt INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_compile_features(pnt_pbrt INTERFACE cxx_std_17)
-target_link_libraries(pnt_pbrt INTERFACE pnt::pnt Threads::Threads)
+target_link_libraries(pnt_pbrt INTERFACE pnt::cpp pnt::pnt Threads::Threads)
 add_library(pnt::pbrt ALIAS pnt_pbrt)
 
 # Scene tools (test volumes for pbrt_patch/scenes); the .nvdb writer needs

@@ -31,10 +31,16 @@ add_library(pnt_render_core STATIC
   src/render.cpp
   src/progress.cpp
 )
-target_include_directories(pnt_render_core PUBLIC
-  ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(pnt_render_core PUBLIC pnt_trackers pnt_media pnt_vdb pnt::pnt
+# Only include/ is public: src/ (which holds a math.h) stays private; the
+# tests that reach into the renderer's internals add it themselves.
+target_include_directories(pnt_render_core
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(pnt_render_core PUBLIC pnt::trackers pnt::media pnt::vdb pnt::pnt
                       Threads::Threads ZLIB::ZLIB)
+add_library(pnt::render ALIAS pnt_render_core)
+set(PNT_RENDER_PRIVATE_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/src CACHE INTERNAL
+    "pnt-render's private sources, for its white-box tests")
 target_compile_options(pnt_render_core PRIVATE ${PNT_WARNINGS})
 
 if(PNT_WITH_OPENEXR)
@@ -55,5 +61,6 @@ else()
 endif()
 
 add_executable(pnt-render src/main.cpp)
-target_link_libraries(pnt-render PRIVATE pnt_render_core)
+target_include_directories(pnt-render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(pnt-render PRIVATE pnt::render)
 target_compile_options(pnt-render PRIVATE ${PNT_WARNINGS})

@@ -33,8 +33,8 @@
  */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime, open_memstream */
 #include <pnt/pnt.h>
-#include <pnt_media.h>
-#include <pnt_trackers.h>
+#include <pnt/pnt_media.h>
+#include <pnt/pnt_trackers.h>
 
 #include <math.h>
 #include <pthread.h>

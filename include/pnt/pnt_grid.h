@@ -40,7 +40,9 @@ typedef struct pnt_grid pnt_grid;
  * whose largest seen density d exceeded its majorant becomes
  *     min(max_majorant, d + delta_absolute + delta_relative * d).
  * delta_absolute + delta_relative * d > 0 is what guarantees that a bounding
- * majorant is reached after finitely many passes (DESIGN.md, section 2). */
+ * majorant is reached after finitely many passes: the supremum of a
+ * continuous density is almost never sampled exactly, so raising to the
+ * largest density seen alone could approach it forever. */
 typedef struct pnt_grid_desc {
   float box_min[3];       /* world-space box; box_min < box_max on every axis */
   float box_max[3];

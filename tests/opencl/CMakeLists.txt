@@ -24,7 +24,7 @@ gtest_discover_tests(pnt_opencl_tests DISCOVERY_MODE PRE_TEST
 find_path(PNT_CL_TEST_NANOVDB_INCLUDE_DIR nanovdb/NanoVDB.h)
 if(TARGET pnt_vdb AND PNT_PNANOVDB_HEADER AND PNT_CL_TEST_NANOVDB_INCLUDE_DIR)
   add_executable(pnt_opencl_nanovdb_tests test_cl_nanovdb.cpp)
-  target_link_libraries(pnt_opencl_nanovdb_tests PRIVATE pnt::opencl pnt::trackers pnt_vdb
+  target_link_libraries(pnt_opencl_nanovdb_tests PRIVATE pnt::opencl pnt::trackers pnt::vdb
     GTest::gtest_main)
   target_include_directories(pnt_opencl_nanovdb_tests PRIVATE
     ${CMAKE_CURRENT_SOURCE_DIR}/../simd ${PNT_CL_TEST_NANOVDB_INCLUDE_DIR})

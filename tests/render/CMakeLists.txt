@@ -6,7 +6,8 @@ if(NOT TARGET pnt_render_core)
 endif()
 
 add_executable(pnt_render_tests test_parser.cpp test_render.cpp)
-target_link_libraries(pnt_render_tests PRIVATE pnt_render_core GTest::gtest_main)
+target_include_directories(pnt_render_tests PRIVATE ${PNT_RENDER_PRIVATE_INCLUDE_DIR})
+target_link_libraries(pnt_render_tests PRIVATE pnt::render GTest::gtest_main)
 target_compile_definitions(pnt_render_tests PRIVATE
   PNT_RENDER_TEST_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/scenes"
   PNT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -14,12 +15,14 @@ gtest_discover_tests(pnt_render_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES ENVIRONMENT "PNT_TEST_TMPDIR=${CMAKE_CURRENT_BINARY_DIR}")
 
 add_executable(pnt_render_convergence_tests test_render_convergence.cpp)
-target_link_libraries(pnt_render_convergence_tests PRIVATE pnt_render_core GTest::gtest_main)
+target_include_directories(pnt_render_convergence_tests PRIVATE ${PNT_RENDER_PRIVATE_INCLUDE_DIR})
+target_link_libraries(pnt_render_convergence_tests PRIVATE pnt::render GTest::gtest_main)
 gtest_discover_tests(pnt_render_convergence_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS nosan)
 
 add_executable(pnt_render_threaded_tests test_render_threads.cpp)
-target_link_libraries(pnt_render_threaded_tests PRIVATE pnt_render_core GTest::gtest_main)
+target_include_directories(pnt_render_threaded_tests PRIVATE ${PNT_RENDER_PRIVATE_INCLUDE_DIR})
+target_link_libraries(pnt_render_threaded_tests PRIVATE pnt::render GTest::gtest_main)
 gtest_discover_tests(pnt_render_threaded_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS threaded)
 
@@ -30,7 +33,8 @@ if(TARGET pnt-make-volumes)
   set_tests_properties(render.make_volumes PROPERTIES FIXTURES_SETUP render_volumes)
 
   add_executable(pnt_render_vdb_cli_tests test_vdb_cli.cpp)
-  target_link_libraries(pnt_render_vdb_cli_tests PRIVATE pnt_render_core GTest::gtest_main)
+  target_include_directories(pnt_render_vdb_cli_tests PRIVATE ${PNT_RENDER_PRIVATE_INCLUDE_DIR})
+target_link_libraries(pnt_render_vdb_cli_tests PRIVATE pnt::render GTest::gtest_main)
   target_compile_definitions(pnt_render_vdb_cli_tests PRIVATE
     PNT_TEST_VOLUMES="${_vols}" PNT_RENDER_BIN="$<TARGET_FILE:pnt-render>")
   add_dependencies(pnt_render_vdb_cli_tests pnt-render)

@@ -7,7 +7,7 @@
 #include "scene.h"
 
 #include <gtest/gtest.h>
-#include <pnt_media.h>
+#include <pnt/pnt_media.h>
 
 #include <memory>
 #include <vector>

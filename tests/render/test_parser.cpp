@@ -1,6 +1,6 @@
 // The pbrt-v4 subset parser: good files, every supported directive, skipped
 // input with file:line warnings, and malformed input as file:line errors.
-#include "pnt_render.h"
+#include <pnt/pnt_render.h>
 #include "scene.h"
 
 #include <gtest/gtest.h>

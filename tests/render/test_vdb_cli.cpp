@@ -1,7 +1,7 @@
 // The OpenVDB/NanoVDB density sources on the generated test volumes, and
 // pnt-render end to end on the command line (outputs, warm start, resume).
 #include "image_io.h"
-#include "pnt_vdb.h"
+#include <pnt/pnt_vdb.h>
 
 #include <pnt/pnt.h>
 

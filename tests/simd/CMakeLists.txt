@@ -15,7 +15,7 @@ gtest_discover_tests(pnt_simd_tests DISCOVERY_MODE PRE_TEST TEST_FILTER "*Progre
 # through adapters/vdb (pnt_vdb_density).
 if(TARGET pnt_vdb AND PNT_SIMD_NANOVDB_INCLUDE_DIR)
   add_executable(pnt_simd_nanovdb_tests test_simd_nanovdb.cpp)
-  target_link_libraries(pnt_simd_nanovdb_tests PRIVATE pnt::simd pnt_vdb GTest::gtest_main)
+  target_link_libraries(pnt_simd_nanovdb_tests PRIVATE pnt::simd pnt::vdb GTest::gtest_main)
   target_include_directories(pnt_simd_nanovdb_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
     ${PNT_SIMD_NANOVDB_INCLUDE_DIR})
   target_compile_options(pnt_simd_nanovdb_tests PRIVATE -Wall -Wextra)

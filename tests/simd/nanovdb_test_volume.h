@@ -26,7 +26,7 @@
 #include <unistd.h>
 
 #include "pnt/pnt.h"
-#include "pnt_vdb.h"
+#include <pnt/pnt_vdb.h>
 
 namespace pnt_test {
 

@@ -1,5 +1,5 @@
 // The counter-based generator: determinism, uniformity, independent streams.
-#include <pnt_trackers.h>
+#include <pnt/pnt_trackers.h>
 
 #include <gtest/gtest.h>
 

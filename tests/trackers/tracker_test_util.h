@@ -2,8 +2,8 @@
 // rays with reference transmittances, and running statistics.
 #pragma once
 #include <pnt/pnt.h>
-#include <pnt_media.h>
-#include <pnt_trackers.h>
+#include <pnt/pnt_media.h>
+#include <pnt/pnt_trackers.h>
 
 #include <cmath>
 #include <algorithm>

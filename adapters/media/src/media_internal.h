@@ -2,7 +2,7 @@
 #ifndef PNT_MEDIA_INTERNAL_H
 #define PNT_MEDIA_INTERNAL_H
 
-#include "pnt_media.h"
+#include <pnt/pnt_media.h>
 
 /* Records the thread's message and returns status. */
 pnt_status pnt_media_fail(pnt_status status, const char *message);

@@ -1,4 +1,4 @@
-/* pnt_cl_rng.cl: pnt_rng (adapters/trackers/include/pnt_trackers.h) on a
+/* pnt_cl_rng.cl: pnt_rng (adapters/trackers/include/pnt/pnt_trackers.h) on a
  * device, verbatim: 32-bit xor/shift/multiply only. */
 uint pnt_cl_hash32(uint x) {
   x ^= x >> 17;

@@ -6,7 +6,7 @@
 #include "render.h"
 #include "scene.h"
 
-#include "pnt_vdb.h"
+#include <pnt/pnt_vdb.h>
 
 #include <atomic>
 #include <chrono>

@@ -4,7 +4,7 @@
 // "homogeneous", and analytic pnt_media test media.
 #include "medium.h"
 
-#include "pnt_vdb.h"
+#include <pnt/pnt_vdb.h>
 
 #include <algorithm>
 #include <atomic>

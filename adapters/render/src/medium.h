@@ -7,7 +7,7 @@
 #include "scene.h"
 
 #include <pnt/pnt.h>
-#include <pnt_media.h>
+#include <pnt/pnt_media.h>
 
 #include <memory>
 #include <string>

@@ -14,7 +14,7 @@
 #include "scene.h"
 
 #include <pnt/pnt.h>
-#include <pnt_trackers.h>
+#include <pnt/pnt_trackers.h>
 
 #include <atomic>
 #include <cstdint>

@@ -867,7 +867,7 @@ Scene default_scene() {
 
 }  // namespace pntr
 
-// The fuzzing entry point (see include/pnt_render.h).
+// The fuzzing entry point (see include/pnt/pnt_render.h).
 extern "C" int pnt_render_parse_scene(const char *data, size_t size, char *err,
                                       size_t err_size) {
   pntr::Scene scene;

@@ -3,7 +3,7 @@
 #ifndef PNT_TRACKERS_INTERNAL_H
 #define PNT_TRACKERS_INTERNAL_H
 
-#include "pnt_trackers.h"
+#include <pnt/pnt_trackers.h>
 
 #include <math.h>
 

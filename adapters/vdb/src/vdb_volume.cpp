@@ -1,7 +1,7 @@
 // vdb_volume.cpp — a float fog volume held as an in-memory NanoVDB grid:
 // loading (.nvdb here, .vdb through vdb_openvdb.cpp), trilinear sampling,
 // bounds, and the per-cell voxel maxima of the oracle majorant.
-#include "pnt_vdb.h"
+#include <pnt/pnt_vdb.h>
 #include "vdb_internal.h"
 
 #include <nanovdb/NanoVDB.h>

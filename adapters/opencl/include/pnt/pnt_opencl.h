@@ -31,8 +31,8 @@
 
 #include <pnt/pnt.h>
 
-#include "pnt_media.h"
-#include "pnt_trackers.h"
+#include <pnt/pnt_media.h>
+#include <pnt/pnt_trackers.h>
 
 #ifdef __cplusplus
 extern "C" {

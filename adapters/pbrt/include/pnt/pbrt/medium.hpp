@@ -29,7 +29,7 @@
 #ifndef PNT_PBRT_MEDIUM_HPP
 #define PNT_PBRT_MEDIUM_HPP
 
-#include "clamp.hpp"
+#include <pnt/cpp/clamp.hpp>
 #include "progressive.hpp"
 #include "segment_iterator.hpp"
 

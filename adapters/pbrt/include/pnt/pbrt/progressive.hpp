@@ -10,8 +10,8 @@
 #ifndef PNT_PBRT_PROGRESSIVE_HPP
 #define PNT_PBRT_PROGRESSIVE_HPP
 
-#include "handles.hpp"
-#include "thread_recorders.hpp"
+#include <pnt/cpp/handles.hpp>
+#include <pnt/cpp/thread_recorders.hpp>
 
 #include <pnt/pnt.h>
 

@@ -13,7 +13,7 @@
 #ifndef PNT_PBRT_SEGMENT_ITERATOR_HPP
 #define PNT_PBRT_SEGMENT_ITERATOR_HPP
 
-#include "spectrum.hpp"
+#include <pnt/cpp/spectrum.hpp>
 
 #include <pnt/pnt.h>
 

@@ -126,7 +126,7 @@ typedef enum pnt_majorant_mode {
   /* The grid's majorants are used as they are and the density is not
    * clamped: what renderers do today. With a non-bounding grid ratio
    * tracking stays unbiased with exploding variance, delta tracking is
-   * biased (DESIGN.md section 1). */
+   * biased: it accepts with probability min(1, mu/m), an implicit clamp. */
   PNT_MAJORANT_FIXED = 0,
   /* Every density becomes min(density, majorant of its segment): every
    * estimator is exact for that clamped medium. Nothing is recorded. */
@@ -280,7 +280,7 @@ PNT_API pnt_status pnt_estimate_transmittance(
  *                 probability min(1, mu/m), weight 1. A clamped point
  *                 (mu > m in CLAMPED/PROGRESSIVE: its density becomes m)
  *                 is always a real collision. In FIXED mode with mu > m: biased (implicit
- *                 clamp), as DESIGN.md section 1 says.
+ *                 clamp) and silently so.
  * WEIGHTED_DELTA  rate m; real with probability q = mu / (mu + |m - mu|),
  *                 weight *= mu / (m q) if real, (m - mu) / (m (1 - q)) if
  *                 null. Identical to DELTA when mu <= m (all weights 1);
@@ -289,7 +289,7 @@ PNT_API pnt_status pnt_estimate_transmittance(
  * Unbiasedness means: E[weight * 1{collided, t in A}] = int_A mu T dt and
  * E[weight * 1{escaped}] = T(t_min, t_max). The renderer scatters or absorbs
  * at a real collision with its albedo (pnt keeps the albedo; the clamped
- * extinction scales both, DESIGN.md section 2).
+ * extinction scales both).
  */
 typedef enum pnt_free_flight_method {
   PNT_FREE_FLIGHT_DELTA = 0,

@@ -1,5 +1,5 @@
-// clamp.hpp — clamp pbrt-style scattering coefficients to a cell's majorant
-// and record the excess.
+// clamp.hpp — clamp a renderer's scattering coefficients (sigma_a, sigma_s
+// per wavelength, pbrt-style) to a cell's majorant and record the excess.
 //
 // A null-scattering tracker samples tentative points with sigma_maj and
 // needs sigma_a + sigma_s <= sigma_maj at every wavelength. When a point
@@ -21,8 +21,8 @@
 //
 // Invalid coefficients (NaN, negative or infinite extinction) make the point empty
 // (sigma_a = sigma_s = 0) and are counted as invalid by the recorder.
-#ifndef PNT_PBRT_CLAMP_HPP
-#define PNT_PBRT_CLAMP_HPP
+#ifndef PNT_CPP_CLAMP_HPP
+#define PNT_CPP_CLAMP_HPP
 
 #include "spectrum.hpp"
 
@@ -76,4 +76,4 @@ float ClampScattering(pnt_recorder *recorder, uint32_t cell, float majorant,
 
 }  // namespace pnt
 
-#endif  // PNT_PBRT_CLAMP_HPP
+#endif  // PNT_CPP_CLAMP_HPP

@@ -3,8 +3,8 @@
 // Move-only, never throw. Creation reports failure with the C status and
 // leaves the output empty; ErrorString() turns a status into a message that
 // includes the calling thread's last pnt error.
-#ifndef PNT_PBRT_HANDLES_HPP
-#define PNT_PBRT_HANDLES_HPP
+#ifndef PNT_CPP_HANDLES_HPP
+#define PNT_CPP_HANDLES_HPP
 
 #include <pnt/pnt.h>
 
@@ -115,4 +115,4 @@ class Recorder {
 
 }  // namespace pnt
 
-#endif  // PNT_PBRT_HANDLES_HPP
+#endif  // PNT_CPP_HANDLES_HPP

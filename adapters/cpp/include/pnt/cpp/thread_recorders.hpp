@@ -21,8 +21,8 @@
 // Pools get ids that are never reused, so a thread's cache entry for a
 // destroyed pool can never be mistaken for a live one; such stale entries
 // cost a few bytes per (thread, destroyed pool) until the thread exits.
-#ifndef PNT_PBRT_THREAD_RECORDERS_HPP
-#define PNT_PBRT_THREAD_RECORDERS_HPP
+#ifndef PNT_CPP_THREAD_RECORDERS_HPP
+#define PNT_CPP_THREAD_RECORDERS_HPP
 
 #include "handles.hpp"
 
@@ -108,4 +108,4 @@ class ThreadRecorders {
 
 }  // namespace pnt
 
-#endif  // PNT_PBRT_THREAD_RECORDERS_HPP
+#endif  // PNT_CPP_THREAD_RECORDERS_HPP
