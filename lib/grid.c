@@ -12,12 +12,23 @@ void pnt_grid_desc_init(pnt_grid_desc *desc) {
   for (int a = 0; a < 3; ++a) {
     desc->box_min[a] = 0.0f;
     desc->box_max[a] = 1.0f;
-    desc->resolution[a] = 64;
+    desc->resolution[a] = PNT_DEFAULT_RESOLUTION;
   }
-  desc->initial_majorant = 0.01f;
-  desc->delta_absolute = 0.2f;
-  desc->delta_relative = 0.0f;
+  desc->initial_majorant = PNT_DEFAULT_INITIAL_MAJORANT;
+  desc->delta_absolute = PNT_DEFAULT_DELTA_ABSOLUTE;
+  desc->delta_relative = PNT_DEFAULT_DELTA_RELATIVE;
   desc->max_majorant = FLT_MAX;
+}
+
+void pnt_grid_desc_init_box(pnt_grid_desc *desc, const float box_min[3],
+                            const float box_max[3], uint32_t resolution) {
+  if (!desc) return;
+  pnt_grid_desc_init(desc);
+  for (int a = 0; a < 3; ++a) {
+    if (box_min) desc->box_min[a] = box_min[a];
+    if (box_max) desc->box_max[a] = box_max[a];
+    desc->resolution[a] = resolution;
+  }
 }
 
 pnt_status pnt_validate_desc(const pnt_grid_desc *desc) {

@@ -54,10 +54,23 @@ typedef struct pnt_grid_desc {
                              >= initial_majorant                             */
 } pnt_grid_desc;
 
-/* Defaults: unit box [0,1]^3, 64^3 cells, initial majorant 0.01,
- * delta_absolute 0.2 and delta_relative 0 (the values of the paper's code),
- * max_majorant FLT_MAX. */
+/* The defaults, in one place: the values of the paper's code. Adapters and
+ * renderers take their defaults from here (or from pnt_grid_desc_init). */
+#define PNT_DEFAULT_RESOLUTION 64u
+#define PNT_DEFAULT_INITIAL_MAJORANT 0.01f
+#define PNT_DEFAULT_DELTA_ABSOLUTE 0.2f
+#define PNT_DEFAULT_DELTA_RELATIVE 0.0f
+
+/* Defaults: unit box [0,1]^3, PNT_DEFAULT_RESOLUTION^3 cells, the
+ * PNT_DEFAULT_* majorant and deltas above, max_majorant FLT_MAX. */
 PNT_API void pnt_grid_desc_init(pnt_grid_desc *desc);
+
+/* pnt_grid_desc_init, then the box [box_min, box_max] and `resolution`
+ * cells on every axis: the set-up most callers need, in one call. Nothing
+ * is checked here (pnt_grid_create validates). NULL desc is a no-op; NULL
+ * box pointers keep the unit box. */
+PNT_API void pnt_grid_desc_init_box(pnt_grid_desc *desc, const float box_min[3],
+                                    const float box_max[3], uint32_t resolution);
 
 /* Checks a descriptor without allocating: PNT_OK or the status create would
  * return (with the message set). */

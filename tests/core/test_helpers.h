@@ -17,12 +17,9 @@ using RecorderPtr = std::unique_ptr<pnt_recorder, RecorderDeleter>;
 
 inline pnt_grid_desc make_desc(uint32_t rx, uint32_t ry, uint32_t rz, float lo = 0.0f,
                                float hi = 1.0f) {
+  const float box_min[3] = {lo, lo, lo}, box_max[3] = {hi, hi, hi};
   pnt_grid_desc d;
-  pnt_grid_desc_init(&d);
-  for (int a = 0; a < 3; ++a) {
-    d.box_min[a] = lo;
-    d.box_max[a] = hi;
-  }
+  pnt_grid_desc_init_box(&d, box_min, box_max, rx);
   d.resolution[0] = rx;
   d.resolution[1] = ry;
   d.resolution[2] = rz;

@@ -29,6 +29,26 @@ TEST(SetError, FormatsReturnsStatusAndIsPerThread) {
   EXPECT_STREQ("", pnt_last_error_message());
 }
 
+TEST(GridDesc, InitBoxSetsBoxAndResolutionOverDefaults) {
+  const float lo[3] = {-1.0f, 0.0f, 2.0f}, hi[3] = {1.0f, 3.0f, 4.0f};
+  pnt_grid_desc d, ref;
+  pnt_grid_desc_init(&ref);
+  pnt_grid_desc_init_box(&d, lo, hi, 8);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_EQ(lo[a], d.box_min[a]);
+    EXPECT_EQ(hi[a], d.box_max[a]);
+    EXPECT_EQ(8u, d.resolution[a]);
+  }
+  EXPECT_EQ(PNT_DEFAULT_INITIAL_MAJORANT, d.initial_majorant);
+  EXPECT_EQ(ref.delta_absolute, d.delta_absolute);
+  EXPECT_EQ(ref.max_majorant, d.max_majorant);
+  EXPECT_EQ(PNT_OK, pnt_grid_desc_validate(&d));
+  pnt_grid_desc_init_box(&d, nullptr, nullptr, 4);  // unit box kept
+  EXPECT_EQ(0.0f, d.box_min[1]);
+  EXPECT_EQ(1.0f, d.box_max[1]);
+  pnt_grid_desc_init_box(nullptr, lo, hi, 4);  // no-op
+}
+
 TEST(Indicator, InitialMajorantGetter) {
   pnt_grid_desc d = make_desc(2, 2, 2);
   d.initial_majorant = 0.25f;
