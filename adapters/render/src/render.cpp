@@ -304,9 +304,43 @@ void Renderer::render_rows(Worker &w, std::atomic<int> &next_row, const std::ato
   }
 }
 
+// Whether camera sample (pixel i, sample s) takes part in discovery: all of
+// them when discovery_share_ is 1, else a fixed hashed subset of that share
+// (the same in every round, so the rounds refine the same rays).
+bool Renderer::discovery_sample(size_t i, int s) const {
+  if (discovery_share_ >= 1.0) return true;
+  const uint32_t h = pnt_rng_hash32(uint32_t(i) ^ pnt_rng_hash32(uint32_t(s) ^ 0x51ed270bu) ^
+                                    uint32_t(settings_.seed));
+  return double(h >> 8) * 0x1p-24 < discovery_share_;
+}
+
+// Round 1's cost if every camera sample took part: one evaluation per
+// majorant segment, counted by walking the segments (no density) of every
+// 7th pixel's centre ray, scaled up.
+double Renderer::discovery_round_cost() const {
+  const Mat4 &mfr = medium_->medium_from_render();
+  double segments = 0, rays = 0;
+  const size_t px = size_t(width_) * size_t(height_);
+  for (size_t i = 0; i < px; i += 7) {
+    rays += 1;
+    Vec3 o, d;
+    camera_ray(int(i % size_t(width_)), int(i / size_t(width_)), 0.5f, 0.5f, &o, &d);
+    float t0, t1;
+    if (!intersect_boundary(scene_.boundary, object_from_render_, o, d, &t0, &t1)) continue;
+    Vec3 om = mfr.point(o), dm = mfr.vector(d);
+    const float fo[3] = {om.x, om.y, om.z}, fd[3] = {dm.x, dm.y, dm.z};
+    pnt_segment_iterator it;
+    pnt_segment seg;
+    if (pnt_segment_iterator_init(&it, grid_, fo, fd, t0, t1) != PNT_OK) continue;
+    while (pnt_segment_iterator_next(&it, &seg)) segments += 1;
+  }
+  return rays > 0 ? segments / rays * double(px) * double(settings_.spp) : 0.0;
+}
+
 // Discovery round: every camera ray of the pass (pixels x spp, with their
-// own jitter streams (seed, pixel, round, 2^31 + sample), never a pass's)
-// walked with `points` stratified probes per majorant segment.
+// own jitter streams (seed, pixel, round, 2^31 + sample), never a pass's;
+// only discovery_sample()'s share of them) walked with `points` stratified
+// probes per majorant segment.
 void Renderer::discover_rows(Worker &w, std::atomic<int> &next_row, uint32_t points,
                              const std::atomic<bool> *cancel, std::atomic<bool> &cancelled) {
   const Mat4 &mfr = medium_->medium_from_render();
@@ -318,6 +352,7 @@ void Renderer::discover_rows(Worker &w, std::atomic<int> &next_row, uint32_t poi
     for (int x = 0; x < width_; ++x) {
       const size_t i = size_t(y) * size_t(width_) + size_t(x);
       for (int s = 0; s < settings_.spp; ++s) {
+        if (!discovery_sample(i, s)) continue;
         pnt_rng rng;
         pnt_rng_init(&rng, settings_.seed, uint32_t(i), schedule_.rounds, 0x80000000u | uint32_t(s));
         float jx = 0.5f, jy = 0.5f;
@@ -368,6 +403,15 @@ void Renderer::set_image_passes(uint64_t n) {
 }
 
 bool Renderer::discover(const std::atomic<bool> *cancel, std::string *err) {
+  if (!discovered_) {
+    // Round 1 at most a third of the budget: on large images only a share
+    // of the camera samples takes part (16 evaluations per cell stay 16).
+    // It depends on the geometry only (segments, not majorants), so a
+    // resumed discovery computes the same share.
+    const double cost = discovery_round_cost();
+    const double third = schedule_.desc.discovery_budget / 3.0;
+    discovery_share_ = cost > third && third > 0 ? third / cost : 1.0;
+  }
   while (!discovered_ && pnt_schedule_discovering(&schedule_)) {
     const uint32_t points = pnt_schedule_discovery_points(&schedule_);
     for (auto &w : workers_) pnt_tracker_reset_counts(&w->tracker);

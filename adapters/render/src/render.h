@@ -57,7 +57,9 @@ struct RenderSettings {
   // progressive: discovery before the first pass (pnt_schedule.h; off: the
   // paper's method). Budget: discovery_budget evaluations per grid cell
   // (16 x 16^3 = 65536 by default), in rounds of 1, 2, 4, ... stratified
-  // probes per majorant segment of every camera ray (round 1 always runs).
+  // probes per majorant segment of every camera ray (round 1 always runs,
+  // on a hashed share of the camera samples when all of them would cost
+  // more than a third of the budget).
   bool discovery = true;
   double discovery_budget = 16.0;
   bool warmup = true;          // progressive: the warm-up rule (pnt_schedule.h)
@@ -159,6 +161,8 @@ class Renderer {
   void discover_rows(Worker &w, std::atomic<int> &next_row, uint32_t points,
                      const std::atomic<bool> *cancel, std::atomic<bool> &cancelled);
   template <class Rows> bool run_rows(Rows rows, const std::atomic<bool> *cancel);
+  bool discovery_sample(size_t pixel, int sample) const;
+  double discovery_round_cost() const;
   bool end_pass(pnt_pass_stats *st, std::string *err);
   Rgb trace(Worker &w, Vec3 o, Vec3 d, pnt_rng &rng) const;
   Rgb environment(Vec3 d) const;
@@ -190,6 +194,7 @@ class Renderer {
   bool discovered_ = false;
   uint64_t image_passes_ = 0, discovery_evals_ = 0;
   double weight_sum_ = 0;
+  double discovery_share_ = 1.0;  // of the camera samples that discover
   std::vector<double> indicator_;
 };
 
