@@ -9,6 +9,7 @@ set(PNT_CORE_SOURCES
   recorder.c
   pass.c
   io.c
+  file_guard.c
   crc32.c
 )
 

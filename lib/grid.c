@@ -62,6 +62,11 @@ pnt_status pnt_validate_desc(const pnt_grid_desc *desc) {
     return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                     "delta_relative must be finite and >= 0 (got %g)",
                     desc->delta_relative);
+  if (!(desc->delta_absolute > 0.0f || desc->delta_relative > 0.0f))
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
+                    "delta_absolute and delta_relative are both 0: a raise would stop "
+                    "at the largest density seen so far and the majorants need not "
+                    "converge (set either > 0)");
   if (!isfinite(desc->max_majorant) ||
       !(desc->max_majorant >= desc->initial_majorant))
     return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,

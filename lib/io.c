@@ -169,14 +169,33 @@ static int write_all(FILE *f, const void *data, size_t size, uint32_t *crc) {
   return fwrite(data, 1, size, f) == size;
 }
 
-pnt_status pnt_grid_save(const pnt_grid *grid, const char *path) {
-  if (!grid || !path || !*path)
-    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL grid or empty path to save");
-  const size_t len = strlen(path);
+/* Writes the grid's bytes to an open temporary file and flushes it. */
+static int write_grid(const pnt_grid *grid, FILE *f) {
+  uint32_t crc = 0;
+  unsigned char head[PREAMBLE_BYTES + HEADER_V1_BYTES];
+  encode_head(grid, head);
+  int ok = write_all(f, head, sizeof head, &crc);
+  unsigned char chunk[4096];
+  for (uint32_t c = 0; ok && c < grid->cell_count;) {
+    size_t n = 0;
+    for (; n < sizeof chunk / 4 && c < grid->cell_count; ++n, ++c)
+      put_f32(chunk + 4 * n, grid->majorants[c]);
+    ok = write_all(f, chunk, 4 * n, &crc);
+  }
+  unsigned char tail[CHECKSUM_BYTES];
+  put_u32(tail, crc);
+  ok = ok && fwrite(tail, 1, sizeof tail, f) == sizeof tail;
+  return ok && fflush(f) == 0 && fsync(fileno(f)) == 0;
+}
+
+/* Atomic save to the resolved target (see pnt_io.h for the policies). */
+static pnt_status save_to(const pnt_grid *grid, const char *path, const char *target) {
+  const size_t len = strlen(target);
   char *tmp = (char *)malloc(len + 16);
   if (!tmp) return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate a path");
-  memcpy(tmp, path, len);
+  memcpy(tmp, target, len);
   memcpy(tmp + len, ".tmp.XXXXXX", 12);
+  pnt_remove_stale_temps(target);
   const int fd = mkstemp(tmp);
   if (fd < 0) {
     pnt_status s = pnt_fail(PNT_ERROR_IO, "cannot create a temporary file for '%s': %s",
@@ -184,52 +203,43 @@ pnt_status pnt_grid_save(const pnt_grid *grid, const char *path) {
     free(tmp);
     return s;
   }
+  (void)pnt_lock_temp(fd); /* held until close: marks the file as live */
   /* mkstemp creates 0600; a saved grid is meant to be shared (farm caches). */
   (void)fchmod(fd, 0644);
   FILE *f = fdopen(fd, "wb");
-  int ok = f != NULL;
-  uint32_t crc = 0;
-  if (ok) {
-    unsigned char head[PREAMBLE_BYTES + HEADER_V1_BYTES];
-    encode_head(grid, head);
-    ok = write_all(f, head, sizeof head, &crc);
-    unsigned char chunk[4096];
-    for (uint32_t c = 0; ok && c < grid->cell_count;) {
-      size_t n = 0;
-      for (; n < sizeof chunk / 4 && c < grid->cell_count; ++n, ++c)
-        put_f32(chunk + 4 * n, grid->majorants[c]);
-      ok = write_all(f, chunk, 4 * n, &crc);
-    }
-    unsigned char tail[CHECKSUM_BYTES];
-    put_u32(tail, crc);
-    ok = ok && fwrite(tail, 1, sizeof tail, f) == sizeof tail;
-    ok = ok && fflush(f) == 0 && fsync(fileno(f)) == 0;
-  }
+  int ok = f != NULL && write_grid(grid, f);
   const int saved_errno = errno;
-  if (f ? fclose(f) != 0 : close(fd) != 0) ok = 0;
-  if (ok && rename(tmp, path) != 0) ok = 0;
+  if (ok && rename(tmp, target) != 0) ok = 0;
+  if (!ok) unlink(tmp);
+  /* the data is flushed and synced: a close error changes nothing now */
+  if (f) (void)fclose(f);
+  else (void)close(fd);
   pnt_status status = PNT_OK;
-  if (!ok) {
+  if (!ok)
     status = pnt_fail(PNT_ERROR_IO, "cannot write '%s': %s", path,
                       strerror(errno ? errno : saved_errno));
-    unlink(tmp);
-  }
   free(tmp);
+  return status;
+}
+
+pnt_status pnt_grid_save(const pnt_grid *grid, const char *path) {
+  if (!grid || !path || !*path)
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL grid or empty path to save");
+  char *target = NULL;
+  pnt_status status = pnt_resolve_save_target(path, &target);
+  if (status != PNT_OK) return status;
+  status = save_to(grid, path, target);
+  free(target);
   return status;
 }
 
 /* Reads a whole file; sizes above what a valid grid can have are refused. */
 static pnt_status read_file(const char *path, unsigned char **data, uint64_t *size) {
   if (!path || !*path) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "empty path to load");
-  FILE *f = fopen(path, "rb");
-  if (!f)
-    return pnt_fail(PNT_ERROR_IO, "cannot open '%s': %s", path, strerror(errno));
-  struct stat st;
-  if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
-    fclose(f);
-    return pnt_fail(PNT_ERROR_IO, "'%s' is not a regular file", path);
-  }
-  const uint64_t n = (uint64_t)st.st_size;
+  FILE *f = NULL;
+  uint64_t n = 0;
+  pnt_status status = pnt_open_regular(path, &f, &n);
+  if (status != PNT_OK) return status;
   if (n > size_for_cells(PNT_MAX_CELLS)) {
     fclose(f);
     return pnt_fail(PNT_ERROR_CORRUPT_DATA, "'%s' is too large to be a pnt grid", path);

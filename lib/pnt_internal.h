@@ -4,6 +4,8 @@
 
 #include "pnt/pnt.h"
 
+#include <stdio.h>
+
 struct pnt_grid {
   pnt_grid_desc desc;
   uint32_t cell_count;
@@ -52,6 +54,17 @@ int pnt_excess_map_reserve(pnt_excess_map *map, uint32_t n);
 
 /* The update policy: the raised majorant for a largest seen density d. */
 float pnt_raised_majorant(const pnt_grid_desc *desc, float d);
+
+/* File safety (file_guard.c; the policies are in pnt_io.h). */
+/* Opens a regular file for reading without blocking on a FIFO or device. */
+pnt_status pnt_open_regular(const char *path, FILE **out, uint64_t *size);
+/* The file a save replaces: path itself, or a symlink's final target
+ * (malloc'ed into *out). IO error for anything but a regular file. */
+pnt_status pnt_resolve_save_target(const char *path, char **out);
+/* Takes the writer's exclusive lock on a temporary file; 0 if unsupported. */
+int pnt_lock_temp(int fd);
+/* Removes the temporaries of earlier, killed saves of `target`. */
+void pnt_remove_stale_temps(const char *target);
 
 /* True for a usable descriptor; sets the message otherwise. */
 pnt_status pnt_validate_desc(const pnt_grid_desc *desc);

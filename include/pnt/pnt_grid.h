@@ -40,7 +40,18 @@ typedef struct pnt_grid pnt_grid;
  * whose largest seen density d exceeded its majorant becomes
  *     min(max_majorant, d + delta_absolute + delta_relative * d).
  * delta_absolute + delta_relative * d > 0 is what guarantees that a bounding
- * majorant is reached after finitely many passes (DESIGN.md, section 2). */
+ * majorant is reached after finitely many passes, so a descriptor with both
+ * deltas 0 is rejected (INVALID_ARGUMENT); either one > 0 is enough (every
+ * recorded density is > 0).
+ *
+ * Outlier densities: one finite but absurd value (a shader returning 1e30)
+ * raises its cell to that value for good, and every later ray through the
+ * cell takes ~majorant x length tentative steps. The core cannot know the
+ * scene's scale, so max_majorant defaults to FLT_MAX here; renderers should
+ * set a cap (pnt-render: --max-majorant, default 1e6 per unit length) and
+ * report raises that hit it (pnt_pass_stats). A cap below the true maximum
+ * density makes the cell's majorant non-bounding: the clamp then biases the
+ * result there, which the clamp counts show. */
 typedef struct pnt_grid_desc {
   float box_min[3];       /* world-space box; box_min < box_max on every axis */
   float box_max[3];

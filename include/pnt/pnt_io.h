@@ -12,6 +12,19 @@
  * (invalid descriptor, non-finite or non-positive majorants) and newer-
  * version data with a status, and never change anything on failure.
  *
+ * What is not a plain file (policies):
+ *   - loading opens the path without blocking and checks it before reading:
+ *     a FIFO, device, directory or socket is an IO error at once;
+ *   - saving through a symbolic link writes the link's final target and
+ *     keeps the link; a dangling link, or a directory, device, FIFO or
+ *     socket at the path (or as the link's target), is an IO error and is
+ *     left untouched;
+ *   - the temporary file is "<target>.tmp.XXXXXX", held under an exclusive
+ *     flock(2) while it is written. A save kill -9'ed midway leaves one
+ *     behind; the next save of the same target removes every such file that
+ *     no process holds and that has data or is over a minute old (a young
+ *     empty one may belong to a writer between creating and locking it).
+ *
  * Threading: saving reads the grid (fine during a pass, with other
  * readers); loading into an existing grid changes it (pass boundary only).
  */
@@ -40,8 +53,10 @@ PNT_API pnt_status pnt_grid_serialize(const pnt_grid *grid, void *buffer,
 PNT_API pnt_status pnt_grid_deserialize(const void *data, uint64_t size,
                                         pnt_grid **out);
 
-/* Saves atomically to `path`. Errors: INVALID_ARGUMENT, IO, OUT_OF_MEMORY.
- * On failure the previous file at `path`, if any, is untouched. */
+/* Saves atomically to `path` (or a symlink's target, see above) and removes
+ * stale temporaries of earlier killed saves of it. Errors: INVALID_ARGUMENT,
+ * IO (also: the path is not a regular file), OUT_OF_MEMORY. On failure the
+ * previous file at `path`, if any, is untouched. */
 PNT_API pnt_status pnt_grid_save(const pnt_grid *grid, const char *path);
 
 /* Loads a new grid from a file. Errors as pnt_grid_deserialize, plus IO. */

@@ -5,7 +5,8 @@ add_executable(pnt_core_tests
   test_traversal.cpp
   test_recorder.cpp
   test_pass.cpp
-  test_io.cpp)
+  test_io.cpp
+  test_bad_files.cpp)
 target_link_libraries(pnt_core_tests PRIVATE pnt::pnt GTest::gtest_main)
 target_compile_options(pnt_core_tests PRIVATE -Wall -Wextra)
 gtest_discover_tests(pnt_core_tests DISCOVERY_MODE PRE_TEST

@@ -1,0 +1,127 @@
+/* file_guard.c — what the grid files must never do to the file system:
+ * block on a FIFO or device when loading, replace something that is not a
+ * regular file when saving, or leave the temporary files of a killed save
+ * behind for good. Policies (stated in pnt_io.h):
+ *   - load: the path is opened non-blocking and checked with fstat before a
+ *     byte is read; anything but a regular file is an IO error;
+ *   - save through a symbolic link writes the link's final target (the link
+ *     stays); a dangling link, a directory, a device, a FIFO or a socket at
+ *     the target is an IO error and is left untouched;
+ *   - temporaries are "<target>.tmp.XXXXXX", held under an exclusive flock
+ *     while written; a save first removes the temporaries of the same
+ *     target that nobody holds (their writer died) and that have data or
+ *     are over a minute old (an empty, young one may be a writer between
+ *     mkstemp and flock). */
+#define _DEFAULT_SOURCE /* flock, realpath alongside POSIX */
+#include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "pnt_internal.h"
+
+#ifndef O_CLOEXEC
+#define O_CLOEXEC 0
+#endif
+
+pnt_status pnt_open_regular(const char *path, FILE **out, uint64_t *size) {
+  *out = NULL;
+  const int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return pnt_fail(PNT_ERROR_IO, "cannot open '%s': %s", path, strerror(errno));
+  struct stat st;
+  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    close(fd);
+    return pnt_fail(PNT_ERROR_IO, "'%s' is not a regular file", path);
+  }
+  const int flags = fcntl(fd, F_GETFL);
+  if (flags >= 0) (void)fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
+  FILE *f = fdopen(fd, "rb");
+  if (!f) {
+    close(fd);
+    return pnt_fail(PNT_ERROR_IO, "cannot open '%s': %s", path, strerror(errno));
+  }
+  *out = f;
+  *size = (uint64_t)st.st_size;
+  return PNT_OK;
+}
+
+pnt_status pnt_resolve_save_target(const char *path, char **out) {
+  *out = NULL;
+  struct stat st;
+  const char *target = path;
+  char *resolved = NULL;
+  if (lstat(path, &st) == 0 && S_ISLNK(st.st_mode)) {
+    resolved = realpath(path, NULL);
+    if (!resolved)
+      return pnt_fail(PNT_ERROR_IO, "'%s' is a symbolic link that cannot be followed: %s",
+                      path, strerror(errno));
+    target = resolved;
+  }
+  if (stat(target, &st) == 0 && !S_ISREG(st.st_mode)) {
+    pnt_status s = pnt_fail(PNT_ERROR_IO,
+                            "'%s' exists and is not a regular file (directory, device, "
+                            "FIFO or socket): not replaced", path);
+    free(resolved);
+    return s;
+  }
+  if (!resolved) {
+    resolved = (char *)malloc(strlen(path) + 1);
+    if (!resolved) return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate a path");
+    memcpy(resolved, path, strlen(path) + 1);
+  }
+  *out = resolved;
+  return PNT_OK;
+}
+
+int pnt_lock_temp(int fd) { return flock(fd, LOCK_EX | LOCK_NB) == 0; }
+
+/* True when `name` is "<base>.tmp." followed by exactly six characters. */
+static int is_temp_of(const char *name, const char *base, size_t base_len) {
+  return strncmp(name, base, base_len) == 0 && strncmp(name + base_len, ".tmp.", 5) == 0 &&
+         strlen(name + base_len + 5) == 6;
+}
+
+/* Removes one candidate when nobody holds it (see the file comment). */
+static void remove_if_stale(const char *path) {
+  const int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOFOLLOW);
+  if (fd < 0) return;
+  struct stat st, now_st;
+  if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && flock(fd, LOCK_EX | LOCK_NB) == 0) {
+    const int young_and_empty = st.st_size == 0 && time(NULL) - st.st_mtime < 60;
+    /* still the same file under that name (not renamed and re-created) */
+    if (!young_and_empty && lstat(path, &now_st) == 0 && now_st.st_ino == st.st_ino &&
+        now_st.st_dev == st.st_dev)
+      (void)unlink(path);
+  }
+  close(fd);
+}
+
+void pnt_remove_stale_temps(const char *target) {
+  const char *slash = strrchr(target, '/');
+  const char *base = slash ? slash + 1 : target;
+  const size_t dir_len = slash ? (size_t)(slash - target) : 0;
+  char dir[PATH_MAX];
+  if (dir_len + 2 > sizeof dir) return;
+  if (slash) {
+    memcpy(dir, target, dir_len ? dir_len : 1); /* "/x" -> "/" */
+    dir[dir_len ? dir_len : 1] = '\0';
+  } else {
+    memcpy(dir, ".", 2);
+  }
+  DIR *d = opendir(dir);
+  if (!d) return;
+  const size_t base_len = strlen(base);
+  for (struct dirent *e; (e = readdir(d)) != NULL;) {
+    if (!is_temp_of(e->d_name, base, base_len)) continue;
+    char path[PATH_MAX];
+    const int n = snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+    if (n > 0 && (size_t)n < sizeof path) remove_if_stale(path);
+  }
+  closedir(d);
+}

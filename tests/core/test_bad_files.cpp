@@ -1,0 +1,148 @@
+// Grid files against what is not a plain file: FIFOs and devices are never
+// opened for a blocking read, saves never replace a non-regular file, save
+// through a symlink writes its target, and temporaries of killed saves are
+// cleaned up by the next save of the same target (policies in pnt_io.h).
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/time.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "test_helpers.h"
+
+namespace {
+// A fresh directory per test under the test temp dir.
+std::string fresh_dir(const char *name) {
+  std::string d = temp_path(std::string("badfiles_") + name);
+  std::string cmd = "rm -rf '" + d + "'";
+  if (std::system(cmd.c_str()) != 0) return d;
+  mkdir(d.c_str(), 0755);
+  return d;
+}
+GridPtr small_grid() { return make_grid(make_desc(4, 4, 4)); }
+bool exists(const std::string &p) {
+  struct stat st;
+  return lstat(p.c_str(), &st) == 0;
+}
+void write_bytes(const std::string &p, size_t n) {
+  FILE *f = std::fopen(p.c_str(), "wb");
+  ASSERT_NE(nullptr, f);
+  for (size_t i = 0; i < n; ++i) std::fputc('x', f);
+  std::fclose(f);
+}
+void make_old(const std::string &p) {
+  struct timeval tv[2] = {{1000000000, 0}, {1000000000, 0}};
+  utimes(p.c_str(), tv);
+}
+}  // namespace
+
+TEST(BadFiles, LoadFromFifoFailsAtOnce) {
+  const std::string d = fresh_dir("fifo");
+  const std::string fifo = d + "/grid.pntgrid";
+  ASSERT_EQ(0, mkfifo(fifo.c_str(), 0644));
+  const auto t0 = std::chrono::steady_clock::now();
+  pnt_grid *g = nullptr;
+  EXPECT_EQ(PNT_ERROR_IO, pnt_grid_load(fifo.c_str(), &g));
+  EXPECT_EQ(nullptr, g);
+  EXPECT_NE(nullptr, std::strstr(pnt_last_error_message(), "not a regular file"));
+  GridPtr grid = small_grid();
+  EXPECT_EQ(PNT_ERROR_IO, pnt_grid_load_majorants(grid.get(), fifo.c_str()));
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+}
+
+TEST(BadFiles, LoadFromDeviceAndDirectoryFails) {
+  pnt_grid *g = nullptr;
+  EXPECT_EQ(PNT_ERROR_IO, pnt_grid_load("/dev/zero", &g));
+  EXPECT_EQ(PNT_ERROR_IO, pnt_grid_load("/dev/null", &g));
+  EXPECT_EQ(PNT_ERROR_IO, pnt_grid_load(fresh_dir("dir").c_str(), &g));
+  EXPECT_EQ(nullptr, g);
+}
+
+TEST(BadFiles, SaveNeverReplacesANonRegularFile) {
+  const std::string d = fresh_dir("nonregular");
+  GridPtr g = small_grid();
+  const std::string fifo = d + "/fifo.pntgrid";
+  ASSERT_EQ(0, mkfifo(fifo.c_str(), 0644));
+  EXPECT_EQ(PNT_ERROR_IO, pnt_grid_save(g.get(), fifo.c_str()));
+  struct stat st;
+  ASSERT_EQ(0, lstat(fifo.c_str(), &st));
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  // A link to a character device: the device is the target, and is refused.
+  const std::string dev = d + "/null.pntgrid";
+  ASSERT_EQ(0, symlink("/dev/null", dev.c_str()));
+  EXPECT_EQ(PNT_ERROR_IO, pnt_grid_save(g.get(), dev.c_str()));
+  ASSERT_EQ(0, lstat(dev.c_str(), &st));
+  EXPECT_TRUE(S_ISLNK(st.st_mode));
+  ASSERT_EQ(0, stat("/dev/null", &st));
+  EXPECT_TRUE(S_ISCHR(st.st_mode));
+  EXPECT_EQ(PNT_ERROR_IO, pnt_grid_save(g.get(), d.c_str()));  // a directory
+  const std::string dangling = d + "/dangling.pntgrid";
+  ASSERT_EQ(0, symlink((d + "/missing/none").c_str(), dangling.c_str()));
+  EXPECT_EQ(PNT_ERROR_IO, pnt_grid_save(g.get(), dangling.c_str()));
+}
+
+TEST(BadFiles, SaveThroughSymlinkWritesTheTarget) {
+  const std::string d = fresh_dir("symlink");
+  GridPtr g = small_grid();
+  const std::string target = d + "/real.pntgrid", link = d + "/link.pntgrid";
+  ASSERT_EQ(PNT_OK, pnt_grid_save(g.get(), target.c_str()));
+  ASSERT_EQ(0, symlink("real.pntgrid", link.c_str()));
+  ASSERT_EQ(PNT_OK, pnt_grid_fill(g.get(), 3.0f));
+  ASSERT_EQ(PNT_OK, pnt_grid_save(g.get(), link.c_str())) << pnt_last_error_message();
+  struct stat st;
+  ASSERT_EQ(0, lstat(link.c_str(), &st));
+  EXPECT_TRUE(S_ISLNK(st.st_mode));  // the link stays a link
+  pnt_grid *loaded = nullptr;
+  ASSERT_EQ(PNT_OK, pnt_grid_load(target.c_str(), &loaded));
+  GridPtr l(loaded);
+  EXPECT_EQ(3.0f, pnt_grid_majorant(l.get(), 5));  // the target has the new data
+}
+
+TEST(BadFiles, SaveRemovesStaleTemporariesOfItsTarget) {
+  const std::string d = fresh_dir("stale");
+  GridPtr g = small_grid();
+  const std::string target = d + "/g.pntgrid";
+  const std::string stale = target + ".tmp.AbC123";      // a killed save's data
+  const std::string old_empty = target + ".tmp.Empty1";  // killed right after mkstemp
+  const std::string young = target + ".tmp.Young1";      // maybe between mkstemp and flock
+  const std::string held = target + ".tmp.Held01";       // a live writer holds it
+  const std::string other = d + "/h.pntgrid.tmp.AbC123"; // another target's
+  write_bytes(stale, 4096);
+  write_bytes(old_empty, 0);
+  make_old(old_empty);
+  write_bytes(young, 0);
+  write_bytes(held, 4096);
+  write_bytes(other, 4096);
+  const int fd = open(held.c_str(), O_RDONLY);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(0, flock(fd, LOCK_EX));
+  ASSERT_EQ(PNT_OK, pnt_grid_save(g.get(), target.c_str())) << pnt_last_error_message();
+  EXPECT_FALSE(exists(stale));
+  EXPECT_FALSE(exists(old_empty));
+  EXPECT_TRUE(exists(young));
+  EXPECT_TRUE(exists(held));
+  EXPECT_TRUE(exists(other));
+  close(fd);
+  ASSERT_EQ(PNT_OK, pnt_grid_save(g.get(), target.c_str()));
+  EXPECT_FALSE(exists(held));  // its writer is gone now
+  EXPECT_TRUE(exists(target));
+}
+
+TEST(BadFiles, BothDeltasZeroAreRejected) {
+  pnt_grid_desc d = make_desc(2, 2, 2);
+  d.delta_absolute = 0.0f;
+  d.delta_relative = 0.0f;
+  EXPECT_EQ(PNT_ERROR_INVALID_ARGUMENT, pnt_grid_desc_validate(&d));
+  EXPECT_NE(nullptr, std::strstr(pnt_last_error_message(), "delta"));
+  pnt_grid *g = nullptr;
+  EXPECT_EQ(PNT_ERROR_INVALID_ARGUMENT, pnt_grid_create(&d, &g));
+  d.delta_relative = 0.1f;  // either one positive is enough
+  EXPECT_EQ(PNT_OK, pnt_grid_desc_validate(&d));
+}
