@@ -2,7 +2,7 @@
 # properties of every estimator (unbiasedness, variance law, clamped media,
 # progressive convergence, adaptive ratio tracking's cost x variance).
 add_executable(pnt_trackers_unit_tests test_media.cpp test_rng.cpp test_tracker_api.cpp
-  test_probes.cpp)
+  test_probes.cpp test_degenerate.cpp)
 target_link_libraries(pnt_trackers_unit_tests PRIVATE pnt_media pnt_trackers GTest::gtest_main)
 target_compile_options(pnt_trackers_unit_tests PRIVATE ${PNT_WARNINGS})
 gtest_discover_tests(pnt_trackers_unit_tests DISCOVERY_MODE PRE_TEST)

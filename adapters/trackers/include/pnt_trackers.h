@@ -255,8 +255,19 @@ PNT_API void pnt_tracker_reset_counts(pnt_tracker *tracker);
  *
  * *estimate gets the estimate (0 on error). rng advances.
  * Errors: INVALID_ARGUMENT (tracker, NULL pointers, bad estimator, ray
- * input as for pnt_segment_iterator_init), MISMATCH.
+ * input as for pnt_segment_iterator_init), MISMATCH, TOO_LARGE (the work
+ * bound below).
+ *
+ * Work bound: every estimator and free-flight sampler takes tentative steps
+ * at a rate <= m, so a call's expected step count is at most the sum over
+ * its segments of m * (t1 - t0). A call whose sum passes
+ * PNT_TRACKER_MAX_EXPECTED_STEPS stops at the segment that passes it and
+ * returns TOO_LARGE (estimate 0, or "escaped, weight 0"): an all-zero or
+ * tiny direction with t_max = +inf, a huge t range, or an outlier majorant
+ * (see max_majorant in pnt_grid.h) then costs bounded time instead of
+ * hours. The actual count is Poisson-like around the expectation.
  */
+#define PNT_TRACKER_MAX_EXPECTED_STEPS 16777216.0 /* 2^24 per call */
 typedef enum pnt_transmittance_estimator {
   PNT_ESTIMATOR_RATIO = 0,
   PNT_ESTIMATOR_TRACK_LENGTH = 1,

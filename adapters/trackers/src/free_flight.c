@@ -58,11 +58,22 @@ pnt_status pnt_sample_free_flight(pnt_tracker *tracker,
       const float factor = (s.mu + a) / m;
       if (u < q) {
         collide(out, origin, direction, t, &seg, s, w * factor);
-        return PNT_OK;
+        if (isfinite(out->weight)) return PNT_OK;
+        out->weight = 0.0f;
+        return pnt_tr_fail(PNT_ERROR_OUT_OF_RANGE,
+                           "weighted-delta weight overflowed (densities far above the "
+                           "fixed majorant): weight set to 0");
       }
       w *= -factor;
+      if (!isfinite(w)) {
+        out->weight = 0.0f;
+        return pnt_tr_fail(PNT_ERROR_OUT_OF_RANGE,
+                           "weighted-delta weight overflowed (densities far above the "
+                           "fixed majorant): weight set to 0");
+      }
     }
   }
+  if (walk.over_budget) return pnt_tr_over_budget(); /* escaped, weight 0 */
   out->weight = w;
   return PNT_OK;
 }

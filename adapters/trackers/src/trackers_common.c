@@ -72,6 +72,8 @@ pnt_status pnt_tr_begin(pnt_tracker *tracker, pnt_tr_walk *walk,
   walk->direction = direction;
   walk->probe_probability = 0.0f;
   walk->initial_majorant = 0.0f;
+  walk->work = 0.0;
+  walk->over_budget = 0;
   if (tracker->mode == PNT_MAJORANT_PROGRESSIVE && tracker->probe_rate > 0.0f) {
     pnt_grid_desc desc;
     pnt_grid_get_desc(tracker->grid, &desc);
@@ -83,6 +85,13 @@ pnt_status pnt_tr_begin(pnt_tracker *tracker, pnt_tr_walk *walk,
   }
   tracker->counts.calls += 1;
   return PNT_OK;
+}
+
+pnt_status pnt_tr_over_budget(void) {
+  return pnt_tr_fail(PNT_ERROR_TOO_LARGE,
+                     "ray needs more than PNT_TRACKER_MAX_EXPECTED_STEPS expected "
+                     "tentative steps (zero or tiny direction with an infinite or huge "
+                     "t range, or an outlier majorant): stopped");
 }
 
 void pnt_tr_probe(pnt_tracker *tr, pnt_tr_walk *walk, const pnt_segment *seg) {

@@ -21,6 +21,8 @@ typedef struct pnt_tr_walk {
   float probe_probability; /* per initial-majorant segment; 0: no probes */
   float initial_majorant;  /* the grid's initial majorant                */
   pnt_rng probe_rng;       /* derived from the ray's stream              */
+  double work;             /* sum of m * (t1 - t0) over segments so far   */
+  int over_budget;         /* work passed PNT_TRACKER_MAX_EXPECTED_STEPS  */
 } pnt_tr_walk;
 
 /* Validates the tracker and starts the segment walk; PNT_OK or an error. */
@@ -28,15 +30,24 @@ pnt_status pnt_tr_begin(pnt_tracker *tracker, pnt_tr_walk *walk,
                         const float origin[3], const float direction[3],
                         float t_min, float t_max, const pnt_rng *rng);
 
+/* The error of a walk stopped by the work bound. */
+pnt_status pnt_tr_over_budget(void);
+
 /* The discovery probe of one segment (see pnt_tracker.probe_rate): maybe
  * one recorded-only density evaluation; never touches the ray's stream. */
 void pnt_tr_probe(pnt_tracker *tracker, pnt_tr_walk *walk, const pnt_segment *seg);
 
-/* Next majorant segment of the walk (0 when done); counts it and runs its
- * discovery probe. */
+/* Next majorant segment of the walk (0 when done, or when the walk would
+ * pass the work bound: then walk->over_budget is set); counts it and runs
+ * its discovery probe. */
 static inline int pnt_tr_next_segment(pnt_tracker *tracker, pnt_tr_walk *walk,
                                       pnt_segment *seg) {
   if (!pnt_segment_iterator_next(&walk->it, seg)) return 0;
+  walk->work += (double)seg->majorant * ((double)seg->t1 - (double)seg->t0);
+  if (!(walk->work <= PNT_TRACKER_MAX_EXPECTED_STEPS)) {
+    walk->over_budget = 1;
+    return 0;
+  }
   tracker->counts.segments += 1;
   if (walk->probe_probability > 0.0f) pnt_tr_probe(tracker, walk, seg);
   return 1;

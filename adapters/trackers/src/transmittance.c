@@ -136,5 +136,15 @@ pnt_status pnt_estimate_transmittance(pnt_tracker *tracker,
     *estimate = adaptive_ratio(tracker, &walk, origin, direction, rng);
     break;
   }
+  if (walk.over_budget) {
+    *estimate = 0.0f;
+    return pnt_tr_over_budget();
+  }
+  if (!isfinite(*estimate)) { /* FIXED mode, densities far above m */
+    *estimate = 0.0f;
+    return pnt_tr_fail(PNT_ERROR_OUT_OF_RANGE,
+                       "transmittance weight overflowed (densities far above the fixed "
+                       "majorant): estimate set to 0");
+  }
   return PNT_OK;
 }
