@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cfloat>
+#include <string>
 
 namespace {
 
@@ -262,3 +264,25 @@ TEST(Media, DensityIsZeroOutsideTheBoxAndNonNegative) {
 }
 
 }  // namespace
+
+// A cloud frequency far beyond float detail (the scene's "float frequency"
+// 1e30) is rejected by validation, and the noise itself stays defined (no
+// float-to-int overflow: UBSan's float-cast-overflow runs this in CI) for
+// huge, infinite and NaN lattice coordinates.
+TEST(Media, CloudFrequencyBoundAndNoiseForHugeInputs) {
+  Medium cloud(5);
+  ASSERT_EQ(pnt_medium_validate(&cloud.m), PNT_OK);
+  cloud.m.cloud_frequency = 1e30f;
+  EXPECT_EQ(pnt_medium_validate(&cloud.m), PNT_ERROR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(pnt_media_last_error()).find("frequency"), std::string::npos);
+  cloud.m.cloud_frequency = 1e6f;  // 1e6 x box 1 x 2^(octaves-1) > 2^22
+  EXPECT_EQ(pnt_medium_validate(&cloud.m), PNT_ERROR_INVALID_ARGUMENT);
+  const float huge[] = {3e9f, -3e9f, 1e30f, -FLT_MAX, INFINITY, -INFINITY, NAN};
+  for (float h : huge) {
+    const float q[3] = {h, 0.5f, -h};
+    EXPECT_TRUE(std::isfinite(pnt_media_noise(q, 3))) << h;
+  }
+  cloud.m.cloud_frequency = 1e30f;  // evaluating anyway is defined too
+  const float p[3] = {0.3f, 0.4f, 0.5f};
+  EXPECT_TRUE(std::isfinite(pnt_medium_density(&cloud.m, p)));
+}

@@ -32,7 +32,8 @@
  *              mu = cloud_scale * max(0, e - cloud_threshold
  *                                        + cloud_noise_amplitude * fbm).
  *              noise = gradient noise with hashed lattice gradients:
- *                i = floor(q) (int32), f = q - i, fade(f) = f^3 (f (6f - 15) + 10);
+ *                i = floor(q) (int32, pinned to +-2^30 outside it; f = 0 for
+ *                non-finite q), f = q - i, fade(f) = f^3 (f (6f - 15) + 10);
  *                for each corner (dx,dy,dz) in {0,1}^3:
  *                  h = pnt_media_hash32((uint32)(ix+dx) * 0x8da6b343
  *                       ^ (uint32)(iy+dy) * 0xd8163841
@@ -95,7 +96,8 @@ typedef struct pnt_medium {
   uint32_t voxel_res[3]; /* nodes per axis, >= 2 */
   /* CLOUD */
   float cloud_scale;
-  float cloud_frequency;
+  float cloud_frequency; /* > 0; validate: frequency x largest box side x
+                            2^(octaves-1) <= 2^22 (finer is float noise) */
   float cloud_threshold;
   float cloud_noise_amplitude;
   uint32_t cloud_octaves; /* 1..12 */

@@ -42,6 +42,15 @@ static const float *lattice_gradient(const int32_t i[3], int dx, int dy, int dz,
   return pnt_media_gradients[pnt_media_hash32(h) & 15u];
 }
 
+/* floor(q) as a lattice index, defined for every float: beyond +-2^30 (or
+ * NaN) the index is pinned, so the int conversion is never undefined. Inside
+ * the validated range (pnt_medium_validate) this is exactly (int32_t)fl. */
+static int32_t lattice_index(double fl) {
+  if (!(fl > -1073741824.0)) return fl != fl ? 0 : -1073741824;
+  if (!(fl < 1073741824.0)) return 1073741824;
+  return (int32_t)fl;
+}
+
 static float fade(float f) { return f * f * f * (f * (f * 6.0f - 15.0f) + 10.0f); }
 
 static float lerp(float a, float b, float t) { return a + t * (b - a); }
@@ -51,8 +60,8 @@ float pnt_media_noise(const float q[3], uint32_t seed) {
   float f[3], u[3];
   for (int k = 0; k < 3; ++k) {
     float fl = floorf(q[k]);
-    i[k] = (int32_t)fl;
-    f[k] = q[k] - fl;
+    i[k] = lattice_index(fl);
+    f[k] = isfinite(q[k]) ? q[k] - fl : 0.0f;
     u[k] = fade(f[k]);
   }
   float corner[8];
@@ -184,6 +193,8 @@ static int finite3(const float v[3]) {
   return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
 }
 
+static pnt_status validate_cloud_lattice(const pnt_medium *m);
+
 pnt_status pnt_medium_validate(const pnt_medium *m) {
   if (!m) return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "medium is NULL");
   if (!finite3(m->box_min) || !finite3(m->box_max))
@@ -250,9 +261,27 @@ pnt_status pnt_medium_validate(const pnt_medium *m) {
                             "cloud needs scale >= 0, frequency > 0, finite parameters");
     if (m->cloud_octaves < 1u || m->cloud_octaves > 12u)
       return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "cloud octaves must be 1..12");
-    return PNT_OK;
+    return validate_cloud_lattice(m);
   }
   return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown medium kind");
+}
+
+/* The finest octave's lattice coordinate must stay below 2^22 inside the
+ * box: beyond it a float has (almost) no fraction left, the noise is zero
+ * at every lattice point and the cloud is meaningless. */
+static pnt_status validate_cloud_lattice(const pnt_medium *m) {
+  double extent = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double e = (double)m->box_max[k] - (double)m->box_min[k];
+    extent = e > extent ? e : extent;
+  }
+  const double finest = (double)m->cloud_frequency * extent *
+                        ldexp(1.0, (int)m->cloud_octaves - 1);
+  if (!(finest <= 4194304.0))
+    return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT,
+                          "cloud frequency too large for its box: frequency x box size x "
+                          "2^(octaves-1) must be <= 2^22 (float noise has no detail beyond)");
+  return PNT_OK;
 }
 
 const char *pnt_medium_kind_name(pnt_medium_kind kind) {
@@ -278,8 +307,8 @@ static double noise_d(const double q[3], uint32_t seed) {
   double f[3], u[3];
   for (int k = 0; k < 3; ++k) {
     double fl = floor(q[k]);
-    i[k] = (int32_t)fl;
-    f[k] = q[k] - fl;
+    i[k] = lattice_index(fl);
+    f[k] = isfinite(q[k]) ? q[k] - fl : 0.0;
     u[k] = fade_d(f[k]);
   }
   double corner[8];
