@@ -27,6 +27,8 @@ option(PNT_WITH_PNG "pnt-render writes PNG previews" ${_pnt_png_default})
 
 add_library(pnt_render_core STATIC
   src/scene_parser.cpp
+  src/scene_params.cpp
+  src/text_file.cpp
   src/medium.cpp
   src/render.cpp
   src/progress.cpp

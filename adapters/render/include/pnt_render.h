@@ -18,6 +18,12 @@ extern "C" {
  * (err may be NULL). Never crashes or aborts on any input. */
 int pnt_render_parse_scene(const char *data, size_t size, char *err, size_t err_size);
 
+/* As pnt_render_parse_scene, but Include/Import are allowed, confined to
+ * files below `dir` (no absolute paths, no ".."), each at most 1 MiB and 4 MiB
+ * in all: for fuzzing the Include path inside a scratch directory. */
+int pnt_render_parse_scene_in_dir(const char *data, size_t size, const char *dir, char *err,
+                                  size_t err_size);
+
 #ifdef __cplusplus
 }
 #endif

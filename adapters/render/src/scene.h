@@ -6,6 +6,7 @@
 
 #include "math.h"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -73,9 +74,29 @@ struct Scene {
   std::vector<std::string> warnings;  // "file:line: ..." (skipped input)
 };
 
+// The largest image side a scene or the command line may ask for (the film
+// memory cap in render.h bounds width x height further).
+constexpr int kMaxImageSide = 16384;
+
+// Limits and permissions of one parse. Every file read (the scene, each
+// Include, spectrum files) must be a regular file (never a FIFO, device or
+// directory: an error, not a hang) of at most max_file_bytes, all of them
+// together at most max_total_bytes; Include nests at most
+// max_include_depth deep.
+struct ParseOptions {
+  bool allow_include = true;      // false: Include/Import and spectrum files are errors
+  bool confine_includes = false;  // true: no absolute Include paths, no ".."
+  uint64_t max_file_bytes = uint64_t(64) << 20;
+  uint64_t max_total_bytes = uint64_t(256) << 20;
+  int max_include_depth = 16;
+};
+
 // Parses a scene in the pbrt-v4 subset. `name` is used in messages;
 // Include paths are relative to base_dir (allow_include = false rejects
 // Include/Import: for fuzzing). Returns false with "file:line: message".
+bool parse_scene_buffer(const char *data, size_t size, const std::string &name,
+                        const std::string &base_dir, const ParseOptions &options,
+                        Scene *scene, std::string *err);
 bool parse_scene_buffer(const char *data, size_t size, const std::string &name,
                         const std::string &base_dir, bool allow_include,
                         Scene *scene, std::string *err);
