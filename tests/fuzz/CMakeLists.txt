@@ -94,13 +94,15 @@ endfunction()
 
 pnt_add_fuzz_target(grid_api SOURCES ${PNT_FUZZ_DIR}/fuzz_grid_api.c)
 pnt_add_fuzz_target(deserialize SOURCES ${PNT_FUZZ_DIR}/fuzz_deserialize.c)
-# pnt-render's pbrt-v4 subset scene parser: one self-contained C++ file
-# (standard library only), compiled in directly so that neither OpenVDB nor
+# pnt-render's pbrt-v4 subset scene parser: three C++ files (standard
+# library and POSIX only), compiled in directly so that neither OpenVDB nor
 # the renderer's other dependencies are needed here.
-set(_pbrt_parser "${PNT_FUZZ_ROOT}/adapters/render/src/scene_parser.cpp")
+set(_render_src "${PNT_FUZZ_ROOT}/adapters/render/src")
+set(_pbrt_parser "${_render_src}/scene_parser.cpp")
 if(EXISTS "${_pbrt_parser}")
   pnt_add_fuzz_target(pbrt_parser FOREIGN
     SOURCES ${PNT_FUZZ_DIR}/fuzz_pbrt_parser.cc "${_pbrt_parser}"
+            "${_render_src}/scene_params.cpp" "${_render_src}/text_file.cpp"
     INCLUDES "${PNT_FUZZ_ROOT}/adapters/render/src" "${PNT_FUZZ_ROOT}/adapters/render/include")
 endif()
 

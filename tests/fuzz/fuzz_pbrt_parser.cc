@@ -1,5 +1,10 @@
 // fuzz_pbrt_parser.cc — libFuzzer target: pnt-render's pbrt-v4 subset scene
-// parser (adapters/render/src/scene_parser.cpp), Include/Import disabled.
+// parser (adapters/render/src/scene_parser.cpp). Each input is parsed twice:
+// with Include/Import disabled, and with Include confined to a scratch
+// directory this target creates once (removed at exit) holding what a
+// hostile scene would name: a good include, an empty file, a directory, a
+// FIFO, a link to /dev/zero, a self-include (cycle), a file over the size
+// limit, a ".." escape and a spectrum file (names in kScratch below).
 // Invariants besides "no crash, no sanitizer report, no leak, no hang":
 //   - a refused scene comes with a non-empty "name:line: ..." message;
 //   - an accepted scene holds only what the renderer can use: image size in
@@ -15,9 +20,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <sys/stat.h>
+#include <unistd.h>
 
 extern "C" int pnt_render_parse_scene(const char *data, size_t size, char *err,
                                       size_t err_size);
+extern "C" int pnt_render_parse_scene_in_dir(const char *data, size_t size, const char *dir,
+                                             char *err, size_t err_size);
 
 #define PARSER_CHECK(cond, ...)                                                 \
   do {                                                                          \
@@ -72,6 +81,69 @@ void check_scene(const pntr::Scene &s) {
                  "boundary not finite");
 }
 
+// The scratch directory's regular files (name, content); the rest is made
+// in make_scratch. The seeds in corpus/pbrt_parser name these.
+const char *const kScratch[][2] = {
+    {"inc.pbrt", "MakeNamedMedium \"m\" \"string type\" \"homogeneous\"\n"},
+    {"empty.pbrt", ""},
+    {"self.pbrt", "Include \"self.pbrt\"\n"},
+    {"dir/inner.pbrt", "Include \"../inc.pbrt\"\n"},
+    {"spd.txt", "400 1\n500 0.5\n700 0.25\n"},
+};
+
+std::string g_scratch;
+
+void remove_scratch() {
+  if (g_scratch.empty()) return;
+  for (const auto &f : kScratch) unlink((g_scratch + "/" + f[0]).c_str());
+  for (const char *n : {"fifo", "zero", "big.pbrt"}) unlink((g_scratch + "/" + n).c_str());
+  rmdir((g_scratch + "/dir").c_str());
+  rmdir(g_scratch.c_str());
+}
+
+const char *make_scratch() {
+  const char *tmp = std::getenv("TMPDIR");
+  std::string templ = std::string(tmp && *tmp ? tmp : "/tmp") + "/pnt-fuzz-include.XXXXXX";
+  if (!mkdtemp(&templ[0])) return nullptr;
+  g_scratch = templ;
+  mkdir((g_scratch + "/dir").c_str(), 0755);
+  for (const auto &f : kScratch) {
+    FILE *out = std::fopen((g_scratch + "/" + f[0]).c_str(), "wb");
+    if (out) std::fputs(f[1], out), std::fclose(out);
+  }
+  mkfifo((g_scratch + "/fifo").c_str(), 0644);
+  if (symlink("/dev/zero", (g_scratch + "/zero").c_str()) != 0) {}
+  FILE *big = std::fopen((g_scratch + "/big.pbrt").c_str(), "wb");
+  if (big) {
+    for (int i = 0; i < (1 << 20) / 16 + 16; ++i) std::fputs("# big file .... \n", big);
+    std::fclose(big);
+  }
+  std::atexit(remove_scratch);
+  return g_scratch.c_str();
+}
+
+// The second parse: Include confined to the scratch directory.
+void parse_with_includes(const char *text, size_t size) {
+  static const char *dir = make_scratch();
+  if (!dir) return;
+  pntr::ParseOptions o;
+  o.confine_includes = true;
+  o.max_file_bytes = 1u << 20;
+  o.max_total_bytes = 4u << 20;
+  pntr::Scene scene;
+  std::string err;
+  const bool ok = pntr::parse_scene_buffer(text, size, "fuzz.pbrt", dir, o, &scene, &err);
+  if (!ok) PARSER_CHECK(!err.empty(), "refused (with includes) without a message");
+  static const bool trace = std::getenv("PNT_FUZZ_TRACE") != nullptr;
+  if (trace) std::fprintf(stderr, "  with includes: %s\n", ok ? "ok" : err.c_str());
+  else check_scene(scene);
+  std::string why;
+  const bool valid = ok && pntr::validate_scene(scene, &why);
+  char msg[256];
+  const int rc = pnt_render_parse_scene_in_dir(text, size, dir, msg, sizeof msg);
+  PARSER_CHECK((rc == 0) == valid, "in-dir C entry point says %d, C++ %d", rc, int(valid));
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
@@ -96,5 +168,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   PARSER_CHECK((rc == 0) == valid, "C entry point says %d, C++ parse+validate %d", rc,
                int(valid));
   if (rc != 0) PARSER_CHECK(msg[0] != '\0', "C entry point refused without a message");
+  parse_with_includes(text, size);
   return 0;
 }

@@ -48,7 +48,7 @@ int run_all(const Case &c, float density, float majorant) {
       EXPECT_TRUE(std::isfinite(T)) << pnt_estimator_name(e) << " " << density;
       if (s != PNT_OK) {
         EXPECT_EQ(0.0f, T);
-        EXPECT_STRNE("", pnt_trackers_last_error());
+        EXPECT_STRNE("", pnt_last_error_message());
         ++errors;
       }
     }

@@ -274,7 +274,7 @@ TEST(Media, CloudFrequencyBoundAndNoiseForHugeInputs) {
   ASSERT_EQ(pnt_medium_validate(&cloud.m), PNT_OK);
   cloud.m.cloud_frequency = 1e30f;
   EXPECT_EQ(pnt_medium_validate(&cloud.m), PNT_ERROR_INVALID_ARGUMENT);
-  EXPECT_NE(std::string(pnt_media_last_error()).find("frequency"), std::string::npos);
+  EXPECT_NE(std::string(pnt_last_error_message()).find("frequency"), std::string::npos);
   cloud.m.cloud_frequency = 1e6f;  // 1e6 x box 1 x 2^(octaves-1) > 2^22
   EXPECT_EQ(pnt_medium_validate(&cloud.m), PNT_ERROR_INVALID_ARGUMENT);
   const float huge[] = {3e9f, -3e9f, 1e30f, -FLT_MAX, INFINITY, -INFINITY, NAN};
