@@ -10,6 +10,7 @@ set(PNT_CORE_SOURCES
   pass.c
   schedule.c
   io.c
+  file_guard.c
   crc32.c
 )
 

@@ -6,6 +6,7 @@ add_executable(pnt_core_tests
   test_recorder.cpp
   test_pass.cpp
   test_io.cpp
+  test_bad_files.cpp
   test_indicator.cpp
   test_schedule.cpp)
 target_link_libraries(pnt_core_tests PRIVATE pnt::pnt GTest::gtest_main)

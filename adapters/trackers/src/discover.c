@@ -43,5 +43,6 @@ pnt_status pnt_tracker_discover(pnt_tracker *tracker, const float origin[3],
     for (uint32_t k = 0; k < points; ++k) probe_segment(tracker, &walk, &seg, k, points, rng);
   pnt_tr_finish(tracker, &walk, INFINITY);
   if (evaluations) *evaluations = tracker->counts.evaluations - before;
+  if (walk.over_budget) return pnt_tr_over_budget(); /* stopped by the work bound */
   return PNT_OK;
 }

@@ -73,6 +73,8 @@ pnt_status pnt_tr_begin(pnt_tracker *tracker, pnt_tr_walk *walk,
   walk->path = 0.0;
   walk->initial_path = 0.0;
   walk->have_current = 0;
+  walk->work = 0.0;
+  walk->over_budget = 0;
   if (tracker->mode == PNT_MAJORANT_PROGRESSIVE && tracker->probe_rate > 0.0f) {
     const double n = (double)pnt_grid_pass_count(tracker->grid);
     const double p = (double)tracker->probe_rate / pow(1.0 + n, (double)tracker->probe_decay);
@@ -98,6 +100,13 @@ void pnt_tr_finish(pnt_tracker *tr, pnt_tr_walk *walk, float t_end) {
   tr->counts.initial_path_length += initial;
   if (tr->mode == PNT_MAJORANT_PROGRESSIVE && path > 0.0)
     pnt_recorder_add_path(tr->recorder, path, initial);
+}
+
+pnt_status pnt_tr_over_budget(void) {
+  return pnt_tr_fail(PNT_ERROR_TOO_LARGE,
+                     "ray needs more than PNT_TRACKER_MAX_EXPECTED_STEPS expected "
+                     "tentative steps (zero or tiny direction with an infinite or huge "
+                     "t range, or an outlier majorant): stopped");
 }
 
 void pnt_tr_probe(pnt_tracker *tr, pnt_tr_walk *walk, const pnt_segment *seg) {

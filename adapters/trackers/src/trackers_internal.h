@@ -26,6 +26,8 @@ typedef struct pnt_tr_walk {
   double initial_path;     /* of it: in cells at the initial majorant    */
   pnt_segment current;     /* the segment being walked                   */
   int have_current;
+  double work;             /* sum of m * (t1 - t0) over segments so far   */
+  int over_budget;         /* work passed PNT_TRACKER_MAX_EXPECTED_STEPS  */
 } pnt_tr_walk;
 
 /* The grid's initial majorant (cells still at it count as "initial" in the
@@ -39,12 +41,16 @@ pnt_status pnt_tr_begin(pnt_tracker *tracker, pnt_tr_walk *walk,
                         const float origin[3], const float direction[3],
                         float t_min, float t_max, const pnt_rng *rng);
 
+/* The error of a walk stopped by the work bound. */
+pnt_status pnt_tr_over_budget(void);
+
 /* The discovery probe of one segment (see pnt_tracker.probe_rate): maybe
  * one recorded-only density evaluation; never touches the ray's stream. */
 void pnt_tr_probe(pnt_tracker *tracker, pnt_tr_walk *walk, const pnt_segment *seg);
 
-/* Next majorant segment of the walk (0 when done); counts it and runs its
- * discovery probe. */
+/* Next majorant segment of the walk (0 when done, or when the walk would
+ * pass the work bound: then walk->over_budget is set); counts it and runs
+ * its discovery probe. */
 static inline int pnt_tr_next_segment(pnt_tracker *tracker, pnt_tr_walk *walk,
                                       pnt_segment *seg) {
   if (walk->have_current) { /* the previous segment was walked to its end */
@@ -54,6 +60,11 @@ static inline int pnt_tr_next_segment(pnt_tracker *tracker, pnt_tr_walk *walk,
     walk->have_current = 0;
   }
   if (!pnt_segment_iterator_next(&walk->it, seg)) return 0;
+  walk->work += (double)seg->majorant * ((double)seg->t1 - (double)seg->t0);
+  if (!(walk->work <= PNT_TRACKER_MAX_EXPECTED_STEPS)) {
+    walk->over_budget = 1;
+    return 0;
+  }
   walk->current = *seg;
   walk->have_current = 1;
   tracker->counts.segments += 1;
