@@ -1,0 +1,437 @@
+"""``pnt_volpath``: a progressive null-tracking volumetric path tracer.
+
+A null-scattering volumetric path tracer for Mitsuba 3 written in Dr.Jit
+(same code for llvm_* and cuda_* variants, unpolarised RGB/mono/spectral):
+
+  * surfaces, BSDFs, emitters and medium interfaces as Mitsuba defines them
+    (null BSDFs are passed through, ``si.target_medium`` switches media);
+  * free flights by delta tracking, scattering decided per tentative
+    collision with probability mean(sigma_t) / majorant and the null /
+    real weights of null-scattering path integrals, so chromatic media work;
+  * next-event estimation with multiple importance sampling (power
+    heuristic) at surfaces and medium vertices; shadow rays by ratio
+    tracking;
+  * every majorant comes from pnt's piecewise-constant grid (dda.py), never
+    from the medium: the density is the medium's own
+    ``get_scattering_coefficients`` (max over channels of sigma_t), so any
+    Mitsuba medium works, including a ``heterogeneous`` medium over a
+    Python-defined volume with no known maximum;
+  * a density above its cell's majorant is clamped (sigma_s and sigma_t
+    scaled by majorant / density, the albedo kept) and its cell's maximum
+    recorded with an atomic ``dr.scatter_reduce(Max)`` into a dense
+    per-cell buffer; :meth:`end_pass` hands it to pnt's dense merge
+    (``pnt.Grid.end_pass_dense``), which raises the cells for the next pass.
+
+A pass is everything rendered between two :meth:`end_pass` calls (any number
+of ``mi.render`` calls: the learned grid depends only on the set of
+densities seen, max being order independent). Within a pass the grid is
+fixed and every estimate is unbiased for the clamped medium. The grid box
+defaults to the scene's bounding box; space outside it is vacuum to this
+integrator, so media must lie inside it (a medium attached to an unbounded
+camera region is not supported).
+
+Plugin parameters: max_depth (-1: unbounded; default -1), rr_depth (5),
+grid_resolution (16, cells per axis), initial_majorant (pnt's 0.01),
+delta_absolute (0.2), delta_relative (0.0), max_majorant (float max).
+"""
+import drjit as dr
+import mitsuba as mi
+import numpy as np
+
+import pnt
+from . import dda
+
+_FLT_MAX = 3.4028234663852886e38
+
+
+def _one(mask):
+    """1 where mask is set, else 0 (a counter increment)."""
+    return dr.select(mask, mi.UInt32(1), mi.UInt32(0))
+
+
+def _mis(a, b):
+    """Power heuristic weight of strategy a against b."""
+    a2 = dr.square(a)
+    return dr.detach(dr.select(a > 0, a2 / (a2 + dr.square(b)), 0))
+
+
+class PntVolpathMixin:
+    """The integrator's body; :func:`integrator_class` copies it into a
+    subclass of the current variant's mi.SamplingIntegrator (nanobind
+    types take one base only)."""
+
+    def __init__(self, props):
+        mi.SamplingIntegrator.__init__(self, props)
+        depth = props.get("max_depth", -1)
+        self.max_depth = 0xFFFFFFFF if depth < 0 else int(depth)
+        self.rr_depth = int(props.get("rr_depth", 5))
+        res = props.get("grid_resolution", 16)
+        self.grid_resolution = (int(res),) * 3
+        self.policy = dict(
+            initial_majorant=float(props.get("initial_majorant", 0.01)),
+            delta_absolute=float(props.get("delta_absolute", 0.2)),
+            delta_relative=float(props.get("delta_relative", 0.0)),
+            max_majorant=float(props.get("max_majorant", _FLT_MAX)))
+        self.discover = False
+        self.grid = None
+        self._g = None
+        self._uploaded = None
+
+    # ---- grid and pass management (Python side, between kernels) --------
+    def attach_grid(self, grid):
+        """Uses an existing pnt.Grid (e.g. a warm start) from now on."""
+        self.grid = grid
+        self._g = None
+
+    def make_grid(self, scene):
+        """A new grid over the scene's bounding box with this plugin's
+        resolution and policy."""
+        bbox = scene.bbox()
+        lo = np.array(bbox.min, dtype=np.float64)
+        hi = np.array(bbox.max, dtype=np.float64)
+        pad = 1e-4 * max(float(np.max(hi - lo)), 1e-3)
+        return pnt.Grid(box_min=tuple(lo - pad), box_max=tuple(hi + pad),
+                        resolution=self.grid_resolution, **self.policy)
+
+    def _state(self, scene):
+        if self.grid is None:
+            self.attach_grid(self.make_grid(scene))
+        if self._g is None:
+            d = self.grid.describe()
+            self._g = dda.GridState(d.box_min, d.box_max, d.resolution,
+                                    self.grid.initial_majorant)
+            self._reset_buffers()
+        if self._uploaded != self.grid.pass_count:
+            self._g.majorant = mi.Float(np.array(self.grid.majorants).ravel())
+            dr.make_opaque(self._g.majorant)
+            self._uploaded = self.grid.pass_count
+        return self._g
+
+    def _reset_buffers(self):
+        g = self._g
+        g.max_density = dr.zeros(mi.Float, g.cell_count)
+        self._counts = dr.zeros(mi.UInt64, 3)    # evaluations, clamps, invalid
+        self._paths = dr.zeros(mi.Float64, 2)    # path, initial path
+        dr.make_opaque(g.max_density, self._counts, self._paths)
+
+    def pass_counts(self):
+        """The running pass's counters (evaluates pending kernels)."""
+        c = self._counts.numpy()
+        p = self._paths.numpy()
+        return dict(evaluations=int(c[0]), clamps=int(c[1]), invalid=int(c[2]),
+                    path_length=float(p[0]), initial_path_length=float(p[1]))
+
+    def end_pass(self):
+        """Pass boundary: merges the recorded maxima into the grid (pnt's
+        dense merge) and returns its pnt.PassStats. Call it after the last
+        mi.render of a pass."""
+        if self._g is None:
+            raise RuntimeError("pnt_volpath: end_pass before any render")
+        counts = self.pass_counts()
+        stats = self.grid.end_pass_dense(self._g.max_density.numpy(), counts)
+        self._reset_buffers()
+        return stats
+
+    def _record_counts(self, n_eval, n_clamp, n_bad, path, init_path):
+        """Adds one ray's counters (once per ray, as pnt's trackers do)."""
+        idx = mi.UInt32(0)
+        for k, v in enumerate((n_eval, n_clamp, n_bad)):
+            dr.scatter_reduce(dr.ReduceOp.Add, self._counts, mi.UInt64(v),
+                              idx + k, mode=dr.ReduceMode.Local)
+        for k, v in enumerate((path, init_path)):
+            dr.scatter_reduce(dr.ReduceOp.Add, self._paths, mi.Float64(v),
+                              idx + k, mode=dr.ReduceMode.Local)
+
+    # ---- density: the medium's own coefficients, clamped and recorded ----
+    def _coefficients(self, g, medium, ray, t, cell, maj, active):
+        """(mei, sigma_s, sigma_t, clamped, invalid) at ray(t) in cell."""
+        mei = dr.zeros(mi.MediumInteraction3f)
+        mei.t = dr.select(active, t, 0)
+        mei.p = ray(mei.t)
+        mei.wi = -ray.d
+        mei.sh_frame = mi.Frame3f(mei.wi)
+        mei.time = ray.time
+        mei.wavelengths = ray.wavelengths
+        mei.medium = medium
+        sigma_s, _, sigma_t = medium.get_scattering_coefficients(mei, active)
+        d = dr.max(sigma_t)
+        invalid = active & ~((d >= 0) & (d < dr.inf))
+        good = active & ~invalid
+        clamped = good & (d > maj)
+        dr.scatter_reduce(dr.ReduceOp.Max, g.max_density, d, cell, clamped)
+        scale = dr.select(clamped, maj / d, dr.select(good, 1.0, 0.0))
+        mei.sigma_s = sigma_s * scale
+        mei.sigma_t = sigma_t * scale
+        mei.combined_extinction = mi.Spectrum(maj)
+        mei.sigma_n = mei.combined_extinction - mei.sigma_t
+        return mei, clamped, invalid
+
+    # ---- the path tracer -------------------------------------------------
+    def sample(self, scene, sampler, ray, medium=None, active=True):
+        g = self._state(scene)
+        if self.discover:
+            return self._discover(g, scene, sampler, ray, medium, active)
+        return self._trace(g, scene, sampler, ray, medium, active)
+
+    @dr.syntax
+    def _trace(self, g, scene, sampler, ray, medium, active):
+        ray = mi.Ray3f(ray)
+        L = mi.Spectrum(0.0)
+        beta = mi.Spectrum(1.0)
+        eta = mi.Float(1.0)
+        depth = mi.UInt32(0)
+        active = mi.Bool(active)
+        valid = mi.Bool(False)
+        med = dr.zeros(mi.MediumPtr) if medium is None else mi.MediumPtr(medium)
+        si = dr.zeros(mi.SurfaceInteraction3f)
+        need_si = mi.Bool(True)
+        last = dr.zeros(mi.Interaction3f)
+        last_pdf = mi.Float(1.0)
+        specular = mi.Bool(True)
+        n_eval = mi.UInt32(0)
+        n_clamp = mi.UInt32(0)
+        n_bad = mi.UInt32(0)
+        path = mi.Float(0.0)
+        init_path = mi.Float(0.0)
+        ctx = mi.BSDFContext()
+
+        while active:
+            q = dr.minimum(dr.max(beta) * dr.square(eta), 0.99)
+            rr = active & (depth > self.rr_depth)
+            active &= ~rr | (sampler.next_1d(active) < q)
+            beta[rr & active] = beta * dr.rcp(q)
+
+            si[active & need_si] = scene.ray_intersect(ray, active & need_si)
+            need_si &= ~active
+            in_med = active & (med != None)
+            tau = -dr.log(1.0 - sampler.next_1d(in_med))
+            t_c, cell, maj, p_len, p_init = dda.march(g, ray, si.t, tau, in_med)
+            path += p_len
+            init_path += p_init
+            hit = in_med & (t_c < si.t)
+            mei, clamped, bad = self._coefficients(g, med, ray, t_c, cell, maj,
+                                                   hit)
+            n_eval += _one(hit)
+            n_clamp += _one(clamped)
+            n_bad += _one(bad)
+
+            # Real or null collision, with the null-scattering weights.
+            p_real = dr.clip(dr.mean(mei.sigma_t) / maj, 0.0, 1.0)
+            real = hit & (sampler.next_1d(hit) < p_real)
+            null = hit & ~real
+            beta[null] = beta * mei.sigma_n / (maj * (1.0 - p_real))
+            beta[real] = beta * mei.sigma_s / (maj * p_real)
+            ray.o[null] = mei.p
+            si.t[null] = si.t - t_c
+            depth[real] += 1
+            active &= ~real | (depth < self.max_depth)
+            real &= active
+
+            # Medium vertex: next-event estimation, then the phase function.
+            phase_ctx = mi.PhaseFunctionContext(sampler)
+            phase = mei.medium.phase_function()
+            phase[~real] = dr.zeros(mi.PhaseFunctionPtr)
+            L_nee, ev = self._nee_medium(g, scene, sampler, mei, phase,
+                                         phase_ctx, med, real)
+            L += beta * L_nee
+            n_eval += ev[0]
+            n_clamp += ev[1]
+            n_bad += ev[2]
+            path += ev[3]
+            init_path += ev[4]
+            wo, phase_w, phase_pdf = phase.sample(
+                phase_ctx, mei, sampler.next_1d(real), sampler.next_2d(real),
+                real)
+            real &= phase_pdf > 0
+            beta[real] = beta * phase_w
+            ray[real] = mei.spawn_ray(wo)
+            need_si |= real
+            last[real] = mei
+            last_pdf[real] = phase_pdf
+            specular[real] = False
+            valid |= real
+
+            # Surface (or escape) for the lanes without a collision.
+            surf = active & ~hit
+            emitter = si.emitter(scene)
+            act_e = surf & (emitter != None)
+            ds = mi.DirectionSample3f(scene, si, last)
+            e_pdf = scene.pdf_emitter_direction(last, ds, act_e & ~specular)
+            w_e = dr.select(specular, 1.0, _mis(last_pdf, e_pdf))
+            L[act_e] += beta * w_e * emitter.eval(si, act_e)
+            surf &= si.is_valid()
+            bsdf = si.bsdf(ray)
+            nee = surf & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Smooth) & \
+                (depth + 1 < self.max_depth)
+            L_nee, ev = self._nee_surface(g, scene, sampler, si, bsdf, ctx,
+                                          med, nee)
+            L += beta * L_nee
+            n_eval += ev[0]
+            n_clamp += ev[1]
+            n_bad += ev[2]
+            path += ev[3]
+            init_path += ev[4]
+            bs, bsdf_w = bsdf.sample(ctx, si, sampler.next_1d(surf),
+                                     sampler.next_2d(surf), surf)
+            surf &= (bs.pdf > 0) & dr.any(bsdf_w != 0)
+            beta[surf] = beta * bsdf_w
+            eta[surf] = eta * bs.eta
+            ray[surf] = si.spawn_ray(si.to_world(bs.wo))
+            need_si |= surf
+            solid = surf & ~mi.has_flag(bs.sampled_type, mi.BSDFFlags.Null)
+            depth[solid] += 1
+            last[solid] = si
+            last_pdf[solid] = bs.pdf
+            specular[solid] = mi.has_flag(bs.sampled_type, mi.BSDFFlags.Delta)
+            valid |= solid
+            cross = surf & si.is_medium_transition()
+            med[cross] = si.target_medium(ray.d)
+            active &= (surf & ~(solid & (depth >= self.max_depth))) | null | real
+            active &= dr.any(beta != 0)
+
+        self._record_counts(n_eval, n_clamp, n_bad, path, init_path)
+        return L, valid, []
+
+    def _nee_medium(self, g, scene, sampler, mei, phase, phase_ctx, med,
+                    active):
+        ref = dr.zeros(mi.Interaction3f)
+        ref[active] = mei
+        ds, em = scene.sample_emitter_direction(ref, sampler.next_2d(active),
+                                                False, active)
+        active &= ds.pdf != 0
+        tr, ev = self._transmittance(g, scene, sampler, ref.spawn_ray_to(ds.p),
+                                     med, active)
+        val, pdf = phase.eval_pdf(phase_ctx, mei, ds.d, active)
+        w = _mis(ds.pdf, dr.select(ds.delta, 0.0, pdf))
+        return dr.select(active, em * tr * val * w, 0.0), ev
+
+    def _nee_surface(self, g, scene, sampler, si, bsdf, ctx, med, active):
+        ds, em = scene.sample_emitter_direction(si, sampler.next_2d(active),
+                                                False, active)
+        active &= ds.pdf != 0
+        m = mi.MediumPtr(med)
+        cross = active & si.is_medium_transition()
+        m[cross] = si.target_medium(ds.d)
+        tr, ev = self._transmittance(g, scene, sampler, si.spawn_ray_to(ds.p),
+                                     m, active)
+        val, pdf = bsdf.eval_pdf(ctx, si, si.to_local(ds.d), active)
+        w = _mis(ds.pdf, dr.select(ds.delta, 0.0, pdf))
+        return dr.select(active, em * tr * val * w, 0.0), ev
+
+    @dr.syntax
+    def _transmittance(self, g, scene, sampler, ray, medium, active):
+        """Ratio tracking along a shadow ray to ray.maxt, through null
+        surfaces and medium transitions; blocked by any other surface."""
+        ray = mi.Ray3f(ray)
+        med = mi.MediumPtr(medium)
+        active = mi.Bool(active)
+        remaining = mi.Float(ray.maxt)
+        tr = mi.Spectrum(1.0)
+        si = dr.zeros(mi.SurfaceInteraction3f)
+        need_si = mi.Bool(True)
+        n_eval = mi.UInt32(0)
+        n_clamp = mi.UInt32(0)
+        n_bad = mi.UInt32(0)
+        path = mi.Float(0.0)
+        init_path = mi.Float(0.0)
+        while active:
+            probe = mi.Ray3f(ray)
+            probe.maxt = remaining
+            si[active & need_si] = scene.ray_intersect(probe, active & need_si)
+            need_si &= ~active
+            t_end = dr.minimum(si.t, remaining)
+            in_med = active & (med != None)
+            tau = -dr.log(1.0 - sampler.next_1d(in_med))
+            t_c, cell, maj, p_len, p_init = dda.march(g, ray, t_end, tau, in_med)
+            path += p_len
+            init_path += p_init
+            hit = in_med & (t_c < t_end)
+            mei, clamped, bad = self._coefficients(g, med, ray, t_c, cell, maj,
+                                                   hit)
+            n_eval += _one(hit)
+            n_clamp += _one(clamped)
+            n_bad += _one(bad)
+            tr[hit] = tr * (1.0 - mei.sigma_t / maj)
+            ray.o[hit] = mei.p
+            si.t[hit] = si.t - t_c
+            remaining[hit] = remaining - t_c
+
+            reach = active & ~hit
+            at_surface = reach & si.is_valid() & (si.t < remaining)
+            active &= ~(reach & ~at_surface)
+            bsdf = si.bsdf(ray)
+            blocked = at_surface & ~mi.has_flag(bsdf.flags(), mi.BSDFFlags.Null)
+            tr[blocked] = 0.0
+            through = at_surface & ~blocked
+            cross = through & si.is_medium_transition()
+            med[cross] = si.target_medium(ray.d)
+            remaining[through] = remaining - si.t
+            ray[through] = si.spawn_ray(ray.d)
+            need_si |= through
+            active &= ~blocked & dr.any(tr != 0)
+        return tr, (n_eval, n_clamp, n_bad, path, init_path)
+
+    # ---- discovery: probe-only walk of the camera rays -------------------
+    @dr.syntax
+    def _discover(self, g, scene, sampler, ray, medium, active):
+        """Walks the camera ray through null surfaces and medium interfaces
+        and evaluates the density once per visited grid segment (at a
+        uniform point in it), recording only: no estimate, L = 0."""
+        ray = mi.Ray3f(ray)
+        med = dr.zeros(mi.MediumPtr) if medium is None else mi.MediumPtr(medium)
+        active = mi.Bool(active)
+        n_eval = mi.UInt32(0)
+        n_clamp = mi.UInt32(0)
+        path = mi.Float(0.0)
+        init_path = mi.Float(0.0)
+        while active:
+            si = scene.ray_intersect(ray, active)
+            in_med = active & (med != None)
+            t, t_stop, c, step, t_next, t_delta, go = dda.walk_start(
+                g, ray, 0.0, si.t, in_med)
+            while go:
+                idx = g.cell_index(c)
+                maj = dr.gather(mi.Float, g.majorant, idx, go)
+                t_seg = dr.minimum(dr.min(t_next), t_stop)
+                t_p = t + sampler.next_1d(go) * (t_seg - t)
+                _, clamped, _ = self._coefficients(g, med, ray, t_p, idx, maj, go)
+                n_eval += _one(go)
+                n_clamp += _one(clamped)
+                length = (t_seg - t) * dr.norm(ray.d)
+                path[go] += length
+                init_path[go & (maj == g.initial)] += length
+                t_n, c_n, t_next_n, inside = dda.walk_step(
+                    g, t_stop, c, step, t_next, t_delta, go)
+                t[go] = t_n
+                c[go] = c_n
+                t_next[go] = t_next_n
+                go &= inside
+            active &= si.is_valid()
+            bsdf = si.bsdf(ray)
+            active &= mi.has_flag(bsdf.flags(), mi.BSDFFlags.Null)
+            cross = active & si.is_medium_transition()
+            med[cross] = si.target_medium(ray.d)
+            ray[active] = si.spawn_ray(ray.d)
+        self._record_counts(n_eval, n_clamp, mi.UInt32(0), path, init_path)
+        return mi.Spectrum(0.0), mi.Bool(False), []
+
+
+_classes = {}
+
+
+def integrator_class():
+    """The PntVolpathIntegrator class for the current Mitsuba variant."""
+    variant = mi.variant()
+    if variant not in _classes:
+        body = {k: v for k, v in vars(PntVolpathMixin).items()
+                if k not in ("__dict__", "__weakref__")}
+        body["__doc__"] = __doc__
+        _classes[variant] = type("PntVolpathIntegrator",
+                                 (mi.SamplingIntegrator,), body)
+    return _classes[variant]
+
+
+def register():
+    """Registers ``pnt_volpath`` with Mitsuba for the current variant."""
+    cls = integrator_class()
+    mi.register_integrator("pnt_volpath", lambda props: cls(props))

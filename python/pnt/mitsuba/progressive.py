@@ -1,0 +1,123 @@
+"""Progressive rendering with pnt_volpath in Mitsuba's idiom.
+
+``render_progressive(scene, passes=N, spp=k)`` renders N passes of k samples
+per pixel with ``mi.render``; between passes the integrator's recorded
+maxima raise the grid (pnt's dense merge). The image is the average of the
+passes that leave warm-up. Every pass is unbiased for the clamped medium of
+its own grid; passes run on an ever higher grid, so the average converges
+to the true image once the grid bounds the density.
+
+Discovery (before the first image pass): up to ``discovery_rounds`` rounds
+trace the camera rays (``discovery_spp`` per pixel) with the probe-only walk
+(one density evaluation per visited grid segment, recorded, never used in
+an estimate; the integrator's ``discover`` mode), each round ended with the
+dense merge; rounds stop early when one raises no cell. A round costs about
+one evaluation per traversed segment, i.e. no more than a pass of delta
+tracking at 1 spp through a learned grid. Image passes then start from a
+grid learned where the image looks.
+
+Warm-up: the first image passes are kept out of the average while the bias
+indicator (``initial_path_fraction``, the share of walked majorant path in
+cells still at the initial majorant) is still changing: image pass p > 0
+ends warm-up when |f_p - f_(p-1)| <= ``warmup_tolerance``; once a pass is
+in, all later passes are in. Warm-up never takes more than
+``warmup_max_share`` of the passes (at least one pass is always averaged),
+so its cost is bounded. Set warmup_max_share=0 to average every pass.
+"""
+import dataclasses
+import os
+import typing
+
+import mitsuba as mi
+import numpy as np
+
+import pnt
+from .integrator import integrator_class, register
+
+
+@dataclasses.dataclass
+class ProgressiveResult:
+    image: np.ndarray           # average of the averaged passes (H, W, C)
+    stats: list                 # pnt.PassStats of every image pass
+    discovery: list             # pnt.PassStats of every discovery round
+    averaged: list              # indices (into stats) of the averaged passes
+    grid: typing.Any            # the learned pnt.Grid
+
+
+def make_integrator(**params):
+    """A pnt_volpath integrator (registers the plugin if needed)."""
+    register()
+    return mi.load_dict(dict(type="pnt_volpath", **params))
+
+
+def _seed(seed, index):
+    # Disjoint seed ranges per run: runs with different seeds never share a
+    # pass's random sequence.
+    return (int(seed) * 65536 + index) & 0xFFFFFFFF
+
+
+def discover(scene, integrator, rounds=2, spp=1, seed=0, sensor=0):
+    """Discovery rounds (module docstring); returns their pnt.PassStats."""
+    stats = []
+    integrator.discover = True
+    try:
+        for r in range(rounds):
+            mi.render(scene, integrator=integrator, spp=spp, sensor=sensor,
+                      seed=_seed(seed, 60000 + r))
+            stats.append(integrator.end_pass())
+            if stats[-1].cells_raised == 0:
+                break
+    finally:
+        integrator.discover = False
+    return stats
+
+
+def _warmup_length(stats, tolerance, max_share):
+    limit = min(int(max_share * len(stats)), len(stats) - 1)
+    n = 0
+    while n < limit:
+        p = n + 1
+        if abs(stats[p].initial_path_fraction -
+               stats[p - 1].initial_path_fraction) <= tolerance:
+            break
+        n += 1
+    return n
+
+
+def render_progressive(scene, passes=8, spp=4, seed=0, integrator=None,
+                       grid=None, warm_start=None, save=None,
+                       discovery_rounds=2, discovery_spp=1,
+                       warmup_tolerance=0.01, warmup_max_share=0.5,
+                       sensor=0, on_pass=None):
+    """Renders `passes` passes of `spp` samples per pixel.
+
+    integrator: a pnt_volpath instance (default: a new one); grid: a
+    pnt.Grid to use; warm_start: a saved grid file (pnt.Grid.load) to
+    start from; save: where to save the learned grid (atomic). on_pass:
+    called as on_pass(index, image, stats) after every image pass.
+    Returns a :class:`ProgressiveResult`."""
+    if integrator is None:
+        integrator = make_integrator()
+    if not isinstance(integrator, integrator_class()):
+        raise TypeError("render_progressive needs a pnt_volpath integrator")
+    if warm_start is not None and os.path.exists(warm_start):
+        integrator.attach_grid(pnt.Grid.load(warm_start))
+    elif grid is not None:
+        integrator.attach_grid(grid)
+    disc = discover(scene, integrator, discovery_rounds, discovery_spp, seed,
+                    sensor) if discovery_rounds > 0 else []
+    images, stats = [], []
+    for p in range(passes):
+        img = mi.render(scene, integrator=integrator, spp=spp, sensor=sensor,
+                        seed=_seed(seed, p))
+        images.append(np.array(img))
+        stats.append(integrator.end_pass())
+        if on_pass is not None:
+            on_pass(p, images[-1], stats[-1])
+    n_warm = _warmup_length(stats, warmup_tolerance, warmup_max_share)
+    averaged = list(range(n_warm, passes))
+    image = np.mean([images[i] for i in averaged], axis=0)
+    if save is not None:
+        integrator.grid.save(save)
+    return ProgressiveResult(image=image, stats=stats, discovery=disc,
+                             averaged=averaged, grid=integrator.grid)
