@@ -26,9 +26,9 @@ A pass is everything rendered between two :meth:`end_pass` calls (any number
 of ``mi.render`` calls: the learned grid depends only on the set of
 densities seen, max being order independent). Within a pass the grid is
 fixed and every estimate is unbiased for the clamped medium. The grid box
-defaults to the scene's bounding box; space outside it is vacuum to this
-integrator, so media must lie inside it (a medium attached to an unbounded
-camera region is not supported).
+defaults to the union of the boxes of the shapes that hold a medium (the
+scene's box when a medium is not enclosed by a shape); space outside the
+grid box is vacuum to this integrator, so media must lie inside it.
 
 Plugin parameters: max_depth (-1: unbounded; default -1), rr_depth (5),
 grid_resolution (16, cells per axis), initial_majorant (pnt's 0.01),
@@ -77,25 +77,41 @@ class PntVolpathMixin:
         self._g = None
         self._uploaded = None
 
+    def to_string(self):
+        return "PntVolpathIntegrator[max_depth=%d, rr_depth=%d, grid=%s]" % (
+            self.max_depth, self.rr_depth,
+            self.grid.describe() if self.grid is not None else
+            "%s (not made yet)" % (self.grid_resolution,))
+
     # ---- grid and pass management (Python side, between kernels) --------
     def attach_grid(self, grid):
         """Uses an existing pnt.Grid (e.g. a warm start) from now on."""
         self.grid = grid
         self._g = None
 
-    def make_grid(self, scene):
-        """A new grid over the scene's bounding box with this plugin's
-        resolution and policy."""
-        bbox = scene.bbox()
-        lo = np.array(bbox.min, dtype=np.float64)
-        hi = np.array(bbox.max, dtype=np.float64)
+    def make_grid(self, scene, sensor_medium=False):
+        """A new grid with this plugin's resolution and policy over the
+        media's box: the union of the bounding boxes of the shapes with an
+        interior medium, or the whole scene's box when a shape has an
+        exterior medium or a sensor sits in a medium (then the medium is
+        not bounded by one shape)."""
+        box = mi.ScalarBoundingBox3f()
+        everywhere = bool(sensor_medium)
+        for shape in scene.shapes():
+            everywhere |= shape.exterior_medium() is not None
+            if shape.interior_medium() is not None:
+                box.expand(shape.bbox())
+        if everywhere or not box.valid():
+            box = scene.bbox()
+        lo = np.array(box.min, dtype=np.float64)
+        hi = np.array(box.max, dtype=np.float64)
         pad = 1e-4 * max(float(np.max(hi - lo)), 1e-3)
         return pnt.Grid(box_min=tuple(lo - pad), box_max=tuple(hi + pad),
                         resolution=self.grid_resolution, **self.policy)
 
-    def _state(self, scene):
+    def _state(self, scene, medium=None):
         if self.grid is None:
-            self.attach_grid(self.make_grid(scene))
+            self.attach_grid(self.make_grid(scene, medium is not None))
         if self._g is None:
             d = self.grid.describe()
             self._g = dda.GridState(d.box_min, d.box_max, d.resolution,
@@ -168,7 +184,7 @@ class PntVolpathMixin:
 
     # ---- the path tracer -------------------------------------------------
     def sample(self, scene, sampler, ray, medium=None, active=True):
-        g = self._state(scene)
+        g = self._state(scene, medium)
         if self.discover:
             return self._discover(g, scene, sampler, ray, medium, active)
         return self._trace(g, scene, sampler, ray, medium, active)

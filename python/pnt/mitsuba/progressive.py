@@ -16,13 +16,18 @@ one evaluation per traversed segment, i.e. no more than a pass of delta
 tracking at 1 spp through a learned grid. Image passes then start from a
 grid learned where the image looks.
 
-Warm-up: the first image passes are kept out of the average while the bias
-indicator (``initial_path_fraction``, the share of walked majorant path in
-cells still at the initial majorant) is still changing: image pass p > 0
-ends warm-up when |f_p - f_(p-1)| <= ``warmup_tolerance``; once a pass is
-in, all later passes are in. Warm-up never takes more than
-``warmup_max_share`` of the passes (at least one pass is always averaged),
-so its cost is bounded. Set warmup_max_share=0 to average every pass.
+Warm-up: the first image passes are kept out of the average while the grid
+is still visibly learning. Image pass p is *settled* when its clamp rate
+(clamps / evaluations) is at most ``warmup_clamp_rate`` and, for p > 0, the
+bias indicator (``initial_path_fraction``, the share of walked majorant
+path in cells still at the initial majorant) moved by at most
+``warmup_tolerance`` since pass p-1. The passes before the first settled
+one are warm-up; all later passes are averaged. Warm-up never takes more
+than ``warmup_max_share`` of the passes (at least one pass is always
+averaged), so its cost is bounded. The indicator catches a grid that has
+not found a region at all (few tentative points there, so few clamps); the
+clamp rate catches a grid that found every region but still sits below
+the density. warmup_max_share=0 averages every pass.
 """
 import dataclasses
 import os
@@ -72,14 +77,18 @@ def discover(scene, integrator, rounds=2, spp=1, seed=0, sensor=0):
     return stats
 
 
-def _warmup_length(stats, tolerance, max_share):
+def _settled(stats, p, tolerance, clamp_rate):
+    if stats[p].clamp_rate > clamp_rate:
+        return False
+    return p == 0 or abs(stats[p].initial_path_fraction -
+                         stats[p - 1].initial_path_fraction) <= tolerance
+
+
+def warmup_length(stats, tolerance=0.01, clamp_rate=0.01, max_share=0.5):
+    """Number of leading passes kept out of the average (module docstring)."""
     limit = min(int(max_share * len(stats)), len(stats) - 1)
     n = 0
-    while n < limit:
-        p = n + 1
-        if abs(stats[p].initial_path_fraction -
-               stats[p - 1].initial_path_fraction) <= tolerance:
-            break
+    while n < limit and not _settled(stats, n, tolerance, clamp_rate):
         n += 1
     return n
 
@@ -87,7 +96,8 @@ def _warmup_length(stats, tolerance, max_share):
 def render_progressive(scene, passes=8, spp=4, seed=0, integrator=None,
                        grid=None, warm_start=None, save=None,
                        discovery_rounds=2, discovery_spp=1,
-                       warmup_tolerance=0.01, warmup_max_share=0.5,
+                       warmup_tolerance=0.01, warmup_clamp_rate=0.01,
+                       warmup_max_share=0.5,
                        sensor=0, on_pass=None):
     """Renders `passes` passes of `spp` samples per pixel.
 
@@ -114,7 +124,8 @@ def render_progressive(scene, passes=8, spp=4, seed=0, integrator=None,
         stats.append(integrator.end_pass())
         if on_pass is not None:
             on_pass(p, images[-1], stats[-1])
-    n_warm = _warmup_length(stats, warmup_tolerance, warmup_max_share)
+    n_warm = warmup_length(stats, warmup_tolerance, warmup_clamp_rate,
+                           warmup_max_share)
     averaged = list(range(n_warm, passes))
     image = np.mean([images[i] for i in averaged], axis=0)
     if save is not None:
