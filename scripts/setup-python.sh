@@ -17,13 +17,20 @@ venv=${PNT_VENV:-$root/build/venv}
 pins=(mitsuba==3.9.1 drjit==1.5.0 numpy==2.4.6 pytest==9.2.0
       scikit-build-core==1.1.2)
 
-if ! dpkg-query -W -f='${Status}' libllvm19 2>/dev/null | grep -q "install ok installed"; then
+# Debian packages: libllvm19, plus what the venv and the package build need
+# (also in setup.sh's list; repeated so this script works on its own).
+debs=(libllvm19 python3 python3-venv cmake ninja-build build-essential)
+missing=()
+for p in "${debs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
   SUDO=""
   [ "$(id -u)" -eq 0 ] || SUDO="sudo"
-  echo "setup-python: installing libllvm19"
+  echo "setup-python: installing ${missing[*]}"
   export DEBIAN_FRONTEND=noninteractive
   $SUDO apt-get update -qq
-  $SUDO apt-get install -y -qq --no-install-recommends libllvm19
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
 if [ ! -x "$venv/bin/python" ]; then

@@ -2,6 +2,7 @@
 # Installs every Debian package pnt needs (non-interactive, idempotent).
 # Usage: sudo scripts/setup.sh   (root on a fresh Debian 12 machine)
 set -euo pipefail
+"$(dirname "$0")/setup-python.sh"   # libllvm19 + build/venv (Mitsuba 3, bindings)
 
 packages=(
   build-essential cmake ninja-build pkg-config git python3 python3-venv

@@ -1,18 +1,21 @@
 #!/usr/bin/env bash
 # The test command: installs dependencies, then builds and runs every test
 #   1. release build (RelWithDebInfo), all tests
+#   1b. Python bindings + Mitsuba 3 integrator: pytest in build/venv
+#       (llvm_ad_rgb variant on the CPU; scripts/setup-python.sh)
 #   2. AddressSanitizer + UndefinedBehaviorSanitizer build, all tests but `nosan`
 #   3. ThreadSanitizer build, the `threaded` tests
 #   2b. Valgrind memcheck of the core unit tests (release binaries)
 #   4. short libFuzzer runs of every fuzz target (scripts/fuzz-short.sh)
 # Usage: scripts/test.sh [stage...]
-#   stages: release valgrind asan tsan fuzz (default: all; valgrind needs release)
+#   stages: release python valgrind asan tsan fuzz (default: all; valgrind
+#   needs release)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 jobs=${PNT_JOBS:-$(nproc)}
 stages=("$@")
-[ ${#stages[@]} -gt 0 ] || stages=(release valgrind asan tsan fuzz)
+[ ${#stages[@]} -gt 0 ] || stages=(release python valgrind asan tsan fuzz)
 
 scripts/setup.sh
 
@@ -44,6 +47,15 @@ if want release; then
   configure_build build/ci-release -DCMAKE_BUILD_TYPE=RelWithDebInfo
   run_ctest build/ci-release
   end release
+fi
+
+if want python; then
+  begin "Python bindings + Mitsuba 3 integrator (pytest, llvm_ad_rgb)"
+  # Dr.Jit's llvm_* variants need LLVM >= 15 that works: Debian 12's default
+  # libLLVM-15 aborts in Dr.Jit's code generation, so point it at 19.
+  DRJIT_LIBLLVM_PATH=${DRJIT_LIBLLVM_PATH:-/usr/lib/x86_64-linux-gnu/libLLVM-19.so} \
+    build/venv/bin/python -m pytest -q -p no:cacheprovider python/tests
+  end python
 fi
 
 if want valgrind; then
