@@ -5,7 +5,9 @@ volpath (one global majorant: the medium's maximum), same scene, same image.
   DRJIT_LIBLLVM_PATH=/usr/lib/x86_64-linux-gnu/libLLVM-19.so \\
       build/venv/bin/python python/bench/bench_mitsuba.py [--res 64] [--quick]
 
-Protocol (one run, one process, kernels compiled before timing):
+Protocol (one run, one process, kernels compiled before timing; every
+time is the median of --repeats identical runs, as the machine may be
+shared):
   1. reference: volpath at --ref-spp samples per pixel (calls of 128 spp,
      independent seeds), never reused as a measured render;
   2. target RMSE: volpath's RMSE at --target-spp;
@@ -49,11 +51,15 @@ def interp_time(points, target):
     return None
 
 
-def timed_render(scene, **kw):
-    t = time.perf_counter()
-    img = np.array(mi.render(scene, **kw))
-    dr.sync_thread()
-    return img, time.perf_counter() - t
+def timed_render(scene, repeats=1, **kw):
+    """The image and the median wall time of `repeats` identical renders."""
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        img = np.array(mi.render(scene, **kw))
+        dr.sync_thread()
+        times.append(time.perf_counter() - t)
+    return img, float(np.median(times))
 
 
 def reference(scene, spp, seed=900000):
@@ -63,22 +69,34 @@ def reference(scene, spp, seed=900000):
     return acc / calls
 
 
-def bench_volpath(scene, ref, target_spp):
+def bench_volpath(scene, ref, target_spp, repeats):
     timed_render(scene, spp=4, seed=1)                 # compile
     points, spp = [], 4
     while spp <= 2 * target_spp:
-        img, sec = timed_render(scene, spp=spp, seed=100 + spp)
+        img, sec = timed_render(scene, repeats, spp=spp, seed=100 + spp)
         points.append((spp, sec, rmse(img, ref)))
         spp *= 2
     target = [p[2] for p in points if p[0] == target_spp][0]
     return points, target
 
 
-def bench_pnt(scene, ref, target, pass_spp, max_passes, **params):
+def bench_pnt(scene, ref, target, pass_spp, max_passes, repeats, **params):
+    """Median over `repeats` identical runs (same seeds, so the same images
+    and statistics; only the times differ)."""
     from pnt.mitsuba import progressive
     warm = progressive.make_integrator(**params)       # compile the kernels
     progressive.render_progressive(scene, passes=1, spp=pass_spp,
                                    integrator=warm, seed=7)
+    runs = [_pnt_run(scene, ref, target, pass_spp, max_passes, **params)
+            for _ in range(repeats)]
+    out = runs[0]
+    if out["time"] is not None:
+        out["time"] = float(np.median([r["time"] for r in runs]))
+    return out
+
+
+def _pnt_run(scene, ref, target, pass_spp, max_passes, **params):
+    from pnt.mitsuba import progressive
     integrator = progressive.make_integrator(**params)
     images, stats, times = [], [], []
     t0 = time.perf_counter()
@@ -116,6 +134,8 @@ def main():
     ap.add_argument("--pass-spp", type=int, default=4)
     ap.add_argument("--max-passes", type=int, default=48)
     ap.add_argument("--variant", default="llvm_ad_rgb")
+    ap.add_argument("--repeats", type=int, default=3,
+                    help="timings are medians of this many identical runs")
     ap.add_argument("--quick", action="store_true",
                     help="32x32, reference 256 spp (a smoke run)")
     args = ap.parse_args()
@@ -132,7 +152,7 @@ def main():
     ref = reference(scene, args.ref_spp)
     print("reference: volpath %d spp, %dx%d, %.1f s" % (
         args.ref_spp, args.res, args.res, time.perf_counter() - t))
-    vp, target = bench_volpath(scene, ref, args.target_spp)
+    vp, target = bench_volpath(scene, ref, args.target_spp, args.repeats)
     print("target RMSE %.5f (volpath at %d spp)" % (target, args.target_spp))
     print("\nvolpath renders:  spp  seconds  RMSE")
     for s, sec, e in vp:
@@ -141,12 +161,15 @@ def main():
 
     rows = []
     glob = bench_pnt(scene, ref, target, args.pass_spp, args.max_passes,
+                     args.repeats,
                      initial_majorant=peak, max_majorant=peak)
     rows.append(("pnt_volpath, grid fixed at global max %.0f" % peak, glob))
     prog = bench_pnt(scene, ref, target, args.pass_spp, args.max_passes,
+                     args.repeats,
                      delta_relative=0.25)
     rows.append(("pnt_volpath, progressive (16^3, +25 %)", prog))
-    prog0 = bench_pnt(scene, ref, target, args.pass_spp, args.max_passes)
+    prog0 = bench_pnt(scene, ref, target, args.pass_spp, args.max_passes,
+                      args.repeats)
     rows.append(("pnt_volpath, progressive (16^3, pnt defaults)", prog0))
 
     print("\n%-46s %12s %12s %8s" % ("integrator (%s)" % mi.variant(),

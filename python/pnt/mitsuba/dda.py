@@ -5,15 +5,9 @@ the grid's box, written with Dr.Jit types only so it runs in every llvm_* and
 cuda_* variant. The majorants live in a device array (``GridState.majorant``)
 uploaded from the pnt grid once per pass.
 
-Two walks use it:
-  * ``march``: delta tracking's free flight. It spends an exponential
-    optical depth ``tau`` cell by cell (tau -= majorant * segment length)
-    and stops at the tentative collision, or at ``t_max`` / the box exit.
-  * the discovery walk (integrator.py): one density probe per visited
-    segment, with ``walk_start``/``walk_step``.
-
-Both report the walked majorant path for the bias indicator: its length and
-the part of it in cells still at the grid's initial majorant.
+``walk_start`` sets up a lane's walk over [t_start, t_end) clipped to the
+box, ``walk_step`` moves masked lanes into their next cell. tracking.py
+(delta and ratio tracking) and the discovery walk (integrator.py) use them.
 
 Space outside the grid box has majorant 0 (vacuum): the box must enclose
 every medium the integrator tracks (by default it is the scene's bounding
@@ -86,46 +80,3 @@ def walk_step(g, t_stop, c, step, t_next, t_delta, mask):
                           for i in range(3)])
     inside = dr.all((c >= 0) & (c < mi.Vector3i(g.res))) & (t < t_stop)
     return t, c, t_next, inside
-
-
-@dr.syntax
-def march(g, ray, t_max, tau, active):
-    """Free flight over [0, t_max) along ray (ray.d need not be unit: t is
-    the ray parameter and lengths are in parameter units times |d|).
-
-    Returns (t, cell, majorant, path, initial_path): the tentative
-    collision parameter (dr.inf when the optical depth tau is not spent
-    before t_max or the box exit), its cell and majorant, and the walked
-    majorant path (length, part in initial cells) up to the stop."""
-    t, t_stop, c, step, t_next, t_delta, go = walk_start(g, ray, 0.0, t_max,
-                                                         active)
-    speed = dr.norm(ray.d)
-    t_hit = mi.Float(dr.inf)
-    cell = mi.UInt32(0)
-    maj_hit = mi.Float(0)
-    path = mi.Float(0)
-    init_path = mi.Float(0)
-    tau = mi.Float(tau)
-    while go:
-        idx = g.cell_index(c)
-        maj_cell = dr.gather(mi.Float, g.majorant, idx, go)
-        maj = maj_cell * speed
-        t_seg = dr.minimum(dr.min(t_next), t_stop)
-        depth = maj * (t_seg - t)
-        collide = go & (depth >= tau)
-        t_c = t + tau / dr.maximum(maj, 1e-30)
-        used = dr.select(collide, t_c - t, t_seg - t) * speed
-        path[go] += used
-        init_path[go & (maj_cell == g.initial)] += used
-        t_hit[collide] = t_c
-        cell[collide] = idx
-        maj_hit[collide] = maj_cell
-        tau[go] = tau - depth
-        go &= ~collide
-        t_new, c_new, t_next_new, inside = walk_step(g, t_stop, c, step,
-                                                     t_next, t_delta, go)
-        t[go] = t_new
-        c[go] = c_new
-        t_next[go] = t_next_new
-        go &= inside
-    return t_hit, cell, maj_hit, path, init_path

@@ -39,7 +39,7 @@ import mitsuba as mi
 import numpy as np
 
 import pnt
-from . import dda
+from . import dda, tracking
 
 _FLT_MAX = 3.4028234663852886e38
 
@@ -159,8 +159,9 @@ class PntVolpathMixin:
                               idx + k, mode=dr.ReduceMode.Local)
 
     # ---- density: the medium's own coefficients, clamped and recorded ----
-    def _coefficients(self, g, medium, ray, t, cell, maj, active):
-        """(mei, sigma_s, sigma_t, clamped, invalid) at ray(t) in cell."""
+    @staticmethod
+    def _interaction(medium, ray, t, active):
+        """The medium interaction at ray(t) (geometry only)."""
         mei = dr.zeros(mi.MediumInteraction3f)
         mei.t = dr.select(active, t, 0)
         mei.p = ray(mei.t)
@@ -169,6 +170,12 @@ class PntVolpathMixin:
         mei.time = ray.time
         mei.wavelengths = ray.wavelengths
         mei.medium = medium
+        return mei
+
+    def _coefficients(self, g, medium, ray, t, cell, maj, active):
+        """(mei, clamped, invalid) at ray(t) in cell: the medium's own
+        coefficients, clamped to the cell's majorant, the excess recorded."""
+        mei = self._interaction(medium, ray, t, active)
         sigma_s, _, sigma_t = medium.get_scattering_coefficients(mei, active)
         d = dr.max(sigma_t)
         invalid = active & ~((d >= 0) & (d < dr.inf))
@@ -181,6 +188,11 @@ class PntVolpathMixin:
         mei.combined_extinction = mi.Spectrum(maj)
         mei.sigma_n = mei.combined_extinction - mei.sigma_t
         return mei, clamped, invalid
+
+    def _density_fn(self, g, medium, ray):
+        """The tracking loops' callback (tracking.py) for one ray."""
+        return lambda mask, t, cell, mu: self._coefficients(
+            g, medium, ray, t, cell, mu, mask)
 
     # ---- the path tracer -------------------------------------------------
     def sample(self, scene, sampler, ray, medium=None, active=True):
@@ -199,8 +211,6 @@ class PntVolpathMixin:
         active = mi.Bool(active)
         valid = mi.Bool(False)
         med = dr.zeros(mi.MediumPtr) if medium is None else mi.MediumPtr(medium)
-        si = dr.zeros(mi.SurfaceInteraction3f)
-        need_si = mi.Bool(True)
         last = dr.zeros(mi.Interaction3f)
         last_pdf = mi.Float(1.0)
         specular = mi.Bool(True)
@@ -217,31 +227,21 @@ class PntVolpathMixin:
             active &= ~rr | (sampler.next_1d(active) < q)
             beta[rr & active] = beta * dr.rcp(q)
 
-            si[active & need_si] = scene.ray_intersect(ray, active & need_si)
-            need_si &= ~active
+            si = scene.ray_intersect(ray, active)
             in_med = active & (med != None)
-            tau = -dr.log(1.0 - sampler.next_1d(in_med))
-            t_c, cell, maj, p_len, p_init = dda.march(g, ray, si.t, tau, in_med)
-            path += p_len
-            init_path += p_init
-            hit = in_med & (t_c < si.t)
-            mei, clamped, bad = self._coefficients(g, med, ray, t_c, cell, maj,
-                                                   hit)
-            n_eval += _one(hit)
-            n_clamp += _one(clamped)
-            n_bad += _one(bad)
-
-            # Real or null collision, with the null-scattering weights.
-            p_real = dr.clip(dr.mean(mei.sigma_t) / maj, 0.0, 1.0)
-            real = hit & (sampler.next_1d(hit) < p_real)
-            null = hit & ~real
-            beta[null] = beta * mei.sigma_n / (maj * (1.0 - p_real))
-            beta[real] = beta * mei.sigma_s / (maj * p_real)
-            ray.o[null] = mei.p
-            si.t[null] = si.t - t_c
+            real, t_c, w, ev = tracking.delta_track(
+                g, self._density_fn(g, med, ray), ray, si.t, sampler, in_med)
+            n_eval += ev[0]
+            n_clamp += ev[1]
+            n_bad += ev[2]
+            path += ev[3]
+            init_path += ev[4]
+            beta[in_med] = beta * w
+            mei = self._interaction(med, ray, t_c, real)
             depth[real] += 1
             active &= ~real | (depth < self.max_depth)
             real &= active
+            collided = mi.Bool(real)
 
             # Medium vertex: next-event estimation, then the phase function.
             phase_ctx = mi.PhaseFunctionContext(sampler)
@@ -261,14 +261,13 @@ class PntVolpathMixin:
             real &= phase_pdf > 0
             beta[real] = beta * phase_w
             ray[real] = mei.spawn_ray(wo)
-            need_si |= real
             last[real] = mei
             last_pdf[real] = phase_pdf
             specular[real] = False
             valid |= real
 
-            # Surface (or escape) for the lanes without a collision.
-            surf = active & ~hit
+            # Surface (or escape) for the lanes without a real collision.
+            surf = active & ~collided
             emitter = si.emitter(scene)
             act_e = surf & (emitter != None)
             ds = mi.DirectionSample3f(scene, si, last)
@@ -293,7 +292,6 @@ class PntVolpathMixin:
             beta[surf] = beta * bsdf_w
             eta[surf] = eta * bs.eta
             ray[surf] = si.spawn_ray(si.to_world(bs.wo))
-            need_si |= surf
             solid = surf & ~mi.has_flag(bs.sampled_type, mi.BSDFFlags.Null)
             depth[solid] += 1
             last[solid] = si
@@ -302,7 +300,7 @@ class PntVolpathMixin:
             valid |= solid
             cross = surf & si.is_medium_transition()
             med[cross] = si.target_medium(ray.d)
-            active &= (surf & ~(solid & (depth >= self.max_depth))) | null | real
+            active &= (surf & ~(solid & (depth >= self.max_depth))) | real
             active &= dr.any(beta != 0)
 
         self._record_counts(n_eval, n_clamp, n_bad, path, init_path)
@@ -343,8 +341,6 @@ class PntVolpathMixin:
         active = mi.Bool(active)
         remaining = mi.Float(ray.maxt)
         tr = mi.Spectrum(1.0)
-        si = dr.zeros(mi.SurfaceInteraction3f)
-        need_si = mi.Bool(True)
         n_eval = mi.UInt32(0)
         n_clamp = mi.UInt32(0)
         n_bad = mi.UInt32(0)
@@ -353,28 +349,20 @@ class PntVolpathMixin:
         while active:
             probe = mi.Ray3f(ray)
             probe.maxt = remaining
-            si[active & need_si] = scene.ray_intersect(probe, active & need_si)
-            need_si &= ~active
+            si = scene.ray_intersect(probe, active)
             t_end = dr.minimum(si.t, remaining)
             in_med = active & (med != None)
-            tau = -dr.log(1.0 - sampler.next_1d(in_med))
-            t_c, cell, maj, p_len, p_init = dda.march(g, ray, t_end, tau, in_med)
-            path += p_len
-            init_path += p_init
-            hit = in_med & (t_c < t_end)
-            mei, clamped, bad = self._coefficients(g, med, ray, t_c, cell, maj,
-                                                   hit)
-            n_eval += _one(hit)
-            n_clamp += _one(clamped)
-            n_bad += _one(bad)
-            tr[hit] = tr * (1.0 - mei.sigma_t / maj)
-            ray.o[hit] = mei.p
-            si.t[hit] = si.t - t_c
-            remaining[hit] = remaining - t_c
+            tr_seg, ev = tracking.ratio_track(
+                g, self._density_fn(g, med, ray), ray, t_end, sampler, in_med)
+            n_eval += ev[0]
+            n_clamp += ev[1]
+            n_bad += ev[2]
+            path += ev[3]
+            init_path += ev[4]
+            tr[in_med] = tr * tr_seg
 
-            reach = active & ~hit
-            at_surface = reach & si.is_valid() & (si.t < remaining)
-            active &= ~(reach & ~at_surface)
+            at_surface = active & si.is_valid() & (si.t < remaining)
+            active &= at_surface
             bsdf = si.bsdf(ray)
             blocked = at_surface & ~mi.has_flag(bsdf.flags(), mi.BSDFFlags.Null)
             tr[blocked] = 0.0
@@ -383,7 +371,6 @@ class PntVolpathMixin:
             med[cross] = si.target_medium(ray.d)
             remaining[through] = remaining - si.t
             ray[through] = si.spawn_ray(ray.d)
-            need_si |= through
             active &= ~blocked & dr.any(tr != 0)
         return tr, (n_eval, n_clamp, n_bad, path, init_path)
 

@@ -1,0 +1,132 @@
+"""Delta tracking and ratio tracking over pnt's majorant grid, in Dr.Jit.
+
+Both walk one ray's grid cells with the DDA of dda.py: a cheap inner loop
+(_march) spends an exponential optical depth tau cell by cell (majorant x
+length) up to the next tentative collision, where the density is evaluated
+once; null collisions stay inside the tracking loop with the DDA state
+kept, so the caller's path loop only sees real events and surfaces. The density at a
+tentative collision comes from ``coefficients(mask, t, cell, majorant)``
+(the integrator's clamp-and-record of the medium's own coefficients), which
+returns a MediumInteraction3f with the clamped sigma_s, sigma_t and
+sigma_n = majorant - sigma_t, plus the clamped and invalid masks.
+
+Counters, per lane: [evaluations, clamps, invalid] (UInt32) and
+[path, initial_path] (Float): the walked majorant path, and its part in
+cells still at the grid's initial majorant (the bias indicator).
+"""
+import drjit as dr
+import mitsuba as mi
+
+from . import dda
+
+
+def _one(mask):
+    return dr.select(mask, mi.UInt32(1), mi.UInt32(0))
+
+
+def _exp_sample(sampler, mask):
+    return -dr.log(1.0 - sampler.next_1d(mask))
+
+
+@dr.syntax
+def _march(g, speed, t, t_stop, c, step, t_next, t_delta, tau, go):
+    """Spends optical depth tau cell by cell from parameter t (no density
+    evaluation: a cheap loop). Returns (hit, t_c, cell, mu, t, c, t_next,
+    path, init_path): hit lanes stopped at a tentative collision t_c in
+    cell (majorant mu) and keep that cell's DDA state; the others left the
+    walk. path / init_path: walked majorant path up to the stop."""
+    hit = mi.Bool(False)
+    t_c = mi.Float(dr.inf)
+    cell = mi.UInt32(0)
+    mu_hit = mi.Float(1.0)
+    path, init_path = mi.Float(0.0), mi.Float(0.0)
+    tau = mi.Float(tau)
+    go = mi.Bool(go)
+    while go:
+        idx = g.cell_index(c)
+        mu = dr.gather(mi.Float, g.majorant, idx, go)
+        t_seg = dr.minimum(dr.min(t_next), t_stop)
+        t_here = t + tau / (mu * speed)
+        here = go & (t_here < t_seg)
+        used = dr.select(here, t_here - t, t_seg - t) * speed
+        path[go] += used
+        init_path[go & (mu == g.initial)] += used
+        hit |= here
+        t_c[here] = t_here
+        cell[here] = idx
+        mu_hit[here] = mu
+        cross = go & ~here
+        tau[cross] = tau - mu * speed * (t_seg - t)
+        t_n, c_n, t_next_n, inside = dda.walk_step(g, t_stop, c, step, t_next,
+                                                   t_delta, cross)
+        t[cross] = t_n
+        c[cross] = c_n
+        t_next[cross] = t_next_n
+        go &= ~here & inside
+    return hit, t_c, cell, mu_hit, t, c, t_next, path, init_path
+
+
+@dr.syntax
+def delta_track(g, coefficients, ray, t_max, sampler, active):
+    """Weighted delta tracking over [0, t_max) of ray.
+
+    Returns (real, t, weight, counters): real says a real collision was
+    sampled at parameter t; weight is the throughput factor of the null
+    and real collisions taken (sigma_n / (mu p_null) per null, sigma_s /
+    (mu p_real) at the real one, with p_real = mean(sigma_t) / mu). Lanes
+    without a real collision pass to t_max with their weight."""
+    t, t_stop, c, step, t_next, t_delta, go = dda.walk_start(g, ray, 0.0,
+                                                             t_max, active)
+    speed = dr.norm(ray.d)
+    weight = mi.Spectrum(1.0)
+    real = mi.Bool(False)
+    t_real = mi.Float(dr.inf)
+    n_eval, n_clamp, n_bad = mi.UInt32(0), mi.UInt32(0), mi.UInt32(0)
+    path, init_path = mi.Float(0.0), mi.Float(0.0)
+    while go:
+        tau = _exp_sample(sampler, go)
+        coll, t_c, idx, mu, t, c, t_next, p_len, p_init = _march(
+            g, speed, t, t_stop, c, step, t_next, t_delta, tau, go)
+        path += p_len
+        init_path += p_init
+        mei, clamped, bad = coefficients(coll, t_c, idx, mu)
+        n_eval += _one(coll)
+        n_clamp += _one(clamped)
+        n_bad += _one(bad)
+        p_real = dr.clip(dr.mean(mei.sigma_t) / mu, 0.0, 1.0)
+        is_real = coll & (sampler.next_1d(coll) < p_real)
+        is_null = coll & ~is_real
+        weight[is_null] = weight * mei.sigma_n / (mu * (1.0 - p_real))
+        weight[is_real] = weight * mei.sigma_s / (mu * p_real)
+        real |= is_real
+        t_real[is_real] = t_c
+        t[is_null] = t_c
+        go &= is_null & dr.any(weight != 0)
+    return real, t_real, weight, (n_eval, n_clamp, n_bad, path, init_path)
+
+
+@dr.syntax
+def ratio_track(g, coefficients, ray, t_end, sampler, active):
+    """Ratio tracking over [0, t_end) of ray: returns (transmittance,
+    counters); the product of (1 - sigma_t / mu) over tentative collisions,
+    in [0, 1] per channel because the densities are clamped."""
+    t, t_stop, c, step, t_next, t_delta, go = dda.walk_start(g, ray, 0.0,
+                                                             t_end, active)
+    speed = dr.norm(ray.d)
+    tr = mi.Spectrum(1.0)
+    n_eval, n_clamp, n_bad = mi.UInt32(0), mi.UInt32(0), mi.UInt32(0)
+    path, init_path = mi.Float(0.0), mi.Float(0.0)
+    while go:
+        tau = _exp_sample(sampler, go)
+        coll, t_c, idx, mu, t, c, t_next, p_len, p_init = _march(
+            g, speed, t, t_stop, c, step, t_next, t_delta, tau, go)
+        path += p_len
+        init_path += p_init
+        mei, clamped, bad = coefficients(coll, t_c, idx, mu)
+        n_eval += _one(coll)
+        n_clamp += _one(clamped)
+        n_bad += _one(bad)
+        tr[coll] = tr * (1.0 - mei.sigma_t / mu)
+        t[coll] = t_c
+        go &= coll & dr.any(tr != 0)
+    return tr, (n_eval, n_clamp, n_bad, path, init_path)
