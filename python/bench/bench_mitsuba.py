@@ -39,27 +39,31 @@ def rmse(a, b):
     return float(np.sqrt(np.mean((np.asarray(a) - b) ** 2)))
 
 
-def interp_time(points, target):
-    """points: [(spp, seconds, rmse)], increasing spp. Log-log interpolation
-    of the time at which rmse reaches target (None if never)."""
-    for (s0, t0, e0), (s1, t1, e1) in zip(points, points[1:]):
+def interp_time(points, target, col=1):
+    """points: [(spp, wall, rmse, cpu)], increasing spp. Log-log
+    interpolation of the time (column col) at which rmse reaches target
+    (None if never)."""
+    pts = [(p[0], p[col], p[2]) for p in points]
+    for (s0, t0, e0), (s1, t1, e1) in zip(pts, pts[1:]):
         if e1 <= target <= e0 and e1 < e0:
             f = (np.log(e0) - np.log(target)) / (np.log(e0) - np.log(e1))
             return float(np.exp(np.log(t0) + f * (np.log(t1) - np.log(t0))))
-    if points and points[0][2] <= target:
-        return points[0][1]
+    if pts and pts[0][2] <= target:
+        return pts[0][1]
     return None
 
 
 def timed_render(scene, repeats=1, **kw):
-    """The image and the median wall time of `repeats` identical renders."""
+    """The image and the median (wall, CPU) seconds of `repeats` identical
+    renders. CPU = process time of all threads: on a shared machine it
+    shows the work done, wall also the waiting."""
     times = []
     for _ in range(repeats):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         img = np.array(mi.render(scene, **kw))
         dr.sync_thread()
-        times.append(time.perf_counter() - t)
-    return img, float(np.median(times))
+        times.append((time.perf_counter() - t, time.process_time() - c))
+    return img, tuple(np.median(np.array(times), axis=0))
 
 
 def reference(scene, spp, seed=900000):
@@ -73,8 +77,8 @@ def bench_volpath(scene, ref, target_spp, repeats):
     timed_render(scene, spp=4, seed=1)                 # compile
     points, spp = [], 4
     while spp <= 2 * target_spp:
-        img, sec = timed_render(scene, repeats, spp=spp, seed=100 + spp)
-        points.append((spp, sec, rmse(img, ref)))
+        img, (sec, cpu) = timed_render(scene, repeats, spp=spp, seed=100 + spp)
+        points.append((spp, sec, rmse(img, ref), cpu))
         spp *= 2
     target = [p[2] for p in points if p[0] == target_spp][0]
     return points, target
@@ -92,19 +96,21 @@ def bench_pnt(scene, ref, target, pass_spp, max_passes, repeats, **params):
     out = runs[0]
     if out["time"] is not None:
         out["time"] = float(np.median([r["time"] for r in runs]))
+        out["cpu"] = float(np.median([r["cpu"] for r in runs]))
     return out
 
 
 def _pnt_run(scene, ref, target, pass_spp, max_passes, **params):
     from pnt.mitsuba import progressive
     integrator = progressive.make_integrator(**params)
-    images, stats, times = [], [], []
-    t0 = time.perf_counter()
+    images, stats, times, cpus = [], [], [], []
+    t0, c0 = time.perf_counter(), time.process_time()
 
     def on_pass(i, img, s):
         images.append(img)
         stats.append(s)
         times.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
 
     result = progressive.render_progressive(
         scene, passes=max_passes, spp=pass_spp, integrator=integrator,
@@ -122,7 +128,8 @@ def _pnt_run(scene, ref, target, pass_spp, max_passes, **params):
     pixels = ref.shape[0] * ref.shape[1]
     per_sample = evals / (pixels * pass_spp * upto)
     t = None if reached is None else times[reached]
-    return dict(curve=curve, time=t, passes=upto, per_sample=per_sample,
+    cpu = None if reached is None else cpus[reached]
+    return dict(curve=curve, time=t, cpu=cpu, passes=upto, per_sample=per_sample,
                 stats=stats, discovery=result.discovery, upto=upto)
 
 
@@ -154,10 +161,11 @@ def main():
         args.ref_spp, args.res, args.res, time.perf_counter() - t))
     vp, target = bench_volpath(scene, ref, args.target_spp, args.repeats)
     print("target RMSE %.5f (volpath at %d spp)" % (target, args.target_spp))
-    print("\nvolpath renders:  spp  seconds  RMSE")
-    for s, sec, e in vp:
-        print("                 %4d  %7.3f  %.5f" % (s, sec, e))
+    print("\nvolpath renders:  spp  wall s  CPU s  RMSE")
+    for s, sec, e, cpu in vp:
+        print("                 %4d  %6.3f  %5.3f  %.5f" % (s, sec, cpu, e))
     vp_time = interp_time(vp, target)
+    vp_cpu = interp_time(vp, target, col=3)
 
     rows = []
     glob = bench_pnt(scene, ref, target, args.pass_spp, args.max_passes,
@@ -172,15 +180,19 @@ def main():
                       args.repeats)
     rows.append(("pnt_volpath, progressive (16^3, pnt defaults)", prog0))
 
-    print("\n%-46s %12s %12s %8s" % ("integrator (%s)" % mi.variant(),
-                                     "evals/sample", "s to RMSE", "passes"))
-    print("%-46s %12s %12s %8s" % (
-        "Mitsuba volpath, global majorant %.0f" % peak, "n/a",
-        "%.3f" % vp_time if vp_time else "not reached", "-"))
+    def fmt(v):
+        return "%.3f" % v if v else "not reached"
+    print("\n%-46s %12s %11s %10s %7s" % (
+        "integrator (%s)" % mi.variant(), "evals/sample", "wall s", "CPU s",
+        "passes"))
+    print("%-46s %12s %11s %10s %7s" % (
+        "Mitsuba volpath, global majorant %.0f" % peak, "n/a", fmt(vp_time),
+        fmt(vp_cpu), "-"))
     for name, r in rows:
-        print("%-46s %12.2f %12s %8d" % (
-            name, r["per_sample"],
-            "%.3f" % r["time"] if r["time"] else "not reached", r["upto"]))
+        print("%-46s %12.2f %11s %10s %7d" % (
+            name, r["per_sample"], fmt(r["time"]), fmt(r.get("cpu")),
+            r["upto"]))
+    print("(seconds to the target RMSE, medians of %d runs)" % args.repeats)
     print("\nprogressive (+25 %) per pass: evaluations, clamps, "
           "initial-path fraction, running RMSE")
     for s, (spp, sec, e) in zip(prog["stats"], prog["curve"]):
