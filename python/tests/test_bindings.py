@@ -142,3 +142,13 @@ def test_closed_grid_raises_instead_of_crashing():
     g.close()
     with pytest.raises(pnt.InvalidArgumentError):
         g.describe()
+
+
+def test_package_version_is_the_core_version():
+    from importlib import metadata
+    try:
+        installed = metadata.version("pnt")
+    except metadata.PackageNotFoundError:
+        pytest.skip("the package is not installed (source tree run)")
+    assert installed == pnt.__version__
+    assert pnt.LIBRARY_PATH.endswith(".so.%d" % pnt.ABI_VERSION)
