@@ -49,6 +49,16 @@ def _one(mask):
     return dr.select(mask, mi.UInt32(1), mi.UInt32(0))
 
 
+def _no_counts():
+    """Per-lane counters: (evaluations, clamps, invalid, path, init_path)."""
+    return (mi.UInt32(0), mi.UInt32(0), mi.UInt32(0), mi.Float(0.0),
+            mi.Float(0.0))
+
+
+def _add(counts, more):
+    return tuple(a + b for a, b in zip(counts, more))
+
+
 def _mis(a, b):
     """Power heuristic weight of strategy a against b."""
     a2 = dr.square(a)
@@ -214,13 +224,7 @@ class PntVolpathMixin:
         last = dr.zeros(mi.Interaction3f)
         last_pdf = mi.Float(1.0)
         specular = mi.Bool(True)
-        n_eval = mi.UInt32(0)
-        n_clamp = mi.UInt32(0)
-        n_bad = mi.UInt32(0)
-        path = mi.Float(0.0)
-        init_path = mi.Float(0.0)
-        ctx = mi.BSDFContext()
-
+        cnt = _no_counts()
         while active:
             q = dr.minimum(dr.max(beta) * dr.square(eta), 0.99)
             rr = active & (depth > self.rr_depth)
@@ -231,33 +235,19 @@ class PntVolpathMixin:
             in_med = active & (med != None)
             real, t_c, w, ev = tracking.delta_track(
                 g, self._density_fn(g, med, ray), ray, si.t, sampler, in_med)
-            n_eval += ev[0]
-            n_clamp += ev[1]
-            n_bad += ev[2]
-            path += ev[3]
-            init_path += ev[4]
+            cnt = _add(cnt, ev)
             beta[in_med] = beta * w
-            mei = self._interaction(med, ray, t_c, real)
             depth[real] += 1
             active &= ~real | (depth < self.max_depth)
             real &= active
             collided = mi.Bool(real)
 
             # Medium vertex: next-event estimation, then the phase function.
-            phase_ctx = mi.PhaseFunctionContext(sampler)
-            phase = mei.medium.phase_function()
-            phase[~real] = dr.zeros(mi.PhaseFunctionPtr)
-            L_nee, ev = self._nee_medium(g, scene, sampler, mei, phase,
-                                         phase_ctx, med, real)
+            mei = self._interaction(med, ray, t_c, real)
+            L_nee, ev, wo, phase_w, phase_pdf = self._medium_vertex(
+                g, scene, sampler, mei, med, real)
             L += beta * L_nee
-            n_eval += ev[0]
-            n_clamp += ev[1]
-            n_bad += ev[2]
-            path += ev[3]
-            init_path += ev[4]
-            wo, phase_w, phase_pdf = phase.sample(
-                phase_ctx, mei, sampler.next_1d(real), sampler.next_2d(real),
-                real)
+            cnt = _add(cnt, ev)
             real &= phase_pdf > 0
             beta[real] = beta * phase_w
             ray[real] = mei.spawn_ray(wo)
@@ -268,26 +258,13 @@ class PntVolpathMixin:
 
             # Surface (or escape) for the lanes without a real collision.
             surf = active & ~collided
-            emitter = si.emitter(scene)
-            act_e = surf & (emitter != None)
-            ds = mi.DirectionSample3f(scene, si, last)
-            e_pdf = scene.pdf_emitter_direction(last, ds, act_e & ~specular)
-            w_e = dr.select(specular, 1.0, _mis(last_pdf, e_pdf))
-            L[act_e] += beta * w_e * emitter.eval(si, act_e)
+            L += beta * self._emission(scene, si, last, last_pdf, specular,
+                                       surf)
             surf &= si.is_valid()
-            bsdf = si.bsdf(ray)
-            nee = surf & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Smooth) & \
-                (depth + 1 < self.max_depth)
-            L_nee, ev = self._nee_surface(g, scene, sampler, si, bsdf, ctx,
-                                          med, nee)
+            L_nee, ev, bs, bsdf_w = self._surface_vertex(
+                g, scene, sampler, si, ray, med, depth, surf)
             L += beta * L_nee
-            n_eval += ev[0]
-            n_clamp += ev[1]
-            n_bad += ev[2]
-            path += ev[3]
-            init_path += ev[4]
-            bs, bsdf_w = bsdf.sample(ctx, si, sampler.next_1d(surf),
-                                     sampler.next_2d(surf), surf)
+            cnt = _add(cnt, ev)
             surf &= (bs.pdf > 0) & dr.any(bsdf_w != 0)
             beta[surf] = beta * bsdf_w
             eta[surf] = eta * bs.eta
@@ -303,8 +280,45 @@ class PntVolpathMixin:
             active &= (surf & ~(solid & (depth >= self.max_depth))) | real
             active &= dr.any(beta != 0)
 
-        self._record_counts(n_eval, n_clamp, n_bad, path, init_path)
+        self._record_counts(*cnt)
         return L, valid, []
+
+    @staticmethod
+    def _emission(scene, si, last, last_pdf, specular, active):
+        """Emission where the path hits an emitter (or escapes to the
+        environment), MIS-weighted against the last vertex's NEE."""
+        emitter = si.emitter(scene)
+        active = active & (emitter != None)     # not &=: no in-place change
+        ds = mi.DirectionSample3f(scene, si, last)
+        e_pdf = scene.pdf_emitter_direction(last, ds, active & ~specular)
+        w = dr.select(specular, 1.0, _mis(last_pdf, e_pdf))
+        return dr.select(active, w * emitter.eval(si, active), 0.0)
+
+    def _medium_vertex(self, g, scene, sampler, mei, med, active):
+        """NEE and phase-function sampling at real collisions: returns
+        (L_nee, counters, wo, phase weight, phase pdf)."""
+        phase_ctx = mi.PhaseFunctionContext(sampler)
+        phase = mei.medium.phase_function()
+        phase[~active] = dr.zeros(mi.PhaseFunctionPtr)
+        L_nee, ev = self._nee_medium(g, scene, sampler, mei, phase, phase_ctx,
+                                     med, active)
+        wo, phase_w, phase_pdf = phase.sample(
+            phase_ctx, mei, sampler.next_1d(active), sampler.next_2d(active),
+            active)
+        return L_nee, ev, wo, phase_w, dr.select(active, phase_pdf, 0.0)
+
+    def _surface_vertex(self, g, scene, sampler, si, ray, med, depth, active):
+        """NEE (smooth BSDFs) and BSDF sampling at surfaces: returns
+        (L_nee, counters, BSDF sample, BSDF weight)."""
+        ctx = mi.BSDFContext()
+        bsdf = si.bsdf(ray)
+        nee = active & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Smooth) & \
+            (depth + 1 < self.max_depth)
+        L_nee, ev = self._nee_surface(g, scene, sampler, si, bsdf, ctx, med,
+                                      nee)
+        bs, bsdf_w = bsdf.sample(ctx, si, sampler.next_1d(active),
+                                 sampler.next_2d(active), active)
+        return L_nee, ev, bs, bsdf_w
 
     def _nee_medium(self, g, scene, sampler, mei, phase, phase_ctx, med,
                     active):
@@ -312,7 +326,7 @@ class PntVolpathMixin:
         ref[active] = mei
         ds, em = scene.sample_emitter_direction(ref, sampler.next_2d(active),
                                                 False, active)
-        active &= ds.pdf != 0
+        active = active & (ds.pdf != 0)     # the caller's mask stays
         tr, ev = self._transmittance(g, scene, sampler, ref.spawn_ray_to(ds.p),
                                      med, active)
         val, pdf = phase.eval_pdf(phase_ctx, mei, ds.d, active)
@@ -322,7 +336,7 @@ class PntVolpathMixin:
     def _nee_surface(self, g, scene, sampler, si, bsdf, ctx, med, active):
         ds, em = scene.sample_emitter_direction(si, sampler.next_2d(active),
                                                 False, active)
-        active &= ds.pdf != 0
+        active = active & (ds.pdf != 0)     # the caller's mask stays
         m = mi.MediumPtr(med)
         cross = active & si.is_medium_transition()
         m[cross] = si.target_medium(ds.d)
@@ -341,11 +355,7 @@ class PntVolpathMixin:
         active = mi.Bool(active)
         remaining = mi.Float(ray.maxt)
         tr = mi.Spectrum(1.0)
-        n_eval = mi.UInt32(0)
-        n_clamp = mi.UInt32(0)
-        n_bad = mi.UInt32(0)
-        path = mi.Float(0.0)
-        init_path = mi.Float(0.0)
+        cnt = _no_counts()
         while active:
             probe = mi.Ray3f(ray)
             probe.maxt = remaining
@@ -354,11 +364,7 @@ class PntVolpathMixin:
             in_med = active & (med != None)
             tr_seg, ev = tracking.ratio_track(
                 g, self._density_fn(g, med, ray), ray, t_end, sampler, in_med)
-            n_eval += ev[0]
-            n_clamp += ev[1]
-            n_bad += ev[2]
-            path += ev[3]
-            init_path += ev[4]
+            cnt = _add(cnt, ev)
             tr[in_med] = tr * tr_seg
 
             at_surface = active & si.is_valid() & (si.t < remaining)
@@ -372,7 +378,7 @@ class PntVolpathMixin:
             remaining[through] = remaining - si.t
             ray[through] = si.spawn_ray(ray.d)
             active &= ~blocked & dr.any(tr != 0)
-        return tr, (n_eval, n_clamp, n_bad, path, init_path)
+        return tr, cnt
 
     # ---- discovery: probe-only walk of the camera rays -------------------
     @dr.syntax
