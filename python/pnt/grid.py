@@ -18,16 +18,27 @@ _DESC_KEYS = ("box_min", "box_max", "resolution", "initial_majorant",
               "delta_absolute", "delta_relative", "max_majorant")
 
 
+def _core_defaults():
+    """pnt_grid_desc_init's values: the core keeps the defaults."""
+    c = _lib.GridDesc()
+    lib.pnt_grid_desc_init(ctypes.byref(c))
+    return c
+
+
+_D = _core_defaults()
+
+
 @dataclasses.dataclass(frozen=True)
 class GridDesc:
-    """Everything that defines a grid (pnt_grid_desc); defaults are pnt's."""
-    box_min: tuple = (0.0, 0.0, 0.0)
-    box_max: tuple = (1.0, 1.0, 1.0)
-    resolution: tuple = (64, 64, 64)
-    initial_majorant: float = 0.01
-    delta_absolute: float = 0.2
-    delta_relative: float = 0.0
-    max_majorant: float = 3.4028234663852886e38
+    """Everything that defines a grid (pnt_grid_desc); the defaults are the
+    core's (pnt_grid_desc_init)."""
+    box_min: tuple = tuple(_D.box_min)
+    box_max: tuple = tuple(_D.box_max)
+    resolution: tuple = tuple(_D.resolution)
+    initial_majorant: float = float(_D.initial_majorant)
+    delta_absolute: float = float(_D.delta_absolute)
+    delta_relative: float = float(_D.delta_relative)
+    max_majorant: float = float(_D.max_majorant)
 
     def _to_c(self):
         c = _lib.GridDesc()

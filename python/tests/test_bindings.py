@@ -152,3 +152,11 @@ def test_package_version_is_the_core_version():
         pytest.skip("the package is not installed (source tree run)")
     assert installed == pnt.__version__
     assert pnt.LIBRARY_PATH.endswith(".so.%d" % pnt.ABI_VERSION)
+
+
+def test_descriptor_defaults_are_the_cores():
+    d = pnt.GridDesc()
+    g = pnt.Grid()
+    assert g.describe() == d
+    assert d.resolution == (64, 64, 64) and d.initial_majorant == \
+        pytest.approx(0.01)

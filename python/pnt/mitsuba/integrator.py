@@ -41,9 +41,6 @@ import numpy as np
 import pnt
 from . import dda, tracking
 
-_FLT_MAX = 3.4028234663852886e38
-
-
 def _one(mask):
     """1 where mask is set, else 0 (a counter increment)."""
     return dr.select(mask, mi.UInt32(1), mi.UInt32(0))
@@ -77,11 +74,13 @@ class PntVolpathMixin:
         self.rr_depth = int(props.get("rr_depth", 5))
         res = props.get("grid_resolution", 16)
         self.grid_resolution = (int(res),) * 3
+        d = pnt.GridDesc()                       # the core's defaults
         self.policy = dict(
-            initial_majorant=float(props.get("initial_majorant", 0.01)),
-            delta_absolute=float(props.get("delta_absolute", 0.2)),
-            delta_relative=float(props.get("delta_relative", 0.0)),
-            max_majorant=float(props.get("max_majorant", _FLT_MAX)))
+            initial_majorant=float(props.get("initial_majorant",
+                                             d.initial_majorant)),
+            delta_absolute=float(props.get("delta_absolute", d.delta_absolute)),
+            delta_relative=float(props.get("delta_relative", d.delta_relative)),
+            max_majorant=float(props.get("max_majorant", d.max_majorant)))
         self.discover = False
         self.grid = None
         self._g = None
