@@ -44,7 +44,7 @@ class ProceduralVolume(mi.Volume):
         return haze + self.peak * hot
 
     def eval(self, it, active=True):
-        return mi.Color3f(self.eval_1(it, active))
+        return mi.UnpolarizedSpectrum(self.eval_1(it, active))
 
     def max(self):
         return float("inf")
