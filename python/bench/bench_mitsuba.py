@@ -179,6 +179,12 @@ def main():
     prog0 = bench_pnt(scene, ref, target, args.pass_spp, args.max_passes,
                       args.repeats)
     rows.append(("pnt_volpath, progressive (16^3, pnt defaults)", prog0))
+    # Fewer, larger passes: less per-call overhead, later learning.
+    big = bench_pnt(scene, ref, target, 2 * args.pass_spp,
+                    max(2, args.max_passes // 2), args.repeats,
+                    delta_relative=0.25)
+    rows.append(("pnt_volpath, progressive (+25 %%), %d-spp passes"
+                 % (2 * args.pass_spp), big))
 
     def fmt(v):
         return "%.3f" % v if v else "not reached"
