@@ -5,12 +5,14 @@
 //                                  ThreadRecorders, ClampScattering)
 //   pnt/pbrt/segment_iterator.hpp  SegmentIterator: RayMajorantIterator-shaped
 //   pnt/pbrt/progressive.hpp       ProgressiveMajorants, Registry, Settings
+//   pnt/pbrt/learning.hpp          LearningPhase: discovery, warm-up waves
 //   pnt/pbrt/medium.hpp            what pbrt's media and SampleT_maj call
 #ifndef PNT_PBRT_HPP
 #define PNT_PBRT_HPP
 
 #include <pnt/pnt.hpp>
 
+#include "pbrt/learning.hpp"
 #include "pbrt/medium.hpp"
 #include "pbrt/progressive.hpp"
 #include "pbrt/segment_iterator.hpp"

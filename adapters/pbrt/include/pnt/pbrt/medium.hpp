@@ -24,8 +24,17 @@
 // estimator of its clamped medium; probes only make later grids larger
 // earlier. See docs/trackers.md, "Discovery probes".
 //
-// Pass boundary: the integrator calls EndPass() between sample waves (after
-// its ParallelFor returned); PrintStats() and SaveLearned() at the end.
+// Discovery rounds (learning.hpp): in a discovery wave every segment still at
+// the initial majorant is probed at k = pnt_schedule_discovery_points()
+// stratified points (point i uniform in [i/k, (i+1)/k) of the segment, from
+// the same hash), recorded only, like the probes above.
+//
+// Pass boundary: the integrator calls BeginWave(spp) before each sample wave
+// (the returned offset moves a learning wave's sample indices past the
+// image's), drops film samples while FilmTakesSamples() is false, and calls
+// EndPass(samples) after the wave's ParallelFor returned; PrintStats() and
+// SaveLearned() at the end. Integrators that only call EndPass() (pbrt's
+// wavefront one) have no learning phase.
 #ifndef PNT_PBRT_MEDIUM_HPP
 #define PNT_PBRT_MEDIUM_HPP
 
@@ -110,8 +119,9 @@ class ProgressiveIterator {
     recorder_ = state->LocalRecorder();
     length_scale_ = std::sqrt(double(d[0]) * d[0] + double(d[1]) * d[1] +
                               double(d[2]) * d[2]);
-    if (state->probe_probability() > 0.f)
+    if (state->probe_probability() > 0.f || state->discovery_points() > 0)
       probe_key_ = ProbeKey(o, d, pnt_grid_pass_count(state->grid().get()));
+    discovery_key_ = Mix(probe_key_ ^ 0x5851f42d4c957f2dull);
     pnt_ = SegmentIterator<Spectrum, N>(state->grid().get(), o, d, tMin, tMax,
                                         sigma_t);
   }
@@ -138,6 +148,19 @@ class ProgressiveIterator {
   float majorant() const { return majorant_; }   // of the last segment
   const StockIterator &stock() const { return stock_; }
   uint32_t segment_index() const { return segment_index_; }  // 1 = first
+
+  // Discovery-round probe points for the last segment: k > 0 if it is still
+  // at the initial majorant in a discovery wave; point i's position in
+  // [i/k, (i+1)/k) is DiscoveryPoint(i, k). Deterministic like below.
+  uint32_t DiscoveryPoints() const {
+    if (!progressive_ || majorant_ != state_->initial_majorant()) return 0;
+    return state_->discovery_points();
+  }
+  float DiscoveryPoint(uint32_t i, uint32_t k) const {
+    const uint64_t h = Mix(discovery_key_ ^ Mix(uint64_t(segment_index_) << 20 ^ i));
+    const float u = (float(i) + Unit(h)) / float(k);
+    return u < 1.f ? u : 0.99999994f;
+  }
 
   // The probe decision for the last segment (see the top of this file):
   // true and *u = the point's position in [0, 1) along the segment if it is
@@ -185,6 +208,7 @@ class ProgressiveIterator {
   ProgressiveMajorants *state_ = nullptr;
   double length_scale_ = 1.0;  // |direction|
   uint64_t probe_key_ = 0;
+  uint64_t discovery_key_ = 0;
   uint32_t segment_index_ = 0;
   uint32_t cell_ = 0;
   float majorant_ = 0.f;
@@ -214,11 +238,27 @@ void Probe(const Iterator &, const Segment &, SamplePoint &&) {}
 // ...and, for a progressive medium, maybe one density evaluation at a point
 // of `segment` (tMin, tMax, sigma_maj: the segment Next() just returned):
 // sample_point(t) returns pbrt's MediumProperties at ray(t). Recorded only.
+// In a discovery wave: the segment's stratified discovery points instead.
+template <typename StockIterator, int N, typename Segment, typename SamplePoint>
+void ProbeAt(const ProgressiveIterator<StockIterator, N> &it,
+             const Segment &segment, SamplePoint &sample_point, float u);
+
 template <typename StockIterator, int N, typename Segment, typename SamplePoint>
 void Probe(const ProgressiveIterator<StockIterator, N> &it,
            const Segment &segment, SamplePoint &&sample_point) {
+  if (const uint32_t k = it.DiscoveryPoints()) {
+    for (uint32_t i = 0; i < k; ++i)
+      ProbeAt(it, segment, sample_point, it.DiscoveryPoint(i, k));
+    return;
+  }
   float u;
-  if (!it.ProbeDecision(&u)) return;
+  if (it.ProbeDecision(&u)) ProbeAt(it, segment, sample_point, u);
+}
+
+// One recorded-only evaluation at position u in [0, 1) of `segment`.
+template <typename StockIterator, int N, typename Segment, typename SamplePoint>
+void ProbeAt(const ProgressiveIterator<StockIterator, N> &it,
+             const Segment &segment, SamplePoint &sample_point, float u) {
   float t = float(segment.tMin) + u * (float(segment.tMax) - float(segment.tMin));
   if (!(t < float(segment.tMax))) t = float(segment.tMin);  // rounding, infinite
   if (!std::isfinite(t)) return;
@@ -229,7 +269,7 @@ void Probe(const ProgressiveIterator<StockIterator, N> &it,
   const float density = ClampScattering<N>(nullptr, it.cell(), it.majorant(),
                                            segment.sigma_maj, sigma_a, sigma_s);
   pnt_recorder_record(it.recorder(), it.cell(), density);
-  it.state()->CountProbe();
+  it.state()->CountProbe(density > it.majorant());
 }
 
 // For pbrt's type-erased Medium::SampleRay (a TaggedPointer over the stock
@@ -253,9 +293,17 @@ const StockIterator<Iterator> &Stock(const Iterator &it) {
 }
 
 // ---- Hooks for pbrt's integrators and cleanup -------------------------------
-// Pass boundary (between sample waves, after the ParallelFor returned).
+// Before each sample wave of an spp-sample render: 0 for an image wave, else
+// the sample-index offset of a learning wave (learning.hpp).
+inline int BeginWave(int spp) { return Registry::Global().BeginWave(spp); }
+
+// Per sample: false during a learning wave (drop the film's AddSample).
+inline bool FilmTakesSamples() { return Registry::Global().FilmTakesSamples(); }
+
+// Pass boundary (between sample waves, after the ParallelFor returned);
+// `samples` per pixel of the wave just rendered (0: unknown, no learning).
 // A failure (out of memory) loses nothing: the next boundary retries.
-inline void EndPass() { (void)Registry::Global().EndPassAll(); }
+inline void EndPass(int samples = 0) { (void)Registry::Global().EndPassAll(samples); }
 
 // Prints the per-pass statistics of every progressive medium (with --stats).
 inline void PrintStats(std::FILE *out) {

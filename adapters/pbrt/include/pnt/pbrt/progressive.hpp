@@ -6,7 +6,9 @@
 //   Registry              owns every ProgressiveMajorants of a render;
 //                         EndPassAll() is the renderer's pass boundary
 //   Settings              the per-medium parameters (progressive,
-//                         initialmajorant, majorantres, deltas, files)
+//                         initialmajorant, majorantres, deltas, files,
+//                         majorantlearning)
+//   (learning.hpp)        LearningPhase: discovery rounds and warm-up waves
 #ifndef PNT_PBRT_PROGRESSIVE_HPP
 #define PNT_PBRT_PROGRESSIVE_HPP
 
@@ -14,6 +16,8 @@
 #include <pnt/cpp/thread_recorders.hpp>
 
 #include <pnt/pnt.h>
+
+#include "learning.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -41,6 +45,8 @@ struct Settings {
   float probe_rate = 0.f;         // "float majorantproberate": discovery
                                   // probes (0: off), see medium.hpp
   float probe_decay = 1.f;        // "float majorantprobedecay"
+  bool learning = true;           // "bool majorantlearning": discovery and
+                                  // warm-up before the image (learning.hpp)
 };
 
 // Reads Settings from a pbrt-v4 ParameterDictionary (or anything with its
@@ -63,6 +69,7 @@ std::string ReadSettings(const Params &params, int default_resolution,
       static_cast<float>(params.GetOneFloat("majorantproberate", 0.f));
   s.probe_decay =
       static_cast<float>(params.GetOneFloat("majorantprobedecay", 1.f));
+  s.learning = params.GetOneBool("majorantlearning", true);
   if (!(s.probe_rate >= 0.f) || !std::isfinite(s.probe_rate))
     return "\"majorantproberate\" must be finite and >= 0";
   if (!(s.probe_decay >= 0.f) || !std::isfinite(s.probe_decay))
@@ -87,6 +94,8 @@ struct PassRecord {
   pnt_pass_stats stats;
   pnt_grid_summary after;
   uint64_t probes;  // discovery-probe density evaluations (not in stats)
+  uint64_t probe_excess;  // of them, above their cell's majorant
+  WaveKind kind;    // what the pass was for (learning.hpp)
 };
 
 // The state of one progressive medium.
@@ -134,16 +143,27 @@ class ProgressiveMajorants {
   float initial_majorant() const { return initial_majorant_; }
 
   // Counts one discovery probe (a density evaluation outside the estimate).
-  void CountProbe() { probes_.fetch_add(1, std::memory_order_relaxed); }
+  void CountProbe(bool exceeded = false) {
+    probes_.fetch_add(1, std::memory_order_relaxed);
+    if (exceeded) probe_excess_.fetch_add(1, std::memory_order_relaxed);
+  }
+  // Stratified probe points per segment still at the initial majorant in
+  // the current wave (a discovery round; 0 otherwise). Read by workers,
+  // set only at pass boundaries (Registry::BeginWave).
+  uint32_t discovery_points() const { return discovery_points_; }
+  void SetDiscoveryPoints(uint32_t points) { discovery_points_ = points; }
   // Probes of the current pass so far.
   uint64_t probes() const { return probes_.load(std::memory_order_relaxed); }
 
   // Pass boundary for this medium (ThreadRecorders' contract).
-  pnt_status EndPass(PassRecord *record = nullptr) {
+  pnt_status EndPass(PassRecord *record = nullptr,
+                     WaveKind kind = WaveKind::kNone) {
     PassRecord r{};
+    r.kind = kind;
     pnt_status status = recorders_->EndPass(grid_.get(), &r.stats);
     if (status != PNT_OK) return status;
     r.probes = probes_.exchange(0, std::memory_order_relaxed);
+    r.probe_excess = probe_excess_.exchange(0, std::memory_order_relaxed);
     UpdateProbeProbability();
     r.after = grid_.summary();
     history_.push_back(r);
@@ -178,6 +198,8 @@ class ProgressiveMajorants {
   float initial_majorant_ = 0.f;
   float probe_probability_ = 0.f;
   std::atomic<uint64_t> probes_{0};
+  std::atomic<uint64_t> probe_excess_{0};
+  uint32_t discovery_points_ = 0;
 };
 
 // Owns every progressive medium of a render. Thread-safe registration (pbrt
@@ -206,15 +228,47 @@ class Registry {
     return media_[i].get();
   }
 
-  // The pass boundary: ends the pass of every registered medium. Returns the
-  // first failure (the others still end; a failed one can be retried).
-  pnt_status EndPassAll() {
+  // The start of a wave of `spp`-sample render (learning.hpp): starts the
+  // learning phase on the first call, decides the wave's kind, sets the
+  // media's discovery points. Returns the sample-index offset (0: an image
+  // wave; > 0: a learning wave, whose film contributions are dropped).
+  int BeginWave(int spp) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!learning_.started()) {
+      bool on = !media_.empty();
+      double cells = 0.0;
+      for (auto &m : media_) {
+        on = on && m->settings().learning;
+        cells += double(m->grid().cell_count());
+      }
+      learning_.Start(on, spp, cells);
+    }
+    const int offset = learning_.Begin();
+    for (auto &m : media_) m->SetDiscoveryPoints(learning_.DiscoveryPoints());
+    film_takes_samples_ = learning_.kind() == WaveKind::kImage;
+    return offset;
+  }
+
+  // False during a learning wave: the integrator drops the film sample.
+  bool FilmTakesSamples() const { return film_takes_samples_; }
+  const LearningPhase &learning() const { return learning_; }
+
+  // The pass boundary: ends the pass of every registered medium and, after
+  // BeginWave, the wave (`samples` per pixel) in the learning phase. Returns
+  // the first failure (the others still end; a failed one can be retried).
+  pnt_status EndPassAll(int samples = 0) {
     std::lock_guard<std::mutex> lock(mutex_);
     pnt_status first = PNT_OK;
+    pnt_pass_stats total{};
     for (auto &m : media_) {
-      pnt_status s = m->EndPass();
+      PassRecord r;
+      pnt_status s = m->EndPass(&r, learning_.kind());
       if (s != PNT_OK && first == PNT_OK) first = s;
+      if (s == PNT_OK) AddPassStats(&total, r.stats, r.probes, r.probe_excess);
+      m->SetDiscoveryPoints(0);
     }
+    if (learning_.started()) learning_.End(total, samples);
+    film_takes_samples_ = true;
     return first;
   }
 
@@ -235,9 +289,9 @@ class Registry {
                     double(d.delta_absolute), double(d.delta_relative));
       out += line;
       out += "  pass   evaluations        clamps  exceeded    raised"
-             "  max_excess  mean_majorant  majorant_integral  init_path\n";
+             "  max_excess  mean_majorant  majorant_integral  init_path  wave\n";
       uint64_t evaluations = 0, clamps = 0, invalid = 0, dropped = 0,
-               probes = 0;
+               probes = 0, learning_evaluations = 0, learning_waves = 0;
       const auto &h = m.history();
       for (size_t p = 0; p < h.size(); ++p) {
         const pnt_pass_stats &s = h[p].stats;
@@ -246,15 +300,19 @@ class Registry {
         invalid += s.invalid;
         dropped += s.dropped;
         probes += h[p].probes;
+        if (h[p].kind == WaveKind::kDiscovery || h[p].kind == WaveKind::kWarmup) {
+          learning_evaluations += s.evaluations + h[p].probes;
+          ++learning_waves;
+        }
         bool shown = p < 16 || (p & (p + 1)) == 0 || p + 1 == h.size();
         if (!shown) continue;
         std::snprintf(line, sizeof line,
                       "  %4" PRIu64 " %13" PRIu64 " %13" PRIu64
-                      " %9u %9u %11.4g %14.6g %18.6g %9.2f%%\n",
+                      " %9u %9u %11.4g %14.6g %18.6g %9.2f%%     %c\n",
                       s.pass_index, s.evaluations, s.clamps, s.cells_exceeded,
                       s.cells_raised, double(s.max_excess),
                       h[p].after.mean_majorant, h[p].after.majorant_integral,
-                      100.0 * s.initial_path_fraction);
+                      100.0 * s.initial_path_fraction, char(h[p].kind));
         out += line;
       }
       std::snprintf(line, sizeof line,
@@ -262,12 +320,20 @@ class Registry {
                     " clamps, %" PRIu64 " invalid, %" PRIu64 " dropped\n",
                     h.size(), evaluations, clamps, invalid, dropped);
       out += line;
-      if (m.settings().probe_rate > 0.f) {
+      if (m.settings().probe_rate > 0.f || probes > 0) {
         std::snprintf(line, sizeof line,
                       "  probes: rate %g, decay %g: %" PRIu64
                       " density evaluations (not in the table above)\n",
                       double(m.settings().probe_rate),
                       double(m.settings().probe_decay), probes);
+        out += line;
+      }
+      if (learning_waves > 0) {
+        std::snprintf(line, sizeof line,
+                      "  learning: %" PRIu64 " waves (D discovery, W warm-up;"
+                      " dropped from the image), %" PRIu64
+                      " density evaluations incl. probes\n",
+                      learning_waves, learning_evaluations);
         out += line;
       }
       out += "  init_path: share of the majorant path handed to the integrator"
@@ -306,6 +372,8 @@ class Registry {
  private:
   mutable std::mutex mutex_;
   std::vector<std::unique_ptr<ProgressiveMajorants>> media_;
+  LearningPhase learning_;
+  bool film_takes_samples_ = true;
 };
 
 }  // namespace pnt
