@@ -11,8 +11,9 @@ target_compile_options(pnt_pbrt_tests PRIVATE ${PNT_WARNINGS})
 gtest_discover_tests(pnt_pbrt_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES ENVIRONMENT "PNT_TEST_TMPDIR=${CMAKE_CURRENT_BINARY_DIR}")
 
-# Several threads share one pool of recorders: also run under TSan.
-add_executable(pnt_pbrt_threaded_tests test_threaded.cpp)
+# Several threads share one pool of recorders, and the learning phase's
+# wave loop runs over threads: also run under TSan.
+add_executable(pnt_pbrt_threaded_tests test_threaded.cpp test_learning.cpp)
 target_link_libraries(pnt_pbrt_threaded_tests PRIVATE pnt::pbrt GTest::gtest_main)
 target_compile_options(pnt_pbrt_threaded_tests PRIVATE ${PNT_WARNINGS})
 gtest_discover_tests(pnt_pbrt_threaded_tests DISCOVERY_MODE PRE_TEST
