@@ -145,6 +145,19 @@ def pnt_totals(log):
     return passes, ev, cl
 
 
+def eval_per_sample(args, tag, first_seed):
+    """Mean over the seeds' --stats logs of (estimator + probe) density
+    evaluations per image sample (64x64 pixels x --spp)."""
+    per = []
+    for k in range(args.seeds):
+        log = open(os.path.join(args.out, "%s-s%d-n%d.log" % (
+            tag, first_seed + k, args.spp))).read()
+        ev = pnt_totals(log)[1]
+        ev += sum(int(m) for m in re.findall(r"probes: rate \S+, decay \S+: (\d+) density", log))
+        per.append(ev / (64.0 * 64 * args.spp))
+    return "%.3f" % np.mean(per) if per else "-"
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--stock", required=True)
@@ -216,15 +229,18 @@ def main():
         print("converge: patched progressive (from 0.01) vs stock, %d spp x %d seeds"
               % (args.spp, args.seeds))
         for sc in scenes:
-            st, ts = r.seeds(S, sc + ".pbrt", args.spp, "cv-stock-" + sc, 1000)
+            base = "nanovdb" if sc == "nanovdb64" else sc  # 64^3 learned cells
+            st, ts = r.seeds(S, base + ".pbrt", args.spp, "cv-stock-" + base, 1000)
             pr, tp = r.seeds(P, sc + "-progressive.pbrt", args.spp, "cv-pnt-" + sc,
-                             2000)
+                             2000, ("--stats",))
             compare(pr, st, "%s: progressive vs stock" % sc)
+            print("  %-12s evaluations/sample incl. learning waves and probes: %s" % (
+                sc, eval_per_sample(args, "cv-pnt-" + sc, 2000)))
             print("  %-12s seconds per render: stock %.2f, progressive %.2f" %
                   (sc, ts, tp))
             if "mse" in args.checks:
                 ref_spp = args.ref_spp
-                ref, _, _, _ = r.render(S, sc + ".pbrt", ref_spp, 9999, "ref-" + sc)
+                ref, _, _, _ = r.render(S, base + ".pbrt", ref_spp, 9999, "ref-" + base)
                 # equal time: scale the patched spp by the measured time ratio
                 spp_p = max(1, int(round(args.spp * ts / tp)))
                 eq = pr if spp_p == args.spp else r.seeds(

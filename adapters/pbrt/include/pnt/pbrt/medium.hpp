@@ -42,8 +42,10 @@
 #include "progressive.hpp"
 #include "segment_iterator.hpp"
 
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -219,6 +221,21 @@ class ProgressiveIterator {
 template <typename Iterator, typename Spectrum>
 void ClampAndRecord(const Iterator &, Spectrum &, Spectrum &, const Spectrum &) {}
 
+// Stock density evaluations of the media that can be progressive, counted
+// only when the environment variable PNT_PBRT_COUNT_STOCK is set (read once;
+// otherwise one predictable branch): how stock's cost per sample is measured
+// (printed by PrintStats). Never changes an image.
+struct StockCounter {
+  static bool enabled() {
+    static const bool on = std::getenv("PNT_PBRT_COUNT_STOCK") != nullptr;
+    return on;
+  }
+  static std::atomic<uint64_t> &count() {
+    static std::atomic<uint64_t> n{0};
+    return n;
+  }
+};
+
 // ...and, for a progressive medium, clamps the point's coefficients to the
 // segment's majorant (albedo kept) and records the excess.
 template <typename StockIterator, int N, typename Spectrum>
@@ -228,6 +245,8 @@ void ClampAndRecord(const ProgressiveIterator<StockIterator, N> &it,
   if (it.progressive())
     ClampScattering<N>(it.recorder(), it.cell(), it.majorant(), sigma_maj,
                        sigma_a, sigma_s);
+  else if (StockCounter::enabled())
+    StockCounter::count().fetch_add(1, std::memory_order_relaxed);
 }
 
 // The discovery probe of SampleT_maj, once per segment it visits: a no-op for
@@ -307,6 +326,9 @@ inline void EndPass(int samples = 0) { (void)Registry::Global().EndPassAll(sampl
 
 // Prints the per-pass statistics of every progressive medium (with --stats).
 inline void PrintStats(std::FILE *out) {
+  if (StockCounter::enabled())
+    std::fprintf(out, "pnt stock density evaluations: %llu\n",
+                 static_cast<unsigned long long>(StockCounter::count().load()));
   if (Registry::Global().size() == 0) return;
   std::fputs(Registry::Global().Report().c_str(), out);
 }
