@@ -56,6 +56,6 @@ else()
   target_sources(pnt_render_core PRIVATE src/png_stub.cpp)
 endif()
 
-add_executable(pnt-render src/main.cpp)
+add_executable(pnt-render src/main.cpp src/options.cpp)
 target_link_libraries(pnt-render PRIVATE pnt_render_core)
 target_compile_options(pnt-render PRIVATE ${PNT_WARNINGS})

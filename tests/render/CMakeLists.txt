@@ -13,6 +13,15 @@ target_compile_definitions(pnt_render_tests PRIVATE
 gtest_discover_tests(pnt_render_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES ENVIRONMENT "PNT_TEST_TMPDIR=${CMAKE_CURRENT_BINARY_DIR}")
 
+# Bad input of every kind (issue 12): parser, renderer set-up and the CLI.
+add_executable(pnt_render_bad_input_tests test_bad_input.cpp)
+target_link_libraries(pnt_render_bad_input_tests PRIVATE pnt_render_core GTest::gtest_main)
+target_compile_definitions(pnt_render_bad_input_tests PRIVATE
+  PNT_RENDER_BIN="$<TARGET_FILE:pnt-render>")
+add_dependencies(pnt_render_bad_input_tests pnt-render)
+gtest_discover_tests(pnt_render_bad_input_tests DISCOVERY_MODE PRE_TEST
+  PROPERTIES ENVIRONMENT "PNT_TEST_TMPDIR=${CMAKE_CURRENT_BINARY_DIR}")
+
 add_executable(pnt_render_convergence_tests test_render_convergence.cpp)
 target_link_libraries(pnt_render_convergence_tests PRIVATE pnt_render_core GTest::gtest_main)
 gtest_discover_tests(pnt_render_convergence_tests DISCOVERY_MODE PRE_TEST

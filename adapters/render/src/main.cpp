@@ -2,6 +2,7 @@
 // conditions, the progress bar, checkpoints/resume and the output files.
 // `pnt-render --help` lists everything; docs/render.md has examples.
 #include "image_io.h"
+#include "options.h"
 #include "progress.h"
 #include "render.h"
 #include "scene.h"
@@ -17,6 +18,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -27,74 +29,6 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop = true; }
-
-const char *kUsage =
-    "usage: pnt-render [SCENE.pbrt] [options]\n"
-    "Renders one heterogeneous medium with progressive null tracking (pnt).\n"
-    "Without a scene file (or with --default) it renders the built-in scene.\n"
-    "\n"
-    "scene (override or replace what the file says):\n"
-    "  --default               the built-in scene (procedural cloud, sky, sun)\n"
-    "  --volume FILE           a .vdb/.nvdb fog volume in a box, auto-framed camera\n"
-    "  --grid-name NAME        float grid of --volume (default: density, else first)\n"
-    "  --density-scale S       extinction per unit density of --volume (default 20)\n"
-    "  --albedo A  --g G       single-scattering albedo and HG asymmetry of --volume\n"
-    "  --width W --height H    image size\n"
-    "  --max-depth N           scattering events per path\n"
-    "majorants:\n"
-    "  --mode M                progressive (default) | oracle | constant:X | fixed\n"
-    "  --initial X             progressive/fixed starting majorant (0.01)\n"
-    "  --delta X               progressive raise delta, absolute (0.2)\n"
-    "  --delta-rel X           progressive raise delta, relative (0)\n"
-    "  --grid-res N            majorant grid cells per axis (16)\n"
-    "  --load-grid FILE        warm start from a saved grid (.pntgrid)\n"
-    "  --no-save-grid          do not save the learned grid beside the image\n"
-    "trackers:\n"
-    "  --free-flight F         delta (default) | weighted-delta\n"
-    "  --nee E                 ratio (default) | adaptive-ratio | track-length | residual-ratio\n"
-    "  --no-walk-on            stop ratio tracking once its weight is 0\n"
-    "  --probe-rate C          progressive: discovery probes at rate C (0.1; 0 = off,\n"
-    "                          the paper's method); recorded-only evaluations: each\n"
-    "                          pass's estimate is unchanged, later grids learn faster\n"
-    "  --probe-decay A         probe probability min(1, C/(1+pass)^A) (1)\n"
-    "  --skip-first-pass       leave pass 1 out of the average\n"
-    "passes and budgets (the first reached stops; default: the scene's pixelsamples):\n"
-    "  --spp N                 samples per pixel per pass (1)\n"
-    "  --passes N              number of passes\n"
-    "  --time SECONDS          time budget\n"
-    "  --evals N               density-evaluation budget (the paper's equal-cost unit)\n"
-    "  --threads N             worker threads (default: all cores)\n"
-    "  --seed N                random seed (1)\n"
-    "output:\n"
-    "  -o, --output FILE.exr   image (PNG preview beside it); default out/<film name>\n"
-    "  --aov                   add EXR channels aov.evaluations, aov.clamp_rate_last,\n"
-    "                          aov.clamp_rate_all\n"
-    "  --intermediate          also write images after 1, 2, 4, 8, ... passes\n"
-    "  --exposure E            PNG exposure in stops (0)\n"
-    "  --stats FILE            write a JSON summary (times, evaluations, errors)\n"
-    "  --reference FILE.exr    report the RMSE of the image against a reference\n"
-    "  --checkpoint-every K    checkpoint every K passes (also on SIGINT/SIGTERM)\n"
-    "  --checkpoint FILE       checkpoint path (default: beside the image, .ckpt)\n"
-    "  --resume                continue from the checkpoint (bit-exact)\n"
-    "  --quiet                 no progress bar\n"
-    "  --strict                scene warnings (skipped input) are errors\n"
-    "  --no-jitter             sample pixel centres\n";
-
-bool parse_float(const char *s, float *v) {
-  char *e = nullptr;
-  double d = std::strtod(s, &e);
-  if (!e || *e || !(std::fabs(d) <= 3.0e38)) return false;  // fits a float
-  *v = float(d);
-  return true;
-}
-bool parse_u64(const char *s, uint64_t *v) {
-  char *e = nullptr;
-  if (!*s || *s == '-') return false;
-  unsigned long long d = std::strtoull(s, &e, 10);
-  if (!e || *e) return false;
-  *v = d;
-  return true;
-}
 
 std::string strip_ext(const std::string &p) {
   size_t slash = p.rfind('/'), dot = p.rfind('.');
@@ -157,266 +91,266 @@ double rmse(const std::vector<float> &a, const std::vector<float> &b) {
   return a.empty() ? 0 : std::sqrt(s / double(a.size()));
 }
 
-}  // namespace
 
-int main(int argc, char **argv) {
-  std::string scene_file, output, stats_file, reference, checkpoint, load_grid;
-  std::string volume, grid_name = "density";
-  float density_scale = 20.0f, albedo = 0.95f, g = 0.4f, exposure = 0.0f;
-  int width = 0, height = 0, max_depth = -1;
-  uint64_t passes = 0, evals_budget = 0, checkpoint_every = 0;
-  double time_budget = 0;
-  bool use_default = false, aov = false, intermediate = false, resume = false, quiet = false,
-       strict = false, save_grid = true;
-  RenderSettings rs;
+// The scene the options ask for: --volume, a scene file, or the built-in one.
+bool load_scene(const CliOptions &o, Scene *scene, std::string *err) {
+  if (!o.volume.empty())
+    return volume_scene(o.volume, o.grid_name, o.density_scale, o.albedo, o.g, scene, err);
+  if (!o.scene_file.empty() && !o.use_default) return parse_scene_file(o.scene_file, scene, err);
+  *scene = default_scene();
+  return true;
+}
 
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    auto need = [&](const char *what) -> const char * {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "pnt-render: %s needs a value\n", what);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    auto bad = [&](const std::string &v) {
-      std::fprintf(stderr, "pnt-render: bad value '%s' for %s\n", v.c_str(), a.c_str());
-      std::exit(2);
-    };
-    uint64_t u = 0;
-    float f = 0;
-    if (a == "-h" || a == "--help") { std::fputs(kUsage, stdout); return 0; }
-    else if (a == "--default") use_default = true;
-    else if (a == "--volume") volume = need("--volume");
-    else if (a == "--grid-name") grid_name = need("--grid-name");
-    else if (a == "--density-scale") { const char *v = need(a.c_str()); if (!parse_float(v, &density_scale) || density_scale < 0) bad(v); }
-    else if (a == "--albedo") { const char *v = need(a.c_str()); if (!parse_float(v, &albedo) || albedo < 0 || albedo > 1) bad(v); }
-    else if (a == "--g") { const char *v = need(a.c_str()); if (!parse_float(v, &g) || !(g > -1 && g < 1)) bad(v); }
-    else if (a == "--width") { const char *v = need(a.c_str()); if (!parse_u64(v, &u) || u < 1 || u > 16384) bad(v); width = int(u); }
-    else if (a == "--height") { const char *v = need(a.c_str()); if (!parse_u64(v, &u) || u < 1 || u > 16384) bad(v); height = int(u); }
-    else if (a == "--max-depth") { const char *v = need(a.c_str()); if (!parse_u64(v, &u) || u > 100000) bad(v); max_depth = int(u); }
-    else if (a == "--mode") {
-      std::string v = need("--mode");
-      if (v == "progressive") rs.mode = MajorantMode::Progressive;
-      else if (v == "oracle") rs.mode = MajorantMode::Oracle;
-      else if (v == "fixed") rs.mode = MajorantMode::Fixed;
-      else if (v.rfind("constant:", 0) == 0 && parse_float(v.c_str() + 9, &rs.constant) && rs.constant > 0)
-        rs.mode = MajorantMode::Constant;
-      else bad(v);
-    }
-    else if (a == "--initial") { const char *v = need(a.c_str()); if (!parse_float(v, &rs.initial) || !(rs.initial > 0)) bad(v); }
-    else if (a == "--delta") { const char *v = need(a.c_str()); if (!parse_float(v, &rs.delta) || rs.delta < 0) bad(v); }
-    else if (a == "--delta-rel") { const char *v = need(a.c_str()); if (!parse_float(v, &rs.delta_relative) || rs.delta_relative < 0) bad(v); }
-    else if (a == "--grid-res") { const char *v = need(a.c_str()); if (!parse_u64(v, &u) || u < 1 || u > 1024) bad(v); rs.grid_res = uint32_t(u); }
-    else if (a == "--load-grid") load_grid = need(a.c_str());
-    else if (a == "--no-save-grid") save_grid = false;
-    else if (a == "--free-flight") {
-      std::string v = need(a.c_str());
-      if (v == "delta") rs.free_flight = PNT_FREE_FLIGHT_DELTA;
-      else if (v == "weighted-delta") rs.free_flight = PNT_FREE_FLIGHT_WEIGHTED_DELTA;
-      else bad(v);
-    }
-    else if (a == "--nee") {
-      std::string v = need(a.c_str());
-      if (v == "ratio") rs.nee = PNT_ESTIMATOR_RATIO;
-      else if (v == "adaptive-ratio") rs.nee = PNT_ESTIMATOR_ADAPTIVE_RATIO;
-      else if (v == "track-length") rs.nee = PNT_ESTIMATOR_TRACK_LENGTH;
-      else if (v == "residual-ratio") rs.nee = PNT_ESTIMATOR_RESIDUAL_RATIO;
-      else bad(v);
-    }
-    else if (a == "--no-walk-on") rs.walk_on = false;
-    else if (a == "--probe-rate") { const char *v = need(a.c_str()); if (!parse_float(v, &rs.probe_rate) || !(rs.probe_rate >= 0) || !std::isfinite(rs.probe_rate)) bad(v); }
-    else if (a == "--probe-decay") { const char *v = need(a.c_str()); if (!parse_float(v, &rs.probe_decay) || !(rs.probe_decay >= 0) || !std::isfinite(rs.probe_decay)) bad(v); }
-    else if (a == "--skip-first-pass") rs.skip_first_pass = true;
-    else if (a == "--spp") { const char *v = need(a.c_str()); if (!parse_u64(v, &u) || u < 1 || u > 65536) bad(v); rs.spp = int(u); }
-    else if (a == "--passes") { const char *v = need(a.c_str()); if (!parse_u64(v, &passes) || passes < 1) bad(v); }
-    else if (a == "--time") { const char *v = need(a.c_str()); if (!parse_float(v, &f) || !(f > 0)) bad(v); time_budget = f; }
-    else if (a == "--evals") { const char *v = need(a.c_str()); if (!parse_u64(v, &evals_budget) || evals_budget < 1) bad(v); }
-    else if (a == "--threads") { const char *v = need(a.c_str()); if (!parse_u64(v, &u) || u < 1 || u > 1024) bad(v); rs.threads = int(u); }
-    else if (a == "--seed") { const char *v = need(a.c_str()); if (!parse_u64(v, &rs.seed)) bad(v); }
-    else if (a == "-o" || a == "--output") output = need(a.c_str());
-    else if (a == "--aov") aov = true;
-    else if (a == "--intermediate") intermediate = true;
-    else if (a == "--exposure") { const char *v = need(a.c_str()); if (!parse_float(v, &exposure)) bad(v); }
-    else if (a == "--stats") stats_file = need(a.c_str());
-    else if (a == "--reference") reference = need(a.c_str());
-    else if (a == "--checkpoint-every") { const char *v = need(a.c_str()); if (!parse_u64(v, &checkpoint_every) || checkpoint_every < 1) bad(v); }
-    else if (a == "--checkpoint") checkpoint = need(a.c_str());
-    else if (a == "--resume") resume = true;
-    else if (a == "--quiet") quiet = true;
-    else if (a == "--strict") strict = true;
-    else if (a == "--no-jitter") rs.jitter = false;
-    else if (!a.empty() && a[0] == '-') { std::fprintf(stderr, "pnt-render: unknown option '%s' (see --help)\n", a.c_str()); return 2; }
-    else if (scene_file.empty()) scene_file = a;
-    else { std::fprintf(stderr, "pnt-render: more than one scene file\n"); return 2; }
+// Writes the image (and AOVs) as <b>.exr and <b>.png; false if one failed.
+bool write_images(const Renderer &r, const CliOptions &o, const std::string &b) {
+  std::vector<float> img, ev, cl, ca;
+  r.image(&img);
+  std::vector<Channel> ch;
+  if (o.aov) {
+    r.aov_evaluations(&ev);
+    r.aov_clamp_rate_last(&cl);
+    r.aov_clamp_rate_all(&ca);
+    ch = {{"aov.evaluations", &ev}, {"aov.clamp_rate_last", &cl}, {"aov.clamp_rate_all", &ca}};
   }
+  std::string e;
+  bool ok = true;
+  if (have_exr() && !write_exr(b + ".exr", r.width(), r.height(), img, ch, &e)) {
+    std::fprintf(stderr, "pnt-render: %s\n", e.c_str());
+    ok = false;
+  }
+  if (have_png() && !write_png(b + ".png", r.width(), r.height(), img, o.exposure, &e)) {
+    std::fprintf(stderr, "pnt-render: %s\n", e.c_str());
+    ok = false;
+  }
+  return ok;
+}
 
-  // ---- the scene ----
-  Scene scene;
+// Saves a checkpoint; a failure is reported and remembered in *failed (the
+// run then exits 1: a checkpoint the user asked for is missing).
+void checkpoint(Renderer &r, const std::string &path, bool *failed) {
   std::string err;
-  if (!volume.empty()) {
-    if (!volume_scene(volume, grid_name, density_scale, albedo, g, &scene, &err)) {
-      std::fprintf(stderr, "pnt-render: %s\n", err.c_str());
-      return 1;
+  if (r.save_checkpoint(path, &err)) return;
+  std::fprintf(stderr, "pnt-render: checkpoint: %s\n", err.c_str());
+  *failed = true;
+}
+
+// The outlier guard rail (see RenderSettings::max_majorant): a warning when
+// a cell's majorant reaches the cap, and when one pass multiplies the
+// largest majorant by more than kOutlierFactor (from the second pass on).
+class OutlierWatch {
+ public:
+  static constexpr float kOutlierFactor = 1000.0f;
+  explicit OutlierWatch(const RenderSettings &rs) : rs_(rs) {}
+  void after_pass(const pnt_grid *grid, uint64_t pass) {
+    if (rs_.mode != MajorantMode::Progressive) return;
+    pnt_grid_summary gs;
+    pnt_grid_summarize(grid, &gs);
+    if (!capped_ && gs.max_majorant >= rs_.max_majorant) {
+      capped_ = true;
+      std::fprintf(stderr,
+                   "pnt-render: warning: pass %" PRIu64 ": a cell's majorant reached the cap "
+                   "--max-majorant %g: a density at or above it was seen (an outlier?); "
+                   "densities above the cap are clamped there (biased)\n",
+                   pass, double(rs_.max_majorant));
+    } else if (pass > 1 && last_max_ > 0 && gs.max_majorant > kOutlierFactor * last_max_) {
+      std::fprintf(stderr,
+                   "pnt-render: warning: pass %" PRIu64 " raised the largest majorant %g -> %g "
+                   "(x%.0f): an outlier density? (--max-majorant caps it)\n",
+                   pass, double(last_max_), double(gs.max_majorant),
+                   double(gs.max_majorant / last_max_));
     }
-  } else if (!scene_file.empty() && !use_default) {
-    if (!parse_scene_file(scene_file, &scene, &err)) {
-      std::fprintf(stderr, "pnt-render: %s\n", err.c_str());
-      return 1;
-    }
-  } else {
-    scene = default_scene();
+    last_max_ = gs.max_majorant;
   }
-  for (const std::string &w : scene.warnings) std::fprintf(stderr, "pnt-render: warning: %s\n", w.c_str());
-  if (strict && !scene.warnings.empty()) {
-    std::fprintf(stderr, "pnt-render: --strict: %zu warning(s) are errors\n", scene.warnings.size());
-    return 1;
-  }
-  if (width) scene.width = width;
-  if (height) scene.height = height;
-  rs.max_depth = max_depth;
-  rs.warm_start = load_grid;
-  if (!passes && !time_budget && !evals_budget) passes = uint64_t(scene.pixel_samples);
 
-  if (output.empty())
-    output = "out/" + (scene.film_filename.empty() ? std::string("render.exr") : scene.film_filename);
-  const std::string base = strip_ext(output);
-  if (checkpoint.empty()) checkpoint = base + ".ckpt";
-  make_parent_dirs(output);
+ private:
+  const RenderSettings &rs_;
+  bool capped_ = false;
+  float last_max_ = 0;
+};
 
-  Renderer r;
-  if (!r.setup(scene, rs, &err)) {
-    std::fprintf(stderr, "pnt-render: %s\n", err.c_str());
-    return 1;
-  }
-  for (const std::string &w : r.warnings()) std::fprintf(stderr, "pnt-render: warning: %s\n", w.c_str());
-  if (resume) {
-    if (!r.load_checkpoint(checkpoint, &err)) {
-      std::fprintf(stderr, "pnt-render: --resume: %s\n", err.c_str());
-      return 1;
-    }
-    if (!quiet)
-      std::fprintf(stderr, "pnt-render: resumed %s at pass %" PRIu64 "\n", checkpoint.c_str(), r.passes());
-  }
-  if (!have_exr()) std::fprintf(stderr, "pnt-render: note: no OpenEXR in this build, EXR output skipped\n");
-  if (!have_png()) std::fprintf(stderr, "pnt-render: note: no libpng in this build, PNG output skipped\n");
-
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-
-  auto write_images = [&](const std::string &b) {
-    std::vector<float> img, ev, cl, ca;
-    r.image(&img);
-    std::vector<Channel> ch;
-    if (aov) {
-      r.aov_evaluations(&ev);
-      r.aov_clamp_rate_last(&cl);
-      r.aov_clamp_rate_all(&ca);
-      ch = {{"aov.evaluations", &ev}, {"aov.clamp_rate_last", &cl}, {"aov.clamp_rate_all", &ca}};
-    }
-    std::string e;
-    bool ok = true;
-    if (have_exr() && !write_exr(b + ".exr", r.width(), r.height(), img, ch, &e)) {
-      std::fprintf(stderr, "pnt-render: %s\n", e.c_str());
-      ok = false;
-    }
-    if (have_png() && !write_png(b + ".png", r.width(), r.height(), img, exposure, &e)) {
-      std::fprintf(stderr, "pnt-render: %s\n", e.c_str());
-      ok = false;
-    }
-    return ok;
-  };
-
-  Progress progress(!quiet, passes, time_budget, evals_budget);
-  progress.start(r.passes(), r.total_evaluations());
-  const auto t_start = std::chrono::steady_clock::now();
+struct LoopResult {
+  bool interrupted = false, failed = false, checkpoint_failed = false;
   double render_seconds = 0;
-  bool interrupted = false;
   PassReport last{};
+};
+
+// The pass loop: until the first budget is reached or a signal arrives.
+LoopResult run_passes(Renderer &r, const CliOptions &o, uint64_t passes,
+                      const std::string &base, const std::string &ckpt) {
+  LoopResult res;
+  Progress progress(!o.quiet, passes, o.time_budget, o.evals_budget);
+  progress.start(r.passes(), r.total_evaluations());
+  OutlierWatch watch(o.rs);
+  const auto t_start = std::chrono::steady_clock::now();
   while (true) {
     double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     if (passes && r.passes() >= passes) break;
-    if (time_budget > 0 && elapsed >= time_budget) break;
-    if (evals_budget && r.total_evaluations() >= evals_budget) break;
+    if (o.time_budget > 0 && elapsed >= o.time_budget) break;
+    if (o.evals_budget && r.total_evaluations() >= o.evals_budget) break;
     PassReport rep;
+    std::string err;
     if (!r.render_pass(&rep, &g_stop, &err)) {
-      if (err == "cancelled") { interrupted = true; break; }
+      if (err == "cancelled") { res.interrupted = true; break; }
       std::fprintf(stderr, "pnt-render: %s\n", err.c_str());
-      return 1;
+      res.failed = true;
+      break;
     }
-    last = rep;
-    render_seconds += rep.seconds;
+    res.last = rep;
+    res.render_seconds += rep.seconds;
     progress.update(r.passes(), r.total_evaluations(), rep);
+    watch.after_pass(r.grid(), r.passes());
     uint64_t n = r.passes();
-    if (intermediate && (n & (n - 1)) == 0) {
+    if (o.intermediate && (n & (n - 1)) == 0) {
       char suffix[32];
       std::snprintf(suffix, sizeof suffix, ".pass%05" PRIu64, n);
-      write_images(base + suffix);
+      write_images(r, o, base + suffix);
     }
-    if (checkpoint_every && n % checkpoint_every == 0 && !r.save_checkpoint(checkpoint, &err))
-      std::fprintf(stderr, "pnt-render: %s\n", err.c_str());
-    if (g_stop) { interrupted = true; break; }
+    if (o.checkpoint_every && n % o.checkpoint_every == 0) checkpoint(r, ckpt, &res.checkpoint_failed);
+    if (g_stop) { res.interrupted = true; break; }
   }
   progress.finish();
-  if (interrupted) {
-    if (!r.save_checkpoint(checkpoint, &err)) {
-      std::fprintf(stderr, "pnt-render: %s\n", err.c_str());
-      return 1;
-    }
-    write_images(base);
-    std::fprintf(stderr, "pnt-render: interrupted after %" PRIu64 " passes; checkpoint %s (continue with --resume)\n",
-                 r.passes(), checkpoint.c_str());
-    return 130;
+  return res;
+}
+
+double reference_rmse(const Renderer &r, const std::string &reference) {
+  if (reference.empty()) return -1;
+  int w = 0, h = 0;
+  std::vector<float> ref, img;
+  std::vector<std::vector<float>> none;
+  std::string err;
+  if (!read_exr(reference, &w, &h, &ref, {}, &none, &err) || w != r.width() || h != r.height()) {
+    std::fprintf(stderr, "pnt-render: --reference: %s\n", err.empty() ? "size mismatch" : err.c_str());
+    return -1;
   }
-  if (checkpoint_every && r.passes() % checkpoint_every != 0 && !r.save_checkpoint(checkpoint, &err))
-    std::fprintf(stderr, "pnt-render: %s\n", err.c_str());
-  if (r.passes() == 0) {
-    std::fprintf(stderr, "pnt-render: no pass rendered\n");
-    return 1;
-  }
-  bool ok = write_images(base);
-  std::string grid_path = base + ".pntgrid";
-  if (save_grid && pnt_grid_save(r.grid(), grid_path.c_str()) != PNT_OK) {
-    std::fprintf(stderr, "pnt-render: %s: %s\n", grid_path.c_str(), pnt_last_error_message());
-    ok = false;
-  }
-  double err_rmse = -1;
-  if (!reference.empty()) {
-    int w = 0, h = 0;
-    std::vector<float> ref, img;
-    std::vector<std::vector<float>> none;
-    if (!read_exr(reference, &w, &h, &ref, {}, &none, &err) || w != r.width() || h != r.height()) {
-      std::fprintf(stderr, "pnt-render: --reference: %s\n", err.empty() ? "size mismatch" : err.c_str());
-    } else {
-      r.image(&img);
-      err_rmse = rmse(img, ref);
-    }
-  }
+  r.image(&img);
+  return rmse(img, ref);
+}
+
+void print_summary(Renderer &r, const CliOptions &o, const LoopResult &res, double err_rmse,
+                   const std::string &base, const std::string &grid_path) {
   pnt_grid_summary gs;
   pnt_grid_summarize(r.grid(), &gs);
   const double total = double(r.total_evaluations());
   std::printf("pnt-render: %s: %" PRIu64 " passes x %d spp, %dx%d, %d threads, %.2f s, "
               "%" PRIu64 " density evaluations (%.3g/s; %" PRIu64 " probes), exceeded %.4f%%, "
               "majorant integral %.4g%s\n",
-              mode_name(rs.mode), r.passes(), rs.spp, r.width(), r.height(), r.thread_count(),
-              render_seconds, r.total_evaluations(), render_seconds > 0 ? total / render_seconds : 0.0,
-              r.total_probes(), total > 0 ? 100.0 * double(r.total_exceeded()) / total : 0.0, gs.majorant_integral,
+              mode_name(o.rs.mode), r.passes(), o.rs.spp, r.width(), r.height(), r.thread_count(),
+              res.render_seconds, r.total_evaluations(),
+              res.render_seconds > 0 ? total / res.render_seconds : 0.0, r.total_probes(),
+              total > 0 ? 100.0 * double(r.total_exceeded()) / total : 0.0, gs.majorant_integral,
               err_rmse >= 0 ? (", RMSE vs reference " + std::to_string(err_rmse)).c_str() : "");
   std::printf("pnt-render: wrote %s.exr, %s.png%s\n", base.c_str(), base.c_str(),
-              save_grid ? (" and " + grid_path).c_str() : "");
-  if (!stats_file.empty()) {
-    bool max_exact = false;
-    float max_ext = r.medium().max_extinction(&max_exact);
-    std::ofstream js(stats_file);
-    js << "{\"mode\": \"" << mode_name(rs.mode) << "\", \"passes\": " << r.passes()
-       << ", \"spp\": " << rs.spp << ", \"width\": " << r.width() << ", \"height\": " << r.height()
-       << ", \"threads\": " << r.thread_count() << ", \"seconds\": " << render_seconds
-       << ", \"evaluations\": " << r.total_evaluations() << ", \"exceeded\": " << r.total_exceeded()
-       << ", \"probes\": " << r.total_probes() << ", \"probe_rate\": " << rs.probe_rate
-       << ", \"last_pass_exceeded\": " << last.exceeded << ", \"last_pass_cells_raised\": "
-       << last.cells_raised << ", \"majorant_integral\": " << gs.majorant_integral
-       << ", \"rmse\": " << err_rmse << ", \"max_extinction\": " << max_ext
-       << ", \"max_extinction_exact\": " << (max_exact ? "true" : "false") << "}\n";
+              o.save_grid ? (" and " + grid_path).c_str() : "");
+}
+
+// The JSON summary of --stats; false when it cannot be written.
+bool write_stats(Renderer &r, const CliOptions &o, const LoopResult &res, double err_rmse) {
+  pnt_grid_summary gs;
+  pnt_grid_summarize(r.grid(), &gs);
+  bool max_exact = false;
+  float max_ext = r.medium().max_extinction(&max_exact);
+  std::ostringstream js;
+  js << "{\"mode\": \"" << mode_name(o.rs.mode) << "\", \"passes\": " << r.passes()
+     << ", \"spp\": " << o.rs.spp << ", \"width\": " << r.width() << ", \"height\": " << r.height()
+     << ", \"threads\": " << r.thread_count() << ", \"seconds\": " << res.render_seconds
+     << ", \"evaluations\": " << r.total_evaluations() << ", \"exceeded\": " << r.total_exceeded()
+     << ", \"probes\": " << r.total_probes() << ", \"probe_rate\": " << o.rs.probe_rate
+     << ", \"last_pass_exceeded\": " << res.last.exceeded << ", \"last_pass_cells_raised\": "
+     << res.last.cells_raised << ", \"majorant_integral\": " << gs.majorant_integral
+     << ", \"max_majorant_cap\": " << o.rs.max_majorant << ", \"max_majorant\": " << gs.max_majorant
+     << ", \"rmse\": " << err_rmse << ", \"max_extinction\": " << max_ext
+     << ", \"max_extinction_exact\": " << (max_exact ? "true" : "false") << "}\n";
+  std::string err;
+  if (write_file_atomic(o.stats_file, js.str(), &err)) return true;
+  std::fprintf(stderr, "pnt-render: --stats: %s\n", err.c_str());
+  return false;
+}
+
+// After the loop: images, grid, summary, stats. Returns the exit code.
+int finish_run(Renderer &r, const CliOptions &o, const LoopResult &res, const std::string &base,
+               const std::string &ckpt) {
+  bool ckpt_failed = res.checkpoint_failed;
+  if (res.interrupted) {
+    checkpoint(r, ckpt, &ckpt_failed);
+    write_images(r, o, base);
+    if (ckpt_failed) return kExitError;
+    std::fprintf(stderr, "pnt-render: interrupted after %" PRIu64 " passes; checkpoint %s (continue with --resume)\n",
+                 r.passes(), ckpt.c_str());
+    return kExitInterrupted;
   }
-  return ok ? 0 : 1;
+  if (res.failed) return kExitError;
+  if (o.checkpoint_every && r.passes() % o.checkpoint_every != 0) checkpoint(r, ckpt, &ckpt_failed);
+  if (r.passes() == 0) {
+    std::fprintf(stderr, "pnt-render: no pass rendered\n");
+    return kExitError;
+  }
+  bool ok = write_images(r, o, base);
+  std::string grid_path = base + ".pntgrid";
+  if (o.save_grid && pnt_grid_save(r.grid(), grid_path.c_str()) != PNT_OK) {
+    std::fprintf(stderr, "pnt-render: %s: %s\n", grid_path.c_str(), pnt_last_error_message());
+    ok = false;
+  }
+  double err_rmse = reference_rmse(r, o.reference);
+  print_summary(r, o, res, err_rmse, base, grid_path);
+  if (!o.stats_file.empty() && !write_stats(r, o, res, err_rmse)) ok = false;
+  if (ckpt_failed) std::fprintf(stderr, "pnt-render: a checkpoint could not be written: exit 1\n");
+  return ok && !ckpt_failed ? kExitOk : kExitError;
+}
+
+// Scene, settings and the renderer, ready for the first pass; false on error.
+bool prepare(CliOptions &o, Renderer *r, std::string *err) {
+  Scene scene;
+  if (!load_scene(o, &scene, err)) return false;
+  for (const std::string &w : scene.warnings) std::fprintf(stderr, "pnt-render: warning: %s\n", w.c_str());
+  if (o.strict && !scene.warnings.empty()) {
+    *err = "--strict: " + std::to_string(scene.warnings.size()) + " warning(s) are errors";
+    return false;
+  }
+  if (o.width) scene.width = o.width;
+  if (o.height) scene.height = o.height;
+  o.rs.max_depth = o.max_depth;
+  o.rs.warm_start = o.load_grid;
+  if (!o.passes && !o.time_budget && !o.evals_budget) o.passes = uint64_t(scene.pixel_samples);
+  if (o.output.empty())
+    o.output = "out/" + (scene.film_filename.empty() ? std::string("render.exr") : scene.film_filename);
+  if (o.checkpoint.empty()) o.checkpoint = strip_ext(o.output) + ".ckpt";
+  make_parent_dirs(o.output);
+  if (!r->setup(scene, o.rs, err)) return false;
+  for (const std::string &w : r->warnings()) std::fprintf(stderr, "pnt-render: warning: %s\n", w.c_str());
+  if (o.resume) {
+    if (!r->load_checkpoint(o.checkpoint, err)) {
+      *err = "--resume: " + *err;
+      return false;
+    }
+    if (!o.quiet)
+      std::fprintf(stderr, "pnt-render: resumed %s at pass %" PRIu64 "\n", o.checkpoint.c_str(), r->passes());
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+  CliOptions o;
+  std::string err;
+  if (!parse_command_line(argc, argv, &o, &err)) {
+    std::fprintf(stderr, "pnt-render: %s\n", err.c_str());
+    return kExitUsage;
+  }
+  if (o.help) {
+    std::fputs(usage_text().c_str(), stdout);
+    return kExitOk;
+  }
+  Renderer r;
+  if (!prepare(o, &r, &err)) {
+    std::fprintf(stderr, "pnt-render: %s\n", err.c_str());
+    return kExitError;
+  }
+  if (!have_exr()) std::fprintf(stderr, "pnt-render: note: no OpenEXR in this build, EXR output skipped\n");
+  if (!have_png()) std::fprintf(stderr, "pnt-render: note: no libpng in this build, PNG output skipped\n");
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const std::string base = strip_ext(o.output);
+  LoopResult res = run_passes(r, o, o.passes, base, o.checkpoint);
+  return finish_run(r, o, res, base, o.checkpoint);
 }

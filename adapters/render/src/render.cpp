@@ -11,6 +11,7 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <new>
 #include <thread>
 
 #include <unistd.h>
@@ -84,6 +85,7 @@ bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> med
   gd.initial_majorant = settings.mode == MajorantMode::Constant ? settings.constant : settings.initial;
   gd.delta_absolute = settings.delta;
   gd.delta_relative = settings.delta_relative;
+  if (settings.mode == MajorantMode::Progressive) gd.max_majorant = settings.max_majorant;
   if (pnt_grid_create(&gd, &grid_) != PNT_OK) {
     *err = std::string("majorant grid: ") + pnt_last_error_message();
     return false;
@@ -136,12 +138,28 @@ bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> med
     workers_.push_back(std::move(w));
   }
   size_t px = size_t(width_) * size_t(height_);
-  sum_.assign(3 * px, 0.0);
-  last_.assign(3 * px, 0.0f);
-  evals_.assign(px, 0);
-  exceeded_.assign(px, 0);
-  last_evals_.assign(px, 0);
-  last_exceeded_.assign(px, 0);
+  const uint64_t film_bytes = uint64_t(px) * kFilmBytesPerPixel;
+  if (film_bytes > settings.max_film_bytes) {
+    *err = "film " + std::to_string(width_) + "x" + std::to_string(height_) + " needs " +
+           std::to_string(film_bytes >> 20) + " MiB of buffers, above the cap of " +
+           std::to_string(settings.max_film_bytes >> 20) + " MiB (--max-film-memory)";
+    return false;
+  }
+  try {
+    sum_.assign(3 * px, 0.0);
+    last_.assign(3 * px, 0.0f);
+    evals_.assign(px, 0);
+    exceeded_.assign(px, 0);
+    last_evals_.assign(px, 0);
+    last_exceeded_.assign(px, 0);
+    pass_rgb_.assign(3 * px, 0.0f);
+    pass_evals_.assign(px, 0);
+    pass_exceeded_.assign(px, 0);
+  } catch (const std::bad_alloc &) {
+    *err = "film " + std::to_string(width_) + "x" + std::to_string(height_) +
+           ": out of memory for its buffers (" + std::to_string(film_bytes >> 20) + " MiB)";
+    return false;
+  }
   passes_ = total_evals_ = total_exceeded_ = 0;
   return true;
 }

@@ -33,11 +33,31 @@ enum class MajorantMode {
 
 const char *mode_name(MajorantMode m);
 
+// The core's grid defaults (pnt_grid_desc_init): the one place they live.
+inline pnt_grid_desc grid_defaults() {
+  pnt_grid_desc d;
+  pnt_grid_desc_init(&d);
+  return d;
+}
+
+// Bytes of film buffers per pixel (accumulators, last pass, the pass being
+// rendered, AOV counters, the output image): what the film cap counts.
+constexpr uint64_t kFilmBytesPerPixel = 96;
+
 struct RenderSettings {
   MajorantMode mode = MajorantMode::Progressive;
-  float initial = 0.01f;       // progressive / fixed: starting majorant
-  float delta = 0.2f;          // progressive: absolute delta of a raise
-  float delta_relative = 0.0f; // progressive: relative delta
+  float initial = grid_defaults().initial_majorant;        // progressive / fixed: start
+  float delta = grid_defaults().delta_absolute;            // progressive: absolute delta
+  float delta_relative = grid_defaults().delta_relative;   // progressive: relative delta
+  // progressive: the outlier cap (pnt_grid_desc.max_majorant). A density
+  // above it (a shader bug returning 1e30) is clamped to it instead of
+  // becoming the cell's majorant for good; pnt-render warns when a cell
+  // reaches it. 1e6 per unit length is far above any physical extinction
+  // of the shipped scenes (<= ~100) and keeps a crossing of a 1/16 cell
+  // under ~6e4 steps.
+  float max_majorant = 1e6f;
+  // The film memory cap, checked before any film buffer is allocated.
+  uint64_t max_film_bytes = uint64_t(4) << 30;
   uint32_t grid_res = 16;      // majorant grid cells per axis (pbrt-v4: 16 for grids)
   float constant = 1.0f;       // constant mode's majorant
   pnt_free_flight_method free_flight = PNT_FREE_FLIGHT_DELTA;
