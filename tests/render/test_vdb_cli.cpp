@@ -11,7 +11,10 @@
 #include <cstdlib>
 #include <random>
 #include <string>
+#include <fstream>
+#include <iterator>
 #include <sys/stat.h>
+#include <unistd.h>
 
 using namespace pntr;
 
@@ -142,4 +145,40 @@ TEST(RenderCli, RendersVdbAndNanoVdbVolumes) {
       EXPECT_EQ(run(std::string("--volume ") + vol(n) + " --width 16 --height 16 --passes 2 --mode " + mode +
                     " -o " + o + ".exr"), 0) << n << " " << mode;
   }
+}
+
+// Corrupted or non-regular NanoVDB input (issue 12): every flipped voxel
+// byte, a truncation and a FIFO are an error with a message, never a crash,
+// a hang or a silently wrong volume (pnt-make-volumes writes full checksums).
+TEST(Vdb, CorruptNanoVdbIsRejected) {
+  std::ifstream in(vol("fog_sphere.nvdb"), std::ios::binary);
+  std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(good.size(), 1000u);
+  const std::string path = tmp() + "/corrupt.nvdb";
+  auto load = [&](const std::string &bytes, std::string *msg) {
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+    pnt_vdb_volume *v = nullptr;
+    char err[512] = "";
+    int rc = pnt_vdb_load(path.c_str(), "density", &v, err, sizeof err);
+    *msg = err;
+    pnt_vdb_destroy(v);
+    return rc;
+  };
+  std::string msg;
+  ASSERT_EQ(0, load(good, &msg)) << msg;
+  for (double at : {0.3, 0.5, 0.7, 0.9}) {
+    std::string bad = good;
+    bad[size_t(at * double(bad.size()))] ^= 0x5a;
+    EXPECT_EQ(1, load(bad, &msg)) << "flip at " << at;
+    EXPECT_FALSE(msg.empty());
+  }
+  EXPECT_EQ(1, load(good.substr(0, good.size() / 2), &msg));
+  EXPECT_FALSE(msg.empty());
+  const std::string fifo = tmp() + "/fifo.nvdb";
+  unlink(fifo.c_str());
+  ASSERT_EQ(0, mkfifo(fifo.c_str(), 0644));
+  pnt_vdb_volume *v = nullptr;
+  char err[512] = "";
+  EXPECT_EQ(1, pnt_vdb_load(fifo.c_str(), "density", &v, err, sizeof err));
+  EXPECT_NE(std::string(err).find("not a regular file"), std::string::npos) << err;
 }

@@ -5,15 +5,21 @@
 #include "vdb_internal.h"
 
 #include <nanovdb/NanoVDB.h>
+#include <iostream>  // GridValidator.h uses std::cerr without including it
+#include <nanovdb/util/GridValidator.h>
 #include <nanovdb/util/IO.h>
 #include <nanovdb/util/SampleFromVoxels.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <string>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 struct pnt_vdb_volume {
   nanovdb::GridHandle<nanovdb::HostBuffer> handle;
@@ -33,9 +39,25 @@ bool ends_with(const std::string &s, const char *suffix) {
   return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
 }
 
+// A FIFO or device would block NanoVDB's reader (or never end): only
+// regular files are read.
+bool regular_file(const std::string &path, std::string *err) {
+  const int fd = open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    *err = path + ": cannot open: " + std::strerror(errno);
+    return false;
+  }
+  struct stat st;
+  const bool ok = fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
+  close(fd);
+  if (!ok) *err = path + ": not a regular file (a directory, FIFO or device)";
+  return ok;
+}
+
 bool read_nanovdb(const std::string &path, const std::string &grid_name,
                   nanovdb::GridHandle<nanovdb::HostBuffer> *out,
                   std::string *err) {
+  if (!regular_file(path, err)) return false;
   try {
     if (grid_name.empty()) {
       // First float grid of the file.
@@ -77,6 +99,31 @@ void index_box_to_world(const nanovdb::NanoGrid<float> *grid,
   }
 }
 
+// Checks NanoVDB data before anything reads it: the grid fits its buffer,
+// its structure (magic, version, class, type, node pointers within the
+// buffer) and its checksum (full when the writer stored one: pnt-make-volumes
+// does) are valid, and its index box is sane.
+bool validate_grid(const nanovdb::GridHandle<nanovdb::HostBuffer> &handle,
+                   const nanovdb::NanoGrid<float> &grid, std::string *err) {
+  if (grid.gridSize() > handle.size() || grid.gridSize() < sizeof(grid)) {
+    *err = "corrupt NanoVDB data: the grid claims " + std::to_string(grid.gridSize()) +
+           " bytes, the buffer has " + std::to_string(handle.size());
+    return false;
+  }
+  std::string why = nanovdb::GridValidator<float>::check(grid, true);
+  if (!why.empty()) {
+    *err = "corrupt NanoVDB data: " + why;
+    return false;
+  }
+  const nanovdb::CoordBBox &ib = grid.indexBBox();
+  for (int k = 0; k < 3; ++k)
+    if (!ib.empty() && (ib.min()[k] < -(1 << 30) || ib.max()[k] > (1 << 30))) {
+      *err = "corrupt NanoVDB data: index box beyond +-2^30";
+      return false;
+    }
+  return true;
+}
+
 }  // namespace
 
 extern "C" int pnt_vdb_load(const char *path, const char *grid_name,
@@ -91,7 +138,7 @@ extern "C" int pnt_vdb_load(const char *path, const char *grid_name,
   nanovdb::GridHandle<nanovdb::HostBuffer> handle;
   bool ok;
   if (ends_with(p, ".vdb"))
-    ok = pnt_vdb_detail::read_openvdb(p, name, &handle, &msg);
+    ok = regular_file(p, &msg) && pnt_vdb_detail::read_openvdb(p, name, &handle, &msg);
   else if (ends_with(p, ".nvdb"))
     ok = read_nanovdb(p, name, &handle, &msg);
   else {
@@ -105,6 +152,10 @@ extern "C" int pnt_vdb_load(const char *path, const char *grid_name,
   const nanovdb::NanoGrid<float> *grid = handle.grid<float>();
   if (!grid) {
     set_err(err, err_size, p + ": the grid is not a float grid");
+    return 1;
+  }
+  if (!validate_grid(handle, *grid, &msg)) {
+    set_err(err, err_size, p + ": " + msg);
     return 1;
   }
   if (grid->isLevelSet()) {
@@ -138,6 +189,12 @@ extern "C" int pnt_vdb_load(const char *path, const char *grid_name,
     auto acc = v->grid->getAccessor();
     mx = 0.0f;
     for (auto it = ib.begin(); it; ++it) mx = std::max(mx, acc.getValue(*it));
+  }
+  if (!std::isfinite(mx)) {
+    set_err(err, err_size, p + ": the grid holds non-finite values (maximum " +
+                               std::to_string(mx) + ")");
+    delete v;
+    return 1;
   }
   v->max_value = std::max(0.0f, mx);
   *out = v;

@@ -117,7 +117,9 @@ bool write_both(const openvdb::FloatGrid::Ptr &grid, const std::string &base) {
     openvdb::GridPtrVec grids{grid};
     file.write(grids);
     file.close();
-    auto handle = nanovdb::openToNanoVDB<nanovdb::HostBuffer>(*grid);
+    // Full checksums, so a flipped voxel byte is caught when loading.
+    auto handle = nanovdb::openToNanoVDB<nanovdb::HostBuffer>(
+        *grid, nanovdb::StatsMode::Default, nanovdb::ChecksumMode::Full);
     nanovdb::io::writeGrid(base + ".nvdb", handle);
   } catch (const std::exception &e) {
     std::fprintf(stderr, "pnt-make-volumes: %s: %s\n", base.c_str(), e.what());
