@@ -14,18 +14,41 @@ converts EXR to PFM with pbrt's imgtool and compares them with numpy:
 
 usage: verify.py --stock DIR --patched DIR [--spp N] [--seeds K] [--out DIR]
        [checks...]   (DIR: a pbrt-v4 build folder with pbrt and imgtool)
+
+Needs Python 3 with numpy (Debian: apt-get install python3-numpy). Writes
+nothing into the source tree: the scenes are copied to OUT/scenes (generated
+files included, so run scenes/generate.sh first) and every variant scene,
+image and log goes under OUT (default /tmp/pnt-pbrt-verify).
 """
 import argparse
 import os
 import re
+import shutil
 import subprocess
 import sys
 import time
 
-import numpy as np
+try:
+    import numpy as np
+except ImportError:
+    sys.exit("verify.py needs numpy: apt-get install python3-numpy "
+             "(or pip install numpy)")
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-SCENES = os.path.join(HERE, "..", "scenes")
+SOURCE_SCENES = os.path.join(HERE, "..", "scenes")
+SCENES = SOURCE_SCENES  # the working copy under --out (set in main)
+
+
+def copy_scenes(out):
+    """Copies the source scenes to OUT/scenes (variants are written there,
+    never into the source tree); returns the copy's path."""
+    dst = os.path.join(out, "scenes")
+    os.makedirs(dst, exist_ok=True)
+    for name in os.listdir(SOURCE_SCENES):
+        src = os.path.join(SOURCE_SCENES, name)
+        if os.path.isfile(src) and not name.startswith(".verify-"):
+            shutil.copy2(src, os.path.join(dst, name))
+    return dst
 TILE = 8
 
 
@@ -81,7 +104,7 @@ class Runner:
 
 
 def variant(scene, tag, extra):
-    """Writes scenes/.verify-<tag>-<scene> with `extra` appended to the
+    """Writes OUT/scenes/.verify-<tag>-<scene> with `extra` appended to the
     parameters after '"bool progressive" true' (in the scene or in a file it
     includes); returns its name."""
     def rewrite(name):
@@ -163,7 +186,9 @@ def main():
     ap.add_argument("checks", nargs="*",
                     default=["identity", "abort", "converge", "mse", "evals"])
     args = ap.parse_args()
+    global SCENES
     r = Runner(args)
+    SCENES = copy_scenes(args.out)
     S, P = args.stock, args.patched
     scenes = args.scenes.split(",")
 

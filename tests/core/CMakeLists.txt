@@ -24,3 +24,11 @@ add_executable(pnt_c11_header_test test_c11_header.c)
 target_link_libraries(pnt_c11_header_test PRIVATE pnt::pnt)
 target_compile_options(pnt_c11_header_test PRIVATE -Wall -Wextra -pedantic -Werror)
 add_test(NAME pnt_c11_header_test COMMAND pnt_c11_header_test)
+
+# README.md's core snippet, compiled as strict C11 and run (in the test's
+# temporary directory, where it writes learned.pntgrid).
+add_executable(pnt_readme_example readme_example.c)
+target_link_libraries(pnt_readme_example PRIVATE pnt::pnt m)
+target_compile_options(pnt_readme_example PRIVATE -Wall -Wextra -pedantic -Werror)
+add_test(NAME pnt_readme_example COMMAND pnt_readme_example
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
