@@ -124,6 +124,16 @@ bool validate_grid(const nanovdb::GridHandle<nanovdb::HostBuffer> &handle,
   return true;
 }
 
+// The root's statistics hold the largest value when the writer computed
+// them (OpenVDB->NanoVDB does by default); otherwise scan the voxels.
+float largest_value(const nanovdb::NanoGrid<float> &grid) {
+  if (grid.hasMinMax()) return grid.tree().root().maximum();
+  auto acc = grid.getAccessor();
+  float mx = 0.0f;
+  for (auto it = grid.indexBBox().begin(); it; ++it) mx = std::max(mx, acc.getValue(*it));
+  return mx;
+}
+
 }  // namespace
 
 extern "C" int pnt_vdb_load(const char *path, const char *grid_name,
@@ -182,14 +192,7 @@ extern "C" int pnt_vdb_load(const char *path, const char *grid_name,
   nanovdb::Vec3f b(float(ib.max()[0] + 1), float(ib.max()[1] + 1),
                    float(ib.max()[2] + 1));
   index_box_to_world(v->grid, a, b, v->lo, v->hi);
-  // The root's statistics hold the largest value when the writer computed
-  // them (OpenVDB->NanoVDB does by default); otherwise scan the voxels.
-  float mx = v->grid->tree().root().maximum();
-  if (!v->grid->hasMinMax()) {
-    auto acc = v->grid->getAccessor();
-    mx = 0.0f;
-    for (auto it = ib.begin(); it; ++it) mx = std::max(mx, acc.getValue(*it));
-  }
+  const float mx = largest_value(*v->grid);
   if (!std::isfinite(mx)) {
     set_err(err, err_size, p + ": the grid holds non-finite values (maximum " +
                                std::to_string(mx) + ")");
