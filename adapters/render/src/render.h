@@ -33,22 +33,16 @@ enum class MajorantMode {
 
 const char *mode_name(MajorantMode m);
 
-// The core's grid defaults (pnt_grid_desc_init): the one place they live.
-inline pnt_grid_desc grid_defaults() {
-  pnt_grid_desc d;
-  pnt_grid_desc_init(&d);
-  return d;
-}
-
 // Bytes of film buffers per pixel (accumulators, last pass, the pass being
 // rendered, AOV counters, the output image): what the film cap counts.
 constexpr uint64_t kFilmBytesPerPixel = 96;
 
 struct RenderSettings {
   MajorantMode mode = MajorantMode::Progressive;
-  float initial = grid_defaults().initial_majorant;        // progressive / fixed: start
-  float delta = grid_defaults().delta_absolute;            // progressive: absolute delta
-  float delta_relative = grid_defaults().delta_relative;   // progressive: relative delta
+  // The core's defaults (pnt_grid.h), never copies of their values.
+  float initial = PNT_DEFAULT_INITIAL_MAJORANT;        // progressive / fixed: start
+  float delta = PNT_DEFAULT_DELTA_ABSOLUTE;            // progressive: absolute delta
+  float delta_relative = PNT_DEFAULT_DELTA_RELATIVE;   // progressive: relative delta
   // progressive: the outlier cap (pnt_grid_desc.max_majorant). A density
   // above it (a shader bug returning 1e30) is clamped to it instead of
   // becoming the cell's majorant for good; pnt-render warns when a cell
