@@ -24,6 +24,8 @@
  *     behind; the next save of the same target removes every such file that
  *     no process holds and that has data or is over a minute old (a young
  *     empty one may belong to a writer between creating and locking it).
+ *     Where flock is not supported, two processes saving the same target at
+ *     once may see one save fail with IO; a torn file is never possible.
  *
  * Threading: saving reads the grid (fine during a pass, with other
  * readers); loading into an existing grid changes it (pass boundary only).
