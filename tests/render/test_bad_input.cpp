@@ -184,3 +184,25 @@ TEST(BadInput, CliCheckpointFailureExitsNonZero) {
   EXPECT_EQ(1, run("--default --width 8 --height 6 --passes 1 --load-grid " + fifo + " -o " + out +
                    ".exr"));
 }
+
+// The guard rail is visible: pnt-render warns when a cell reaches the cap.
+TEST(BadInput, CliWarnsWhenAnOutlierHitsTheCap) {
+  const std::string scene = write(
+      "outlier.pbrt",
+      std::string(kHead) +
+          "MakeNamedMedium \"m\" \"string type\" \"uniformgrid\" \"integer nx\" 2 "
+          "\"integer ny\" 2 \"integer nz\" 2 \"point3 p0\" [-1 -1 -1] \"point3 p1\" [1 1 1] "
+          "\"float density\" [0.5 0.5 0.5 0.5 0.5 0.5 0.5 1e30]\n" +
+          kSphere);
+  const std::string log = dir() + "/outlier.log";
+  std::string cmd = std::string(PNT_RENDER_BIN) + " " + scene +
+                    " --width 8 --height 8 --passes 2 --threads 1 --grid-res 4 --max-majorant 1e4"
+                    " --quiet -o " + dir() + "/outlier.exr > /dev/null 2> " + log;
+  ASSERT_EQ(0, std::system(cmd.c_str()));
+  FILE *f = std::fopen(log.c_str(), "rb");
+  ASSERT_NE(nullptr, f);
+  std::string text(1 << 16, '\0');
+  text.resize(std::fread(&text[0], 1, text.size(), f));
+  std::fclose(f);
+  EXPECT_TRUE(has(text, "reached the cap --max-majorant 10000")) << text;
+}
