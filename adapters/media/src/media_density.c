@@ -37,13 +37,32 @@ static const float *lattice_gradient(const int32_t i[3], int dx, int dy, int dz,
   return pnt_media_gradients[pnt_media_hash32(h) & 15u];
 }
 
-/* floor(q) as a lattice index, defined for every float: beyond +-2^30 (or
- * NaN) the index is pinned, so the int conversion is never undefined. Inside
- * the validated range (pnt_medium_validate) this is exactly (int32_t)fl. */
-static int32_t lattice_index(double fl) {
-  if (!(fl > -1073741824.0)) return fl != fl ? 0 : -1073741824;
-  if (!(fl < 1073741824.0)) return 1073741824;
-  return (int32_t)fl;
+/* floor(q) as a lattice index and the fraction q - floor(q), defined for
+ * every input: at |floor(q)| >= 2^30, +-Inf or NaN the index is pinned
+ * (NaN: 0) and the fraction is 0 (a float that large has none left), so the
+ * int conversion is never undefined. One compare on the common path; inside
+ * the validated range (pnt_medium_validate) it is exactly (int32_t)floor. */
+static void lattice_cell(float q, int32_t *i, float *f) {
+  const float fl = floorf(q);
+  if (fabsf(fl) < 1073741824.0f) {
+    *i = (int32_t)fl;
+    *f = q - fl;
+    return;
+  }
+  *i = fl > 0.0f ? 1073741824 : (fl < 0.0f ? -1073741824 : 0);
+  *f = 0.0f;
+}
+
+/* The double twin of lattice_cell. */
+static void lattice_cell_d(double q, int32_t *i, double *f) {
+  const double fl = floor(q);
+  if (fabs(fl) < 1073741824.0) {
+    *i = (int32_t)fl;
+    *f = q - fl;
+    return;
+  }
+  *i = fl > 0.0 ? 1073741824 : (fl < 0.0 ? -1073741824 : 0);
+  *f = 0.0;
 }
 
 static float fade(float f) { return f * f * f * (f * (f * 6.0f - 15.0f) + 10.0f); }
@@ -54,9 +73,7 @@ float pnt_media_noise(const float q[3], uint32_t seed) {
   int32_t i[3];
   float f[3], u[3];
   for (int k = 0; k < 3; ++k) {
-    float fl = floorf(q[k]);
-    i[k] = lattice_index(fl);
-    f[k] = isfinite(q[k]) ? q[k] - fl : 0.0f;
+    lattice_cell(q[k], &i[k], &f[k]);
     u[k] = fade(f[k]);
   }
   float corner[8];
@@ -301,9 +318,7 @@ static double noise_d(const double q[3], uint32_t seed) {
   int32_t i[3];
   double f[3], u[3];
   for (int k = 0; k < 3; ++k) {
-    double fl = floor(q[k]);
-    i[k] = lattice_index(fl);
-    f[k] = isfinite(q[k]) ? q[k] - fl : 0.0;
+    lattice_cell_d(q[k], &i[k], &f[k]);
     u[k] = fade_d(f[k]);
   }
   double corner[8];

@@ -67,7 +67,7 @@ pnt_status pnt_tr_begin(pnt_tracker *tracker, pnt_tr_walk *walk,
   walk->direction = direction;
   walk->probe_probability = 0.0f;
   walk->initial_majorant = 0.0f;
-  walk->work = 0.0;
+  walk->work = 0.0f;
   walk->over_budget = 0;
   if (tracker->mode == PNT_MAJORANT_PROGRESSIVE && tracker->probe_rate > 0.0f) {
     pnt_grid_desc desc;

@@ -19,7 +19,7 @@ typedef struct pnt_tr_walk {
   float probe_probability; /* per initial-majorant segment; 0: no probes */
   float initial_majorant;  /* the grid's initial majorant                */
   pnt_rng probe_rng;       /* derived from the ray's stream              */
-  double work;             /* sum of m * (t1 - t0) over segments so far   */
+  float work;              /* sum of m * (t1 - t0) over segments so far   */
   int over_budget;         /* work passed PNT_TRACKER_MAX_EXPECTED_STEPS  */
 } pnt_tr_walk;
 
@@ -41,8 +41,8 @@ void pnt_tr_probe(pnt_tracker *tracker, pnt_tr_walk *walk, const pnt_segment *se
 static inline int pnt_tr_next_segment(pnt_tracker *tracker, pnt_tr_walk *walk,
                                       pnt_segment *seg) {
   if (!pnt_segment_iterator_next(&walk->it, seg)) return 0;
-  walk->work += (double)seg->majorant * ((double)seg->t1 - (double)seg->t0);
-  if (!(walk->work <= PNT_TRACKER_MAX_EXPECTED_STEPS)) {
+  walk->work += seg->majorant * (seg->t1 - seg->t0); /* a bound: float will do */
+  if (!(walk->work <= (float)PNT_TRACKER_MAX_EXPECTED_STEPS)) {
     walk->over_budget = 1;
     return 0;
   }
