@@ -103,14 +103,16 @@ bool load_scene(const CliOptions &o, Scene *scene, std::string *err) {
 
 // Writes the image (and AOVs) as <b>.exr and <b>.png; false if one failed.
 bool write_images(const Renderer &r, const CliOptions &o, const std::string &b) {
-  std::vector<float> img, ev, cl, ca;
+  std::vector<float> img, ev, cl, ca, ip;
   r.image(&img);
   std::vector<Channel> ch;
   if (o.aov) {
     r.aov_evaluations(&ev);
     r.aov_clamp_rate_last(&cl);
     r.aov_clamp_rate_all(&ca);
-    ch = {{"aov.evaluations", &ev}, {"aov.clamp_rate_last", &cl}, {"aov.clamp_rate_all", &ca}};
+    r.aov_initial_path_last(&ip);
+    ch = {{"aov.evaluations", &ev}, {"aov.clamp_rate_last", &cl}, {"aov.clamp_rate_all", &ca},
+          {"aov.initial_path_last", &ip}};
   }
   std::string e;
   bool ok = true;
@@ -178,13 +180,14 @@ struct LoopResult {
 LoopResult run_passes(Renderer &r, const CliOptions &o, uint64_t passes,
                       const std::string &base, const std::string &ckpt) {
   LoopResult res;
+  r.set_image_passes(passes);
   Progress progress(!o.quiet, passes, o.time_budget, o.evals_budget);
-  progress.start(r.passes(), r.total_evaluations());
+  progress.start(r.image_passes(), r.total_evaluations());
   OutlierWatch watch(o.rs);
   const auto t_start = std::chrono::steady_clock::now();
   while (true) {
     double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    if (passes && r.passes() >= passes) break;
+    if (passes && r.image_passes() >= passes) break;
     if (o.time_budget > 0 && elapsed >= o.time_budget) break;
     if (o.evals_budget && r.total_evaluations() >= o.evals_budget) break;
     PassReport rep;
@@ -197,7 +200,7 @@ LoopResult run_passes(Renderer &r, const CliOptions &o, uint64_t passes,
     }
     res.last = rep;
     res.render_seconds += rep.seconds;
-    progress.update(r.passes(), r.total_evaluations(), rep);
+    progress.update(r.image_passes(), r.total_evaluations(), rep);
     watch.after_pass(r.grid(), r.passes());
     uint64_t n = r.passes();
     if (o.intermediate && (n & (n - 1)) == 0) {
@@ -239,6 +242,12 @@ void print_summary(Renderer &r, const CliOptions &o, const LoopResult &res, doub
               res.render_seconds > 0 ? total / res.render_seconds : 0.0, r.total_probes(),
               total > 0 ? 100.0 * double(r.total_exceeded()) / total : 0.0, gs.majorant_integral,
               err_rmse >= 0 ? (", RMSE vs reference " + std::to_string(err_rmse)).c_str() : "");
+  if (o.rs.mode == MajorantMode::Progressive)
+    std::printf("pnt-render: discovery %u rounds, %" PRIu64 " evaluations; warm-up %" PRIu64
+                " passes; %" PRIu64 " passes in the image; initial-majorant path %.2f%% in the "
+                "last pass\n",
+                r.discovery_rounds(), r.discovery_evaluations(), r.warmup_passes(), r.image_passes(),
+                100.0 * res.last.initial_path_fraction);
   std::printf("pnt-render: wrote %s.exr, %s.png%s\n", base.c_str(), base.c_str(),
               o.save_grid ? (" and " + grid_path).c_str() : "");
 }
@@ -259,7 +268,15 @@ bool write_stats(Renderer &r, const CliOptions &o, const LoopResult &res, double
      << res.last.cells_raised << ", \"majorant_integral\": " << gs.majorant_integral
      << ", \"max_majorant_cap\": " << o.rs.max_majorant << ", \"max_majorant\": " << gs.max_majorant
      << ", \"rmse\": " << err_rmse << ", \"max_extinction\": " << max_ext
-     << ", \"max_extinction_exact\": " << (max_exact ? "true" : "false") << "}\n";
+     << ", \"max_extinction_exact\": " << (max_exact ? "true" : "false")
+     << ", \"image_passes\": " << r.image_passes() << ", \"warmup_passes\": " << r.warmup_passes()
+     << ", \"discovery_rounds\": " << r.discovery_rounds()
+     << ", \"discovery_evaluations\": " << r.discovery_evaluations()
+     << ", \"initial_path_fraction_last\": " << res.last.initial_path_fraction
+     << ", \"initial_path_fraction\": [";
+  const std::vector<double> &ind = r.indicator_history();
+  for (size_t k = 0; k < ind.size(); ++k) js << (k ? ", " : "") << ind[k];
+  js << "]}\n";
   std::string err;
   if (write_file_atomic(o.stats_file, js.str(), &err)) return true;
   std::fprintf(stderr, "pnt-render: --stats: %s\n", err.c_str());
