@@ -1,18 +1,16 @@
 /* guard_cost.c — fixed-input micro-benchmark of the issue-12 guards on the
  * scalar tracker hot path: 20000 rays x ratio tracking, FIXED mode, the
  * standard cloud, 32^3 grid at majorant 2 (traversal-heavy: ~26 segments,
- * ~1 evaluation per ray). Built by hand against two builds and run under
- * callgrind (commands in the commit message that added it). */
+ * ~1 evaluation per ray). Target pnt-guard-cost; compare two builds with
+ *   valgrind --tool=callgrind --toggle-collect=pnt_estimate_transmittance \
+ *     build/bench/pnt-guard-cost
+ * (instruction counts are stable on a loaded machine; the printed mean and
+ * counts must be identical between the builds). */
 #include <math.h>
 #include <stdio.h>
 #include <stdint.h>
-#if __has_include(<pnt/pnt_trackers.h>)
 #include <pnt/pnt_media.h>
 #include <pnt/pnt_trackers.h>
-#else
-#include <pnt_media.h>
-#include <pnt_trackers.h>
-#endif
 int main(void) {
   pnt_grid_desc d; pnt_grid_desc_init(&d);
   for (int k = 0; k < 3; ++k) d.resolution[k] = 32;
