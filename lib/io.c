@@ -170,7 +170,8 @@ static int write_all(FILE *f, const void *data, size_t size, uint32_t *crc) {
 }
 
 /* Writes the grid's bytes to an open temporary file and flushes it. */
-static int write_grid(const pnt_grid *grid, FILE *f) {
+static int write_grid(const void *context, FILE *f) {
+  const pnt_grid *grid = (const pnt_grid *)context;
   uint32_t crc = 0;
   unsigned char head[PREAMBLE_BYTES + HEADER_V1_BYTES];
   encode_head(grid, head);
@@ -188,8 +189,24 @@ static int write_grid(const pnt_grid *grid, FILE *f) {
   return ok && fflush(f) == 0 && fsync(fileno(f)) == 0;
 }
 
-/* Atomic save to the resolved target (see pnt_io.h for the policies). */
-static pnt_status save_to(const pnt_grid *grid, const char *path, const char *target) {
+/* Writes caller bytes to an open temporary file and flushes it. */
+typedef struct byte_span {
+  const void *data;
+  uint64_t size;
+} byte_span;
+
+static int write_bytes(const void *context, FILE *f) {
+  const byte_span *span = (const byte_span *)context;
+  return (span->size == 0 || fwrite(span->data, 1, (size_t)span->size, f) == span->size) &&
+         fflush(f) == 0 && fsync(fileno(f)) == 0;
+}
+
+typedef int (*content_writer)(const void *context, FILE *f);
+
+/* Atomic save to the resolved target (see pnt_io.h for the policies):
+ * `write` fills the temporary file, which then replaces the target. */
+static pnt_status save_to(content_writer write, const void *context, const char *path,
+                          const char *target) {
   const size_t len = strlen(target);
   char *tmp = (char *)malloc(len + 16);
   if (!tmp) return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate a path");
@@ -207,7 +224,7 @@ static pnt_status save_to(const pnt_grid *grid, const char *path, const char *ta
   /* mkstemp creates 0600; a saved grid is meant to be shared (farm caches). */
   (void)fchmod(fd, 0644);
   FILE *f = fdopen(fd, "wb");
-  int ok = f != NULL && write_grid(grid, f);
+  int ok = f != NULL && write(context, f);
   const int saved_errno = errno;
   if (ok && rename(tmp, target) != 0) ok = 0;
   if (!ok) unlink(tmp);
@@ -222,15 +239,27 @@ static pnt_status save_to(const pnt_grid *grid, const char *path, const char *ta
   return status;
 }
 
-pnt_status pnt_grid_save(const pnt_grid *grid, const char *path) {
-  if (!grid || !path || !*path)
-    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL grid or empty path to save");
+static pnt_status save_atomically(content_writer write, const void *context,
+                                  const char *path) {
   char *target = NULL;
   pnt_status status = pnt_resolve_save_target(path, &target);
   if (status != PNT_OK) return status;
-  status = save_to(grid, path, target);
+  status = save_to(write, context, path, target);
   free(target);
   return status;
+}
+
+pnt_status pnt_grid_save(const pnt_grid *grid, const char *path) {
+  if (!grid || !path || !*path)
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL grid or empty path to save");
+  return save_atomically(write_grid, grid, path);
+}
+
+pnt_status pnt_file_write_atomic(const char *path, const void *data, uint64_t size) {
+  if (!path || !*path || (!data && size > 0))
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL data or empty path to write");
+  const byte_span span = {data, size};
+  return save_atomically(write_bytes, &span, path);
 }
 
 /* Reads a whole file; sizes above what a valid grid can have are refused. */

@@ -61,6 +61,17 @@ PNT_API pnt_status pnt_grid_deserialize(const void *data, uint64_t size,
  * previous file at `path`, if any, is untouched. */
 PNT_API pnt_status pnt_grid_save(const pnt_grid *grid, const char *path);
 
+/* Writes `size` bytes to `path` with exactly the policies of pnt_grid_save
+ * (temporary file, fsync, rename; through a symlink to its target; never
+ * over a non-regular file; stale temporaries of killed writes removed).
+ * For the other files a renderer writes next to its grid (images,
+ * checkpoints, statistics), so that every file pnt writes is atomic in the
+ * same way. Errors: INVALID_ARGUMENT (NULL data with size > 0, empty path),
+ * IO, OUT_OF_MEMORY; the previous file is then untouched. Thread-safe for
+ * different paths. */
+PNT_API pnt_status pnt_file_write_atomic(const char *path, const void *data,
+                                         uint64_t size);
+
 /* Loads a new grid from a file. Errors as pnt_grid_deserialize, plus IO. */
 PNT_API pnt_status pnt_grid_load(const char *path, pnt_grid **out);
 

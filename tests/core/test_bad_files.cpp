@@ -146,3 +146,33 @@ TEST(BadFiles, BothDeltasZeroAreRejected) {
   d.delta_relative = 0.1f;  // either one positive is enough
   EXPECT_EQ(PNT_OK, pnt_grid_desc_validate(&d));
 }
+
+// Every other file a renderer writes goes through pnt_file_write_atomic,
+// which shares the grid save's policies.
+TEST(BadFiles, FileWriteAtomicSharesTheSavePolicies) {
+  const std::string d = fresh_dir("atomic_bytes");
+  const std::string target = d + "/image.bin", link = d + "/link.bin";
+  const char first[] = "first version";
+  ASSERT_EQ(PNT_OK, pnt_file_write_atomic(target.c_str(), first, sizeof first))
+      << pnt_last_error_message();
+  write_bytes(target + ".tmp.Dead01", 64);  // a killed writer's temporary
+  ASSERT_EQ(0, symlink("image.bin", link.c_str()));
+  const std::string second(10000, 'y');
+  ASSERT_EQ(PNT_OK, pnt_file_write_atomic(link.c_str(), second.data(), second.size()));
+  EXPECT_FALSE(exists(target + ".tmp.Dead01"));
+  struct stat st;
+  ASSERT_EQ(0, lstat(link.c_str(), &st));
+  EXPECT_TRUE(S_ISLNK(st.st_mode));
+  ASSERT_EQ(0, stat(target.c_str(), &st));
+  EXPECT_EQ(off_t(second.size()), st.st_size);
+  EXPECT_EQ(PNT_OK, pnt_file_write_atomic(target.c_str(), nullptr, 0));  // empty file
+  ASSERT_EQ(0, stat(target.c_str(), &st));
+  EXPECT_EQ(0, st.st_size);
+  const std::string fifo = d + "/fifo.bin";
+  ASSERT_EQ(0, mkfifo(fifo.c_str(), 0644));
+  EXPECT_EQ(PNT_ERROR_IO, pnt_file_write_atomic(fifo.c_str(), first, sizeof first));
+  ASSERT_EQ(0, lstat(fifo.c_str(), &st));
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  EXPECT_EQ(PNT_ERROR_INVALID_ARGUMENT, pnt_file_write_atomic(target.c_str(), nullptr, 4));
+  EXPECT_EQ(PNT_ERROR_INVALID_ARGUMENT, pnt_file_write_atomic("", first, 1));
+}

@@ -183,6 +183,17 @@ TEST(BadInput, CliCheckpointFailureExitsNonZero) {
   ASSERT_EQ(0, mkfifo(fifo.c_str(), 0644));
   EXPECT_EQ(1, run("--default --width 8 --height 6 --passes 1 --load-grid " + fifo + " -o " + out +
                    ".exr"));
+  // --resume from a FIFO checkpoint fails at once instead of blocking.
+  EXPECT_EQ(1, run("--default --width 8 --height 6 --passes 1 --threads 1 --resume --checkpoint " +
+                   fifo + " -o " + out + ".exr"));
+  // Images and checkpoints go through the atomic writer: never onto a FIFO.
+  const std::string fifo_exr = dir() + "/image_fifo.exr";
+  unlink(fifo_exr.c_str());
+  ASSERT_EQ(0, mkfifo(fifo_exr.c_str(), 0644));
+  EXPECT_EQ(1, run("--default --width 8 --height 6 --passes 1 --threads 1 -o " + fifo_exr));
+  struct stat st;
+  ASSERT_EQ(0, lstat(fifo_exr.c_str(), &st));
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
 }
 
 // The guard rail is visible: pnt-render warns when a cell reaches the cap.

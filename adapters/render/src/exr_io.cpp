@@ -7,17 +7,40 @@
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
 
-#include <cstdio>
+#include <ImfIO.h>
+
+#include <cstdint>
+#include <cstring>
 #include <exception>
-#include <unistd.h>
 
 namespace pntr {
 
 bool have_exr() { return true; }
 
+namespace {
+// OpenEXR writes into memory; the bytes then go through the one atomic
+// writer (write_file_atomic), like every file pnt-render writes.
+class MemoryStream : public Imf::OStream {
+ public:
+  MemoryStream() : Imf::OStream("memory") {}
+  void write(const char c[], int n) override {
+    if (pos_ + uint64_t(n) > data_.size()) data_.resize(size_t(pos_) + size_t(n));
+    std::memcpy(&data_[size_t(pos_)], c, size_t(n));
+    pos_ += uint64_t(n);
+  }
+  uint64_t tellp() override { return pos_; }
+  void seekp(uint64_t pos) override { pos_ = pos; }
+  const std::string &data() const { return data_; }
+
+ private:
+  std::string data_;
+  uint64_t pos_ = 0;
+};
+}  // namespace
+
 bool write_exr(const std::string &path, int width, int height, const std::vector<float> &rgb,
                const std::vector<Channel> &aovs, std::string *err) {
-  std::string tmp = path + ".tmp" + std::to_string(getpid()) + ".exr";
+  MemoryStream stream;
   try {
     Imf::Header header(width, height);
     Imf::FrameBuffer fb;
@@ -33,20 +56,14 @@ bool write_exr(const std::string &path, int width, int height, const std::vector
       fb.insert(ch.name, Imf::Slice(Imf::FLOAT, (char *)ch.data->data(), sizeof(float),
                                     sizeof(float) * size_t(width)));
     }
-    Imf::OutputFile file(tmp.c_str(), header);
+    Imf::OutputFile file(stream, header);
     file.setFrameBuffer(fb);
     file.writePixels(height);
   } catch (const std::exception &e) {
-    std::remove(tmp.c_str());
     *err = path + ": " + e.what();
     return false;
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    *err = "cannot write " + path;
-    return false;
-  }
-  return true;
+  return write_file_atomic(path, stream.data(), err);
 }
 
 bool read_exr(const std::string &path, int *width, int *height, std::vector<float> *rgb,

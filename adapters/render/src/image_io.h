@@ -1,6 +1,6 @@
 // image_io.h — pnt-render's image files: OpenEXR (float RGB + named AOV
-// channels) and a tone-mapped 8-bit sRGB PNG preview. Both are written
-// atomically (temp file + rename).
+// channels) and a tone-mapped 8-bit sRGB PNG preview. Both are encoded in
+// memory and written by write_file_atomic (the core's pnt_file_write_atomic).
 #ifndef PNT_RENDER_IMAGE_IO_H
 #define PNT_RENDER_IMAGE_IO_H
 

@@ -1,5 +1,6 @@
 // render.cpp — passes, threads, the path tracer and checkpoints of pnt-render.
 #include "render.h"
+#include "text_file.h"
 
 #include <zlib.h>
 
@@ -9,7 +10,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 #include <new>
 #include <thread>
@@ -597,20 +597,14 @@ struct Reader {
 const char kMagic[8] = {'P', 'N', 'T', 'R', 'C', 'K', 'P', '1'};
 }  // namespace
 
+// Every file pnt-render writes goes through the core's atomic writer, so
+// they share the grid files' policies (pnt_io.h): temporary + fsync +
+// rename, symlinks write their target, non-regular targets are refused,
+// temporaries of a killed run are removed by the next write.
 bool write_file_atomic(const std::string &path, const std::string &data, std::string *err) {
-  std::string tmp = path + ".tmp" + std::to_string(getpid());
-  FILE *f = std::fopen(tmp.c_str(), "wb");
-  if (!f) { *err = "cannot write " + tmp; return false; }
-  bool ok = std::fwrite(data.data(), 1, data.size(), f) == data.size();
-  ok = std::fflush(f) == 0 && ok;
-  ok = fsync(fileno(f)) == 0 && ok;
-  ok = std::fclose(f) == 0 && ok;
-  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    *err = "cannot write " + path;
-    return false;
-  }
-  return true;
+  if (pnt_file_write_atomic(path.c_str(), data.data(), data.size()) == PNT_OK) return true;
+  *err = pnt_last_error_message();
+  return false;
 }
 
 bool Renderer::save_checkpoint(const std::string &path, std::string *err) const {
@@ -655,9 +649,13 @@ bool Renderer::save_checkpoint(const std::string &path, std::string *err) const 
 }
 
 bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) { *err = "cannot open checkpoint " + path; return false; }
-  std::string data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  // A checkpoint is read like every user-named input: never a blocking read
+  // of a FIFO or device, never more than a checkpoint can hold.
+  // Bound: this render's film plus the largest grid the core allows.
+  const uint64_t max_bytes = uint64_t(width_) * uint64_t(height_) * kFilmBytesPerPixel +
+                             uint64_t(PNT_MAX_CELLS) * 4u + (uint64_t(1) << 20);
+  std::string data;
+  if (!read_regular_file(path, max_bytes, &data, err)) return false;
   if (data.size() < 16 || std::memcmp(data.data(), kMagic, 8) != 0) {
     *err = path + ": not a pnt-render checkpoint";
     return false;
