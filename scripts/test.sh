@@ -1,21 +1,22 @@
 #!/usr/bin/env bash
 # The test command: installs dependencies, then builds and runs every test
-#   1. release build (RelWithDebInfo), all tests
-#   1b. Python bindings + Mitsuba 3 integrator: pytest in build/venv
-#       (llvm_ad_rgb variant on the CPU; scripts/setup-python.sh)
-#   2. AddressSanitizer + UndefinedBehaviorSanitizer build, all tests but `nosan`
-#   3. ThreadSanitizer build, the `threaded` tests
-#   2b. Valgrind memcheck of the core unit tests (release binaries)
-#   4. short libFuzzer runs of every fuzz target (scripts/fuzz-short.sh)
-# Usage: scripts/test.sh [stage...]
-#   stages: release python valgrind asan tsan fuzz (default: all; valgrind
+#   house     the machine-checkable house rules (scripts/check-house.sh)
+#   release   release build (RelWithDebInfo), all tests
+#   python    Python bindings + Mitsuba 3 integrator: pytest in build/venv
+#             (llvm_ad_rgb variant on the CPU; scripts/setup-python.sh)
+#   valgrind  Valgrind memcheck of the core unit tests (release binaries)
+#   asan      AddressSanitizer + UndefinedBehaviorSanitizer build, all tests
+#             but `nosan`
+#   tsan      ThreadSanitizer build, the `threaded` tests
+#   fuzz      short libFuzzer runs of every fuzz target (scripts/fuzz-short.sh)
+# Usage: scripts/test.sh [stage...]   (default: all, in this order; valgrind
 #   needs release)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 jobs=${PNT_JOBS:-$(nproc)}
 stages=("$@")
-[ ${#stages[@]} -gt 0 ] || stages=(release python valgrind asan tsan fuzz)
+[ ${#stages[@]} -gt 0 ] || stages=(house release python valgrind asan tsan fuzz)
 
 scripts/setup.sh
 
@@ -40,6 +41,12 @@ run_ctest() {
 }
 
 mkdir -p build
+
+if want house; then
+  begin "house rules"
+  scripts/check-house.sh
+  end house
+fi
 export POCL_CACHE_DIR="$root/build/pocl-cache"
 
 if want release; then
