@@ -38,7 +38,7 @@ add_library(pnt_render_core STATIC
 target_include_directories(pnt_render_core
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(pnt_render_core PUBLIC pnt::trackers pnt::media pnt::vdb pnt::pnt
+target_link_libraries(pnt_render_core PUBLIC pnt::cpp pnt::trackers pnt::media pnt::vdb pnt::pnt
                       Threads::Threads ZLIB::ZLIB)
 add_library(pnt::render ALIAS pnt_render_core)
 set(PNT_RENDER_PRIVATE_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/src CACHE INTERNAL

@@ -32,16 +32,12 @@ const char *mode_name(MajorantMode m) {
 // recorder) — never shared, so the hot path has no shared writes.
 struct Renderer::Worker {
   pnt_tracker tracker;
-  pnt_recorder *recorder = nullptr;
-  ~Worker() { pnt_recorder_destroy(recorder); }
+  pnt::Recorder recorder;  // bound to grid_, which outlives the workers
 };
 
 Renderer::Renderer() = default;
-
-Renderer::~Renderer() {
-  workers_.clear();  // recorders before their grid
-  pnt_grid_destroy(grid_);
-}
+// grid_ is declared before workers_, so the recorders go first.
+Renderer::~Renderer() = default;
 
 bool Renderer::setup(const Scene &scene, const RenderSettings &settings, std::string *err) {
   if (!validate_scene(scene, err)) return false;
@@ -72,21 +68,20 @@ bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> med
     return false;
   }
   tan_half_ = std::tan(scene.fov * 0.5f * 3.14159265f / 180.0f);
+  return setup_grid(err) && setup_workers(err) && setup_schedule(err) && setup_film(err);
+}
 
-  // The majorant grid over the medium's box, per mode.
+// The majorant grid over the medium's box, per mode.
+bool Renderer::setup_grid(std::string *err) {
+  const RenderSettings &settings = settings_;
   pnt_grid_desc gd;
-  pnt_grid_desc_init(&gd);
-  for (int k = 0; k < 3; ++k) {
-    gd.box_min[k] = medium_->box_min()[k];
-    gd.box_max[k] = medium_->box_max()[k];
-  }
-  uint32_t res = settings.mode == MajorantMode::Constant ? 1u : settings.grid_res;
-  gd.resolution[0] = gd.resolution[1] = gd.resolution[2] = res;
+  const uint32_t res = settings.mode == MajorantMode::Constant ? 1u : settings.grid_res;
+  pnt_grid_desc_init_box(&gd, medium_->box_min(), medium_->box_max(), res);
   gd.initial_majorant = settings.mode == MajorantMode::Constant ? settings.constant : settings.initial;
   gd.delta_absolute = settings.delta;
   gd.delta_relative = settings.delta_relative;
   if (settings.mode == MajorantMode::Progressive) gd.max_majorant = settings.max_majorant;
-  if (pnt_grid_create(&gd, &grid_) != PNT_OK) {
+  if (pnt::Grid::Create(gd, &grid_) != PNT_OK) {
     *err = std::string("majorant grid: ") + pnt_last_error_message();
     return false;
   }
@@ -97,7 +92,7 @@ bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> med
     float top = 0;
     for (float v : maxima) top = std::max(top, v);
     for (float &v : maxima) v = std::max(v * (1.0f + 1e-5f), std::max(1e-6f, 1e-7f * top));
-    if (pnt_grid_set_majorants(grid_, maxima.data(), maxima.size()) != PNT_OK) {
+    if (pnt_grid_set_majorants(grid_.get(), maxima.data(), maxima.size()) != PNT_OK) {
       *err = std::string("oracle grid: ") + pnt_last_error_message();
       return false;
     }
@@ -106,26 +101,31 @@ bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> med
                           "grid is a dense-sampling ESTIMATE, not a bound");
   }
   if (!settings.warm_start.empty()) {
-    if (pnt_grid_load_majorants(grid_, settings.warm_start.c_str()) != PNT_OK) {
+    if (grid_.LoadMajorants(settings.warm_start) != PNT_OK) {
       *err = "warm start " + settings.warm_start + ": " + pnt_last_error_message();
       return false;
     }
   }
   tracker_mode_ = settings.mode == MajorantMode::Progressive ? PNT_MAJORANT_PROGRESSIVE
                                                             : PNT_MAJORANT_FIXED;
+  return true;
+}
 
+// One tracker + recorder per thread.
+bool Renderer::setup_workers(std::string *err) {
+  const RenderSettings &settings = settings_;
   int n = settings.threads > 0 ? settings.threads
                                : int(std::max(1u, std::thread::hardware_concurrency()));
   workers_.clear();
   for (int t = 0; t < n; ++t) {
     std::unique_ptr<Worker> w(new Worker);
-    if (pnt_recorder_create(grid_, &w->recorder) != PNT_OK) {
+    if (pnt::Recorder::Create(grid_.get(), &w->recorder) != PNT_OK) {
       *err = std::string("recorder: ") + pnt_last_error_message();
       return false;
     }
-    pnt_tracker_init(&w->tracker, grid_, &Medium::extinction_fn, medium_.get());
+    pnt_tracker_init(&w->tracker, grid_.get(), &Medium::extinction_fn, medium_.get());
     w->tracker.mode = tracker_mode_;
-    w->tracker.recorder = w->recorder;
+    w->tracker.recorder = w->recorder.get();
     w->tracker.walk_on = settings.walk_on ? 1 : 0;
     if (tracker_mode_ == PNT_MAJORANT_PROGRESSIVE) {  // probes are PROGRESSIVE only
       w->tracker.probe_rate = settings.probe_rate;
@@ -137,14 +137,12 @@ bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> med
     }
     workers_.push_back(std::move(w));
   }
-  size_t px = size_t(width_) * size_t(height_);
-  const uint64_t film_bytes = uint64_t(px) * kFilmBytesPerPixel;
-  if (film_bytes > settings.max_film_bytes) {
-    *err = "film " + std::to_string(width_) + "x" + std::to_string(height_) + " needs " +
-           std::to_string(film_bytes >> 20) + " MiB of buffers, above the cap of " +
-           std::to_string(settings.max_film_bytes >> 20) + " MiB (--max-film-memory)";
-    return false;
-  }
+  return true;
+}
+
+// Discovery rounds, warm-up rule and pass weights (pnt_schedule.h).
+bool Renderer::setup_schedule(std::string *err) {
+  const RenderSettings &settings = settings_;
   const bool progressive = tracker_mode_ == PNT_MAJORANT_PROGRESSIVE;
   if (!(settings.discovery_budget >= 0 && std::isfinite(settings.discovery_budget))) {
     *err = "discovery budget must be finite and >= 0";
@@ -153,7 +151,7 @@ bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> med
   pnt_schedule_desc sd;
   pnt_schedule_desc_init(&sd);
   sd.discovery_rounds = progressive && settings.discovery ? sd.discovery_rounds : 0u;
-  sd.discovery_budget = settings.discovery_budget * double(pnt_grid_cell_count(grid_));
+  sd.discovery_budget = settings.discovery_budget * double(grid_.cell_count());
   sd.warmup = progressive && settings.warmup ? 1 : 0;
   if (pnt_schedule_init(&schedule_, &sd, 0) != PNT_OK) {
     *err = std::string("schedule: ") + pnt_last_error_message();
@@ -163,6 +161,19 @@ bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> med
   image_passes_ = discovery_evals_ = 0;
   weight_sum_ = 0;
   indicator_.clear();
+  return true;
+}
+
+// The film's buffers, checked against the memory cap before allocating.
+bool Renderer::setup_film(std::string *err) {
+  const size_t px = size_t(width_) * size_t(height_);
+  const uint64_t film_bytes = uint64_t(px) * kFilmBytesPerPixel;
+  if (film_bytes > settings_.max_film_bytes) {
+    *err = "film " + std::to_string(width_) + "x" + std::to_string(height_) + " needs " +
+           std::to_string(film_bytes >> 20) + " MiB of buffers, above the cap of " +
+           std::to_string(settings_.max_film_bytes >> 20) + " MiB (--max-film-memory)";
+    return false;
+  }
   try {
     last_initial_.assign(px, 0.0f);
     sum_.assign(3 * px, 0.0);
@@ -350,7 +361,7 @@ double Renderer::discovery_round_cost() const {
     const float fo[3] = {om.x, om.y, om.z}, fd[3] = {dm.x, dm.y, dm.z};
     pnt_segment_iterator it;
     pnt_segment seg;
-    if (pnt_segment_iterator_init(&it, grid_, fo, fd, t0, t1) != PNT_OK) continue;
+    if (pnt_segment_iterator_init(&it, grid_.get(), fo, fd, t0, t1) != PNT_OK) continue;
     while (pnt_segment_iterator_next(&it, &seg)) segments += 1;
   }
   return rays > 0 ? segments / rays * double(px) * double(settings_.spp) : 0.0;
@@ -403,14 +414,14 @@ bool Renderer::run_rows(Rows rows, const std::atomic<bool> *cancel) {
   rows(*workers_[0], next_row, cancel, cancelled);
   for (std::thread &t : pool) t.join();
   if (cancelled)
-    for (auto &w : workers_) pnt_recorder_reset(w->recorder);
+    for (auto &w : workers_) pnt_recorder_reset(w->recorder.get());
   return !cancelled;
 }
 
 bool Renderer::end_pass(pnt_pass_stats *st, std::string *err) {
   std::vector<pnt_recorder *> recs;
-  for (auto &w : workers_) recs.push_back(w->recorder);
-  if (pnt_grid_end_pass(grid_, recs.data(), recs.size(), st) != PNT_OK) {
+  for (auto &w : workers_) recs.push_back(w->recorder.get());
+  if (pnt_grid_end_pass(grid_.get(), recs.data(), recs.size(), st) != PNT_OK) {
     *err = std::string("end of pass: ") + pnt_last_error_message();
     return false;
   }
@@ -634,10 +645,10 @@ bool Renderer::save_checkpoint(const std::string &path, std::string *err) const 
   w.vec(last_exceeded_);
   w.vec(last_);
   w.vec(last_initial_);
-  uint64_t gsize = pnt_grid_serialized_size(grid_);
+  uint64_t gsize = pnt_grid_serialized_size(grid_.get());
   std::string g(gsize, '\0');
   uint64_t written = 0;
-  if (pnt_grid_serialize(grid_, &g[0], gsize, &written) != PNT_OK) {
+  if (pnt_grid_serialize(grid_.get(), &g[0], gsize, &written) != PNT_OK) {
     *err = std::string("checkpoint: ") + pnt_last_error_message();
     return false;
   }
@@ -708,35 +719,31 @@ bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
   r.vec(&sum); r.vec(&ev); r.vec(&ex); r.vec(&lev); r.vec(&lex); r.vec(&last); r.vec(&linit);
   r.get(&gsize);
   if (!r.ok || gsize > data.size() - r.at) { *err = path + ": truncated checkpoint"; return false; }
-  pnt_grid *g = nullptr;
-  if (pnt_grid_deserialize(data.data() + r.at, gsize, &g) != PNT_OK) {
+  pnt_grid *raw = nullptr;
+  if (pnt_grid_deserialize(data.data() + r.at, gsize, &raw) != PNT_OK) {
     *err = path + ": grid: " + pnt_last_error_message();
     return false;
   }
-  if (pnt_grid_cell_count(g) != pnt_grid_cell_count(grid_)) {
-    pnt_grid_destroy(g);
+  pnt::Grid g(raw);
+  if (g.cell_count() != grid_.cell_count()) {
     *err = path + ": grid does not match this run";
     return false;
   }
   // Adopt the checkpoint's grid whole: its pass count sets the probes'
   // probability (pnt_tracker.probe_rate), so copying the majorants alone
   // would not resume bit-exactly. Recorders are bound to their grid.
-  std::vector<pnt_recorder *> fresh(workers_.size(), nullptr);
-  for (size_t t = 0; t < fresh.size(); ++t)
-    if (pnt_recorder_create(g, &fresh[t]) != PNT_OK) {
-      for (pnt_recorder *rec : fresh) pnt_recorder_destroy(rec);
-      pnt_grid_destroy(g);
+  std::vector<pnt::Recorder> fresh(workers_.size());
+  for (pnt::Recorder &rec : fresh)
+    if (pnt::Recorder::Create(g.get(), &rec) != PNT_OK) {
       *err = path + ": recorder: " + pnt_last_error_message();
       return false;
     }
   for (size_t t = 0; t < fresh.size(); ++t) {
-    pnt_recorder_destroy(workers_[t]->recorder);
-    workers_[t]->recorder = fresh[t];
-    workers_[t]->tracker.recorder = fresh[t];
-    workers_[t]->tracker.grid = g;
+    workers_[t]->recorder = std::move(fresh[t]);  // the old one is freed here
+    workers_[t]->tracker.recorder = workers_[t]->recorder.get();
+    workers_[t]->tracker.grid = g.get();
   }
-  pnt_grid_destroy(grid_);
-  grid_ = g;
+  grid_ = std::move(g);
   passes_ = passes; total_evals_ = te; total_exceeded_ = tx; total_probes_ = tp;
   sum_.swap(sum); evals_.swap(ev); exceeded_.swap(ex);
   last_evals_.swap(lev); last_exceeded_.swap(lex); last_.swap(last);

@@ -18,6 +18,7 @@
 #include "scene.h"
 
 #include <pnt/pnt.h>
+#include <pnt/pnt.hpp>
 #include <pnt/pnt_trackers.h>
 
 #include <atomic>
@@ -138,7 +139,7 @@ class Renderer {
   uint64_t total_evaluations() const { return total_evals_; }
   uint64_t total_exceeded() const { return total_exceeded_; }
   uint64_t total_probes() const { return total_probes_; }
-  pnt_grid *grid() { return grid_; }
+  pnt_grid *grid() { return grid_.get(); }
   const Medium &medium() const { return *medium_; }
   const std::vector<std::string> &warnings() const { return warnings_; }
   int thread_count() const { return int(workers_.size()); }
@@ -179,6 +180,11 @@ class Renderer {
   bool discovery_sample(size_t pixel, int sample) const;
   double discovery_round_cost() const;
   bool end_pass(pnt_pass_stats *st, std::string *err);
+  // setup_with_medium's steps, in order.
+  bool setup_grid(std::string *err);
+  bool setup_workers(std::string *err);
+  bool setup_schedule(std::string *err);
+  bool setup_film(std::string *err);
   Rgb trace(Worker &w, Vec3 o, Vec3 d, pnt_rng &rng) const;
   Rgb environment(Vec3 d) const;
 
@@ -186,8 +192,8 @@ class Renderer {
   RenderSettings settings_;
   std::unique_ptr<Medium> medium_;
   Mat4 world_from_camera_, object_from_render_;
-  pnt_grid *grid_ = nullptr;
-  std::vector<std::unique_ptr<Worker>> workers_;
+  pnt::Grid grid_;                             // before workers_: outlives
+  std::vector<std::unique_ptr<Worker>> workers_;  // their recorders
   pnt_majorant_mode tracker_mode_ = PNT_MAJORANT_FIXED;
   int width_ = 0, height_ = 0, max_depth_ = 5;
   float tan_half_ = 1;
