@@ -24,6 +24,8 @@
  *     behind; the next save of the same target removes every such file that
  *     no process holds and that has data or is over a minute old (a young
  *     empty one may belong to a writer between creating and locking it).
+ *     Where flock is not supported, two processes saving the same target at
+ *     once may see one save fail with IO; a torn file is never possible.
  *
  * Threading: saving reads the grid (fine during a pass, with other
  * readers); loading into an existing grid changes it (pass boundary only).
@@ -58,6 +60,17 @@ PNT_API pnt_status pnt_grid_deserialize(const void *data, uint64_t size,
  * IO (also: the path is not a regular file), OUT_OF_MEMORY. On failure the
  * previous file at `path`, if any, is untouched. */
 PNT_API pnt_status pnt_grid_save(const pnt_grid *grid, const char *path);
+
+/* Writes `size` bytes to `path` with exactly the policies of pnt_grid_save
+ * (temporary file, fsync, rename; through a symlink to its target; never
+ * over a non-regular file; stale temporaries of killed writes removed).
+ * For the other files a renderer writes next to its grid (images,
+ * checkpoints, statistics), so that every file pnt writes is atomic in the
+ * same way. Errors: INVALID_ARGUMENT (NULL data with size > 0, empty path),
+ * IO, OUT_OF_MEMORY; the previous file is then untouched. Thread-safe for
+ * different paths. */
+PNT_API pnt_status pnt_file_write_atomic(const char *path, const void *data,
+                                         uint64_t size);
 
 /* Loads a new grid from a file. Errors as pnt_grid_deserialize, plus IO. */
 PNT_API pnt_status pnt_grid_load(const char *path, pnt_grid **out);

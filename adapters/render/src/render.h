@@ -18,6 +18,7 @@
 #include "scene.h"
 
 #include <pnt/pnt.h>
+#include <pnt/pnt.hpp>
 #include <pnt/pnt_trackers.h>
 
 #include <atomic>
@@ -37,11 +38,26 @@ enum class MajorantMode {
 
 const char *mode_name(MajorantMode m);
 
+// Bytes of film buffers per pixel (accumulators, last pass, the pass being
+// rendered, AOV counters and indicators, the output image): what the film
+// cap counts.
+constexpr uint64_t kFilmBytesPerPixel = 104;
+
 struct RenderSettings {
   MajorantMode mode = MajorantMode::Progressive;
-  float initial = 0.01f;       // progressive / fixed: starting majorant
-  float delta = 0.2f;          // progressive: absolute delta of a raise
-  float delta_relative = 0.0f; // progressive: relative delta
+  // The core's defaults (pnt_grid.h), never copies of their values.
+  float initial = PNT_DEFAULT_INITIAL_MAJORANT;        // progressive / fixed: start
+  float delta = PNT_DEFAULT_DELTA_ABSOLUTE;            // progressive: absolute delta
+  float delta_relative = PNT_DEFAULT_DELTA_RELATIVE;   // progressive: relative delta
+  // progressive: the outlier cap (pnt_grid_desc.max_majorant). A density
+  // above it (a shader bug returning 1e30) is clamped to it instead of
+  // becoming the cell's majorant for good; pnt-render warns when a cell
+  // reaches it. 1e6 per unit length is far above any physical extinction
+  // of the shipped scenes (<= ~100) and keeps a crossing of a 1/16 cell
+  // under ~6e4 steps.
+  float max_majorant = 1e6f;
+  // The film memory cap, checked before any film buffer is allocated.
+  uint64_t max_film_bytes = uint64_t(4) << 30;
   uint32_t grid_res = 16;      // majorant grid cells per axis (pbrt-v4: 16 for grids)
   float constant = 1.0f;       // constant mode's majorant
   pnt_free_flight_method free_flight = PNT_FREE_FLIGHT_DELTA;
@@ -123,7 +139,7 @@ class Renderer {
   uint64_t total_evaluations() const { return total_evals_; }
   uint64_t total_exceeded() const { return total_exceeded_; }
   uint64_t total_probes() const { return total_probes_; }
-  pnt_grid *grid() { return grid_; }
+  pnt_grid *grid() { return grid_.get(); }
   const Medium &medium() const { return *medium_; }
   const std::vector<std::string> &warnings() const { return warnings_; }
   int thread_count() const { return int(workers_.size()); }
@@ -164,6 +180,11 @@ class Renderer {
   bool discovery_sample(size_t pixel, int sample) const;
   double discovery_round_cost() const;
   bool end_pass(pnt_pass_stats *st, std::string *err);
+  // setup_with_medium's steps, in order.
+  bool setup_grid(std::string *err);
+  bool setup_workers(std::string *err);
+  bool setup_schedule(std::string *err);
+  bool setup_film(std::string *err);
   Rgb trace(Worker &w, Vec3 o, Vec3 d, pnt_rng &rng) const;
   Rgb environment(Vec3 d) const;
 
@@ -171,8 +192,8 @@ class Renderer {
   RenderSettings settings_;
   std::unique_ptr<Medium> medium_;
   Mat4 world_from_camera_, object_from_render_;
-  pnt_grid *grid_ = nullptr;
-  std::vector<std::unique_ptr<Worker>> workers_;
+  pnt::Grid grid_;                             // before workers_: outlives
+  std::vector<std::unique_ptr<Worker>> workers_;  // their recorders
   pnt_majorant_mode tracker_mode_ = PNT_MAJORANT_FIXED;
   int width_ = 0, height_ = 0, max_depth_ = 5;
   float tan_half_ = 1;

@@ -26,7 +26,7 @@ typedef struct pnt_tr_walk {
   double initial_path;     /* of it: in cells at the initial majorant    */
   pnt_segment current;     /* the segment being walked                   */
   int have_current;
-  double work;             /* sum of m * (t1 - t0) over segments so far   */
+  float work;              /* sum of m * (t1 - t0) over segments so far   */
   int over_budget;         /* work passed PNT_TRACKER_MAX_EXPECTED_STEPS  */
 } pnt_tr_walk;
 
@@ -60,8 +60,8 @@ static inline int pnt_tr_next_segment(pnt_tracker *tracker, pnt_tr_walk *walk,
     walk->have_current = 0;
   }
   if (!pnt_segment_iterator_next(&walk->it, seg)) return 0;
-  walk->work += (double)seg->majorant * ((double)seg->t1 - (double)seg->t0);
-  if (!(walk->work <= PNT_TRACKER_MAX_EXPECTED_STEPS)) {
+  walk->work += seg->majorant * (seg->t1 - seg->t0); /* a bound: float will do */
+  if (!(walk->work <= (float)PNT_TRACKER_MAX_EXPECTED_STEPS)) {
     walk->over_budget = 1;
     return 0;
   }
