@@ -277,9 +277,15 @@ class Registry {
   std::string Report() const {
     std::lock_guard<std::mutex> lock(mutex_);
     std::string out;
+    for (size_t i = 0; i < media_.size(); ++i) out += ReportMedium(i, *media_[i]);
+    return out;
+  }
+
+  // One medium's part of Report().
+  static std::string ReportMedium(size_t i, const ProgressiveMajorants &m) {
+    std::string out;
     char line[512];
-    for (size_t i = 0; i < media_.size(); ++i) {
-      const ProgressiveMajorants &m = *media_[i];
+    {
       const pnt_grid_desc d = m.grid().desc();
       std::snprintf(line, sizeof line,
                     "pnt progressive majorants: medium %zu \"%s\", grid %ux%ux%u,"
