@@ -1,30 +1,24 @@
-/* Exact 3D-DDA through the majorant grid.
+/* 3D-DDA through the majorant grid: set-up (clip, entry cell, first
+ * crossings) here, in double precision; the per-segment step is inline in
+ * pnt_traversal.h.
  *
- * Computed in double precision, and each crossing is computed from the
- * absolute position of the cell face (not by accumulating steps), so the
- * yielded cells agree with the geometry to ~1e-15 relative. Segments are
- * rounded to float only on output; a segment that rounds to zero length is
- * skipped, which keeps each t0 equal to the previous t1. */
+ * The first crossing of each axis comes from the absolute position of its
+ * cell face; later ones add the exact double face spacing, so a crossing is
+ * off by at most (faces crossed) x 2^-53 relative and the yielded cells
+ * agree with the geometry far below float resolution. Segments are rounded
+ * to float only on output; a segment that rounds to zero length is skipped,
+ * which keeps each t0 equal to the previous t1. */
 #include <math.h>
 #include <string.h>
 
 #include "pnt_internal.h"
 
-typedef struct dda_state {
-  const pnt_grid *grid;
-  double origin[3]; /* relative to the box's min corner */
-  double cell_size[3];
-  double inv_dir[3];
-  double t, t_end;
-  double next_t[3];
-  int32_t cell[3];
-  int32_t step[3];
-  int done;
-} dda_state;
+/* The external definition of the inline pnt_segment_iterator_next. */
+extern inline int pnt_segment_iterator_next(pnt_segment_iterator *iterator,
+                                            pnt_segment *segment);
 
-_Static_assert(sizeof(dda_state) <= sizeof(((pnt_segment_iterator *)0)->opaque_),
+_Static_assert(sizeof(pnt_segment_walk_) <= sizeof(((pnt_segment_iterator *)0)->opaque_.bytes_),
                "pnt_segment_iterator storage too small");
-
 
 static int ray_is_valid(const float origin[3], const float direction[3],
                         float t_min, float t_max) {
@@ -74,18 +68,31 @@ int pnt_grid_clip_ray(const pnt_grid *grid, const float origin[3],
   return 1;
 }
 
-static void update_next_crossing(dda_state *s, int axis) {
-  if (s->step[axis] == 0) {
-    s->next_t[axis] = INFINITY;
-    return;
+/* Sets up axis a of the walk: entry cell, the first interior face ahead
+ * (its t from the face's absolute position), the t between faces, and how
+ * many interior faces lie ahead. An axis with no face ahead (parallel ray,
+ * or entry in the last cell) gets next_t = t_end: it is never crossed. */
+static uint32_t start_axis(pnt_segment_walk_ *w, const pnt_grid *grid, int a,
+                           double origin, double direction, double t_entry) {
+  const double lo = grid->desc.box_min[a], hi = grid->desc.box_max[a];
+  const int32_t res = (int32_t)grid->desc.resolution[a];
+  const double cell_size = (hi - lo) / res;
+  /* Entry cell from the entry point; for an unbounded start (all-zero
+   * direction) the origin itself. */
+  const double p = isfinite(t_entry) ? origin + t_entry * direction : origin;
+  const double f = (p - lo) / (hi - lo) * res;
+  const int32_t c = f <= 0.0 ? 0 : (f >= res ? res - 1 : (int32_t)f);
+  const int step = direction > 0.0 ? 1 : (direction < 0.0 ? -1 : 0);
+  const uint32_t ahead = step > 0 ? (uint32_t)(res - 1 - c) : (step < 0 ? (uint32_t)c : 0u);
+  w->remaining[a] = ahead;
+  w->next_t[a] = w->t_end;
+  w->delta_t[a] = 0.0;
+  if (ahead > 0) {
+    const int32_t face = step > 0 ? c + 1 : c;
+    w->next_t[a] = (face * cell_size - (origin - lo)) * (1.0 / direction);
+    w->delta_t[a] = cell_size / fabs(direction);
   }
-  const int32_t face = s->step[axis] > 0 ? s->cell[axis] + 1 : s->cell[axis];
-  /* The last face is the box face itself, exactly. */
-  const pnt_grid_desc *d = &s->grid->desc;
-  const double position = (uint32_t)face >= d->resolution[axis]
-                              ? (double)d->box_max[axis] - (double)d->box_min[axis]
-                              : face * s->cell_size[axis];
-  s->next_t[axis] = (position - s->origin[axis]) * s->inv_dir[axis];
+  return (uint32_t)c;
 }
 
 pnt_status pnt_segment_iterator_init(pnt_segment_iterator *iterator,
@@ -94,9 +101,8 @@ pnt_status pnt_segment_iterator_init(pnt_segment_iterator *iterator,
                                      float t_max) {
   if (!iterator)
     return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "segment iterator is NULL");
-  dda_state *s = (dda_state *)(void *)iterator->opaque_.bytes_;
-  memset(s, 0, sizeof *s);
-  s->done = 1;
+  pnt_segment_walk_ *w = &iterator->opaque_.walk_;
+  memset(iterator, 0, sizeof *iterator); /* live = 0: yields nothing */
   if (!grid || !origin || !direction)
     return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL argument to segment iterator");
   if (!ray_is_valid(origin, direction, t_min, t_max))
@@ -108,63 +114,17 @@ pnt_status pnt_segment_iterator_init(pnt_segment_iterator *iterator,
   double t0, t1;
   if (!clip_to_box(grid, origin, direction, t_min, t_max, &t0, &t1))
     return PNT_OK; /* misses the box or empty range: valid, yields nothing */
-  s->grid = grid;
-  s->t = t0;
-  s->t_end = t1;
+  w->t_end = t1;
+  w->t = (float)t0;
+  w->majorants = grid->majorants;
+  const uint32_t rx = grid->desc.resolution[0], ry = grid->desc.resolution[1];
+  const uint32_t stride[3] = {1u, rx, rx * ry};
+  uint32_t cell[3];
   for (int a = 0; a < 3; ++a) {
-    const double d = direction[a];
-    s->origin[a] = (double)origin[a] - (double)grid->desc.box_min[a];
-    s->inv_dir[a] = d != 0.0 ? 1.0 / d : 0.0;
-    s->step[a] = d > 0.0 ? 1 : (d < 0.0 ? -1 : 0);
-    /* Entry cell from the entry point; for an unbounded start (all-zero
-     * direction) the origin itself. */
-    const double p = isfinite(t0) ? (double)origin[a] + t0 * d : (double)origin[a];
-    const double lo = grid->desc.box_min[a], hi = grid->desc.box_max[a];
-    const int32_t res = (int32_t)grid->desc.resolution[a];
-    s->cell_size[a] = (hi - lo) / res;
-    double f = (p - lo) / (hi - lo) * res;
-    int32_t c = f <= 0.0 ? 0 : (f >= res ? res - 1 : (int32_t)f);
-    s->cell[a] = c;
-    update_next_crossing(s, a);
+    cell[a] = start_axis(w, grid, a, origin[a], direction[a], t0);
+    w->stride[a] = direction[a] < 0.0f ? 0u - stride[a] : stride[a];
   }
-  s->done = 0;
+  w->cell = cell[0] + rx * (cell[1] + ry * cell[2]);
+  w->live = 1;
   return PNT_OK;
-}
-
-int pnt_segment_iterator_next(pnt_segment_iterator *iterator, pnt_segment *segment) {
-  if (!iterator || !segment) return 0;
-  dda_state *s = (dda_state *)(void *)iterator->opaque_.bytes_;
-  while (!s->done) {
-    int axis = 0;
-    if (s->next_t[1] < s->next_t[axis]) axis = 1;
-    if (s->next_t[2] < s->next_t[axis]) axis = 2;
-    const double crossing = s->next_t[axis];
-    const double t_next = crossing < s->t_end ? crossing : s->t_end;
-    const pnt_grid *g = s->grid;
-    const uint32_t cell =
-        (uint32_t)s->cell[0] +
-        g->desc.resolution[0] *
-            ((uint32_t)s->cell[1] + g->desc.resolution[1] * (uint32_t)s->cell[2]);
-    const float f0 = (float)s->t, f1 = (float)t_next;
-    int emitted = 0;
-    if (f1 > f0) {
-      segment->t0 = f0;
-      segment->t1 = f1;
-      segment->majorant = g->majorants[cell];
-      segment->cell = cell;
-      emitted = 1;
-    }
-    if (crossing >= s->t_end) {
-      s->done = 1;
-    } else {
-      s->cell[axis] += s->step[axis];
-      if (s->cell[axis] < 0 || s->cell[axis] >= (int32_t)g->desc.resolution[axis])
-        s->done = 1;
-      else
-        update_next_crossing(s, axis);
-    }
-    if (t_next > s->t) s->t = t_next;
-    if (emitted) return 1;
-  }
-  return 0;
 }

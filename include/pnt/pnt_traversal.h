@@ -31,11 +31,27 @@ typedef struct pnt_segment {
   uint32_t cell;  /* the cell index (pnt_grid.h numbering)    */
 } pnt_segment;
 
+/* The walk state, private: set by pnt_segment_iterator_init and read by the
+ * inline pnt_segment_iterator_next below; never written by the caller. All
+ * zero (e.g. a zero-initialised iterator) means "finished". */
+typedef struct pnt_segment_walk_ {
+  double next_t[3];      /* t of the next interior face per axis (t_end: none) */
+  double delta_t[3];     /* t between two faces per axis                   */
+  double t_end;          /* clipped exit                                    */
+  const float *majorants; /* the grid's majorants, read at next() time      */
+  float t;               /* start of the next segment (= previous end)      */
+  uint32_t cell;         /* current cell index                              */
+  uint32_t stride[3];    /* cell index step per axis (two's complement)     */
+  uint32_t remaining[3]; /* interior faces still ahead per axis             */
+  int32_t live;          /* 1 while segments may remain                     */
+} pnt_segment_walk_;
+
 /* Caller-allocated iterator state. The contents are private. */
 typedef struct pnt_segment_iterator {
   union {
     double align_;
     unsigned char bytes_[160];
+    pnt_segment_walk_ walk_;
   } opaque_;
 } pnt_segment_iterator;
 
@@ -54,9 +70,48 @@ PNT_API pnt_status pnt_segment_iterator_init(pnt_segment_iterator *iterator,
                                              float t_min, float t_max);
 
 /* Writes the next segment to *segment and returns 1, or returns 0 when the
- * walk is done (and keeps returning 0). */
-PNT_API int pnt_segment_iterator_next(pnt_segment_iterator *iterator,
-                                      pnt_segment *segment);
+ * walk is done (and keeps returning 0). NULL arguments, an iterator whose
+ * init failed and a zero-initialised iterator that was never initialised
+ * all return 0 (never crash).
+ *
+ * Defined inline here (C99/C11 inline; the library holds the external
+ * definition, so the symbol exists for every caller) because it is the
+ * per-segment hot path of every tracker: one compare-select over three
+ * axes, one add, one load. Crossings advance incrementally in double from
+ * the exact first face, so each differs from the absolute face position by
+ * at most (faces crossed) x 2^-53 relative, far below the float rounding
+ * of the yielded t. The last segment ends exactly at the clipped exit. */
+PNT_API inline int pnt_segment_iterator_next(pnt_segment_iterator *iterator,
+                                             pnt_segment *segment) {
+  if (!iterator || !segment) return 0;
+  pnt_segment_walk_ *w = &iterator->opaque_.walk_;
+  while (w->live) {
+    const int a01 = w->next_t[1] < w->next_t[0];
+    const int axis = w->next_t[2] < w->next_t[a01] ? 2 : a01;
+    const double crossing = w->next_t[axis];
+    const uint32_t cell = w->cell;
+    const float t0 = w->t;
+    float t1;
+    if (crossing < w->t_end) {
+      t1 = (float)crossing;
+      w->cell = cell + w->stride[axis];
+      w->next_t[axis] =
+          --w->remaining[axis] ? crossing + w->delta_t[axis] : w->t_end;
+    } else {
+      t1 = (float)w->t_end;
+      w->live = 0;
+    }
+    if (t1 > t0) {
+      segment->t0 = t0;
+      segment->t1 = t1;
+      segment->majorant = w->majorants[cell];
+      segment->cell = cell;
+      w->t = t1;
+      return 1;
+    }
+  }
+  return 0;
+}
 
 /* Clips a ray to the grid's box: returns 1 and the clipped [*t0, *t1] if the
  * ray overlaps the box with positive length, else 0. Same input rules as

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -219,4 +220,48 @@ TEST(Traversal, SegmentCountIsBoundedOnLongRays) {
   auto segs = walk(g.get(), o, d, 0, kInf);
   EXPECT_GT(segs.size(), 60u);
   EXPECT_LE(segs.size(), 64u * 3u);
+}
+
+// Issue 12: next() on an iterator that was zero-initialised but never
+// initialised (or whose init failed) yields nothing and does not crash.
+TEST(Traversal, ZeroInitialisedIteratorYieldsNothing) {
+  pnt_segment_iterator it;
+  std::memset(&it, 0, sizeof it);
+  pnt_segment seg;
+  EXPECT_EQ(0, pnt_segment_iterator_next(&it, &seg));
+  EXPECT_EQ(0, pnt_segment_iterator_next(&it, &seg));
+  pnt_segment_iterator value_init{};
+  EXPECT_EQ(0, pnt_segment_iterator_next(&value_init, &seg));
+  EXPECT_EQ(0, pnt_segment_iterator_next(&value_init, nullptr));
+  EXPECT_EQ(0, pnt_segment_iterator_next(nullptr, &seg));
+  // A failed init leaves it finished too.
+  GridPtr g = make_grid(make_desc(3, 3, 3));
+  const float o[3] = {0.5f, 0.5f, 0.5f}, bad[3] = {kNaN, 1, 0};
+  EXPECT_EQ(PNT_ERROR_INVALID_ARGUMENT,
+            pnt_segment_iterator_init(&it, g.get(), o, bad, 0, 1));
+  EXPECT_EQ(0, pnt_segment_iterator_next(&it, &seg));
+}
+
+// next() called inline and through a function pointer (an out-of-line
+// definition, as a caller without inlining or an FFI gets) walks the same
+// segments.
+TEST(Traversal, ExportedDefinitionMatchesInline) {
+  GridPtr g = make_grid(make_desc(9, 5, 7));
+  int (*next_fn)(pnt_segment_iterator *, pnt_segment *) = &pnt_segment_iterator_next;
+  const float o[3] = {-0.3f, 0.1f, 0.2f}, d[3] = {1.0f, 0.37f, 0.61f};
+  pnt_segment_iterator a, b;
+  ASSERT_EQ(PNT_OK, pnt_segment_iterator_init(&a, g.get(), o, d, 0, kInf));
+  ASSERT_EQ(PNT_OK, pnt_segment_iterator_init(&b, g.get(), o, d, 0, kInf));
+  pnt_segment sa, sb;
+  int n = 0;
+  for (;;) {
+    const int ra = pnt_segment_iterator_next(&a, &sa), rb = next_fn(&b, &sb);
+    ASSERT_EQ(ra, rb);
+    if (!ra) break;
+    EXPECT_EQ(sa.t0, sb.t0);
+    EXPECT_EQ(sa.t1, sb.t1);
+    EXPECT_EQ(sa.cell, sb.cell);
+    ++n;
+  }
+  EXPECT_GT(n, 5);
 }
