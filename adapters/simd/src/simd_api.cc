@@ -17,11 +17,9 @@
 namespace pnt_simd {
 namespace {
 
-thread_local const char *g_message = "";
-
+// Errors go to the core's per-thread message (one channel).
 pnt_status Fail(pnt_status status, const char *message) {
-  g_message = message;
-  return status;
+  return pnt_set_error(status, "%s", message);
 }
 
 // Face positions per axis, float, from the same formula as pnt's DDA.
@@ -48,17 +46,6 @@ void BuildView(const pnt_grid *grid, GridView *view, FaceTable *table) {
   for (int a = 0; a < 3; ++a) view->faces[a] = view->all_faces + view->face_offset[a];
   view->majorants = pnt_grid_majorants(grid);
   view->cell_count = pnt_grid_cell_count(grid);
-}
-
-// The cloud's gradient table as +1/-1 bit masks per component.
-void GradientMasks(Job *job) {
-  for (int k = 0; k < 3; ++k) {
-    job->grad_pos[k] = job->grad_neg[k] = 0;
-    for (int h = 0; h < 16; ++h) {
-      if (pnt_media_gradients[h][k] > 0.0f) job->grad_pos[k] |= (uint16_t)(1u << h);
-      if (pnt_media_gradients[h][k] < 0.0f) job->grad_neg[k] |= (uint16_t)(1u << h);
-    }
-  }
 }
 
 // pnt_medium_validate scans every voxel value of a VOXELS medium (262k for
@@ -105,11 +92,13 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
                    std::vector<uint8_t> *valid) {
   if (!tr || !rays || !rngs || !out)
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
-  if (!tr->grid || (!tr->medium && !tr->nanovdb_grid))
+  if (!tr->grid || (!tr->density.evaluate && !tr->medium && !tr->nanovdb_grid))
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no grid or density");
   if (rays->count && (!rays->origins || !rays->directions))
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "ray batch without origins/directions");
-  if (tr->nanovdb_grid) {
+  if (tr->density.evaluate) {
+    // the renderer's packet density: nothing to check
+  } else if (tr->nanovdb_grid) {
     pnt_status st = CheckNanoVdb(tr->nanovdb_grid);
     if (st != PNT_OK) return st;
   } else if (!MediumIsValid(tr->medium)) {
@@ -131,9 +120,13 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
   job->walk_on = tr->walk_on;
   job->adaptive_floor = tr->adaptive_floor;
   job->recorder = tr->recorder;
-  job->medium = tr->nanovdb_grid ? nullptr : tr->medium;
-  job->nanovdb = tr->nanovdb_grid;
-  GradientMasks(job);
+  if (tr->density.evaluate) {
+    job->density = tr->density;
+  } else if (tr->nanovdb_grid) {
+    job->nanovdb = tr->nanovdb_grid; // the kernel builds its packet density
+  } else {
+    job->density = pnt_simd_medium_packet(tr->medium);
+  }
   BuildView(tr->grid, &job->grid, table);
   job->rays = rays;
   job->rngs = rngs;
@@ -162,7 +155,22 @@ void AddCounts(pnt_simd_tracker *tr, const Job &job, size_t calls) {
 
 std::string g_compiled;
 
+GradientMasks MakeCloudGradients() {
+  GradientMasks gm{};
+  for (int k = 0; k < 3; ++k)
+    for (int h = 0; h < 16; ++h) {
+      if (pnt_media_gradients[h][k] > 0.0f) gm.pos[k] |= (uint16_t)(1u << h);
+      if (pnt_media_gradients[h][k] < 0.0f) gm.neg[k] |= (uint16_t)(1u << h);
+    }
+  return gm;
+}
+
 }  // namespace
+
+const GradientMasks &CloudGradients() {
+  static const GradientMasks masks = MakeCloudGradients();
+  return masks;
+}
 
 int StartRay(const GridView &g, const float o[3], const float d[3], float t_min,
              float t_max, RayStart *out) {
@@ -217,6 +225,29 @@ void pnt_simd_tracker_init(pnt_simd_tracker *tracker, const pnt_grid *grid,
   tracker->mode = PNT_MAJORANT_FIXED;
   tracker->walk_on = 1;
   tracker->adaptive_floor = 0.1f;
+}
+
+void pnt_simd_medium_density(const pnt_density_packet *packet) {
+  if (packet && packet->user && packet->width) MediumDensity(packet);
+}
+
+pnt_packet_density pnt_simd_medium_packet(const pnt_medium *medium) {
+  pnt_packet_density p;
+  p.evaluate = &pnt_simd_medium_density;
+  p.user = const_cast<pnt_medium *>(medium);
+  p.expensive = medium && (medium->kind == PNT_MEDIUM_CLOUD ||
+                           medium->kind == PNT_MEDIUM_GAUSSIANS ||
+                           medium->kind == PNT_MEDIUM_SINE);
+  return p;
+}
+
+void pnt_simd_scalar_density(const pnt_density_packet *packet) {
+  const auto *s = static_cast<const pnt_scalar_density *>(packet->user);
+  for (unsigned i = 0; i < packet->width; ++i) {
+    if (!packet->valid[i]) continue;
+    const float p[3] = {packet->x[i], packet->y[i], packet->z[i]};
+    packet->density[i] = s->density(s->user, p);
+  }
 }
 
 int pnt_simd_has_nanovdb(void) {
@@ -306,6 +337,6 @@ int pnt_simd_force_target(const char *name) {
   return 0;
 }
 
-const char *pnt_simd_last_error(void) { return g_message; }
+const char *pnt_simd_last_error(void) { return pnt_last_error_message(); }
 
 }  // extern "C"

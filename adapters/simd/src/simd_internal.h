@@ -30,9 +30,12 @@ struct Job {
   int walk_on;
   float adaptive_floor;
   pnt_recorder *recorder; // PROGRESSIVE only
-  const pnt_medium *medium;  // NULL when nanovdb is set
+  // The one density source: the renderer's packet density, or
+  // pnt_simd_medium_density for a pnt_medium. Unset (evaluate NULL) when
+  // nanovdb is set: the kernel then builds the NanoVDB packet density,
+  // which needs one ReadAccessor per lane.
+  pnt_packet_density density;
   const void *nanovdb;       // a nanovdb::NanoGrid<float>, or NULL
-  uint16_t grad_pos[3], grad_neg[3]; // cloud gradients as bit masks
   GridView grid;
   const pnt_ray_batch *rays;
   pnt_rng *rngs;
@@ -54,7 +57,14 @@ struct RayStart {
 int StartRay(const GridView &g, const float o[3], const float d[3], float t_min,
              float t_max, RayStart *out);
 
+// The cloud's gradient table as +1/-1 bit masks per component (h & 15).
+struct GradientMasks {
+  uint16_t pos[3], neg[3];
+};
+const GradientMasks &CloudGradients();
+
 void RunJob(Job *job);       // dispatches
+void MediumDensity(const pnt_density_packet *packet); // dispatches
 unsigned ChosenLanes();
 
 } // namespace pnt_simd

@@ -103,7 +103,7 @@ HWY_INLINE VF GradComponent(DF df, VU h15, uint16_t pos, uint16_t neg) {
   return hn::ConvertTo(df, hn::Sub(hn::BitCast(di, p), hn::BitCast(di, n)));
 }
 
-HWY_INLINE VF Noise(DF df, const Job &job, VF qx, VF qy, VF qz, uint32_t seed) {
+HWY_INLINE VF Noise(DF df, const GradientMasks &gm, VF qx, VF qy, VF qz, uint32_t seed) {
   const DI di;
   const DU du;
   const VF flx = hn::Floor(qx), fly = hn::Floor(qy), flz = hn::Floor(qz);
@@ -119,9 +119,9 @@ HWY_INLINE VF Noise(DF df, const Job &job, VF qx, VF qy, VF qz, uint32_t seed) {
     const VU hz = hn::Mul(hn::BitCast(du, hn::Add(iz, hn::Set(di, dz))), hn::Set(du, 0xcb1ab31fu));
     const VU h = hn::Xor(hn::Xor(hn::Xor(hx, hy), hz), hn::Set(du, seed));
     const VU h15 = hn::And(Hash32(du, h), hn::Set(du, 15u));
-    const VF gx = GradComponent(df, h15, job.grad_pos[0], job.grad_neg[0]);
-    const VF gy = GradComponent(df, h15, job.grad_pos[1], job.grad_neg[1]);
-    const VF gz = GradComponent(df, h15, job.grad_pos[2], job.grad_neg[2]);
+    const VF gx = GradComponent(df, h15, gm.pos[0], gm.neg[0]);
+    const VF gy = GradComponent(df, h15, gm.pos[1], gm.neg[1]);
+    const VF gz = GradComponent(df, h15, gm.pos[2], gm.neg[2]);
     const VF ax = hn::Sub(fx, hn::Set(df, (float)dx));
     const VF ay = hn::Sub(fy, hn::Set(df, (float)dy));
     const VF az = hn::Sub(fz, hn::Set(df, (float)dz));
@@ -133,8 +133,7 @@ HWY_INLINE VF Noise(DF df, const Job &job, VF qx, VF qy, VF qz, uint32_t seed) {
 }
 
 template <int kKind>
-HWY_INLINE VF Density(DF df, const Job &job, VF px, VF py, VF pz) {
-  const pnt_medium &m = *job.medium;
+HWY_INLINE VF Density(DF df, const pnt_medium &m, VF px, VF py, VF pz) {
   const DI di;
   const VF zero = hn::Zero(df);
   VF v = zero;
@@ -204,7 +203,7 @@ HWY_INLINE VF Density(DF df, const Job &job, VF px, VF py, VF pz) {
     float amplitude = 1.0f;
     const VF two = hn::Set(df, 2.0f);
     for (uint32_t o = 0; o < m.cloud_octaves; ++o) {
-      fbm = hn::Add(fbm, hn::Mul(hn::Set(df, amplitude), Noise(df, job, q[0], q[1], q[2], m.cloud_seed + o)));
+      fbm = hn::Add(fbm, hn::Mul(hn::Set(df, amplitude), Noise(df, CloudGradients(), q[0], q[1], q[2], m.cloud_seed + o)));
       amplitude *= 0.5f;
       q[0] = hn::Mul(q[0], two);
       q[1] = hn::Mul(q[1], two);
@@ -222,8 +221,40 @@ HWY_INLINE VF Density(DF df, const Job &job, VF px, VF py, VF pz) {
   return hn::IfThenElseZero(inside, v);
 }
 
-// The NanoVDB density: kind number after the pnt_medium kinds.
-constexpr int kNanoVdb = PNT_MEDIUM_CLOUD + 1;
+// pnt_simd_medium_density for this target: the packet in vectors of
+// Lanes(df), the tail through a padded copy.
+template <int kKind>
+HWY_NOINLINE void MediumPacket(DF df, const pnt_medium &m, const pnt_density_packet &p) {
+  const size_t n = hn::Lanes(df), width = p.width;
+  size_t i = 0;
+  for (; i + n <= width; i += n) {
+    const VF v = Density<kKind>(df, m, hn::LoadU(df, p.x + i), hn::LoadU(df, p.y + i),
+                                hn::LoadU(df, p.z + i));
+    hn::StoreU(v, df, p.density + i);
+  }
+  if (i == width) return;
+  alignas(64) float x[kMaxLanes] = {0}, y[kMaxLanes] = {0}, z[kMaxLanes] = {0}, d[kMaxLanes];
+  for (size_t k = i; k < width; ++k) {
+    x[k - i] = p.x[k];
+    y[k - i] = p.y[k];
+    z[k - i] = p.z[k];
+  }
+  hn::Store(Density<kKind>(df, m, hn::Load(df, x), hn::Load(df, y), hn::Load(df, z)), df, d);
+  for (size_t k = i; k < width; ++k) p.density[k] = d[k - i];
+}
+
+void MediumDensityImpl(const pnt_density_packet *packet) {
+  const DF df;
+  const pnt_medium &m = *static_cast<const pnt_medium *>(packet->user);
+  switch (m.kind) {
+    case PNT_MEDIUM_CONSTANT: MediumPacket<PNT_MEDIUM_CONSTANT>(df, m, *packet); break;
+    case PNT_MEDIUM_RAMP: MediumPacket<PNT_MEDIUM_RAMP>(df, m, *packet); break;
+    case PNT_MEDIUM_GAUSSIANS: MediumPacket<PNT_MEDIUM_GAUSSIANS>(df, m, *packet); break;
+    case PNT_MEDIUM_SINE: MediumPacket<PNT_MEDIUM_SINE>(df, m, *packet); break;
+    case PNT_MEDIUM_VOXELS: MediumPacket<PNT_MEDIUM_VOXELS>(df, m, *packet); break;
+    case PNT_MEDIUM_CLOUD: MediumPacket<PNT_MEDIUM_CLOUD>(df, m, *packet); break;
+  }
+}
 
 #ifdef PNT_SIMD_HAVE_NANOVDB
 using NanoAccessor = nanovdb::DefaultReadAccessor<float>;
@@ -277,6 +308,23 @@ HWY_NOINLINE VF NanoDensity(DF df, const nanovdb::NanoGrid<float> &grid, NanoAcc
   const VF d = Lerp(x0, x1, w[0]);
   return hn::IfThenElseZero(hn::Gt(d, hn::Zero(df)), d);
 }
+
+// The NanoVDB grid as a packet density: user is a NanoUser (the grid and
+// one accessor per lane); width is Lanes(df) (only the kernel calls it).
+struct NanoUser {
+  const nanovdb::NanoGrid<float> *grid;
+  NanoAccessor *acc;
+};
+
+void NanoPacket(const pnt_density_packet *p) {
+  const DF df;
+  const DI di;
+  const NanoUser &u = *static_cast<const NanoUser *>(p->user);
+  const MF want = hn::RebindMask(df, hn::Ne(hn::Load(di, p->valid), hn::Zero(di)));
+  const VF d = NanoDensity(df, *u.grid, u.acc, p->width, want, hn::Load(df, p->x),
+                           hn::Load(df, p->y), hn::Load(df, p->z));
+  hn::Store(d, df, p->density);
+}
 #endif
 
 // ---- Lane state ----------------------------------------------------------
@@ -303,9 +351,7 @@ struct Runner {
   Job &job;
   LaneState &s;
   size_t lanes;
-#ifdef PNT_SIMD_HAVE_NANOVDB
-  NanoAccessor *nano_acc = nullptr; // one per lane
-#endif
+  pnt_packet_density density; // the one density source
   size_t next_ray = 0;
   uint64_t evaluations = 0, exceeded = 0, invalid = 0, segments = 0, clamps = 0;
 
@@ -466,9 +512,25 @@ struct Runner {
     }
   }
 
+  // One call of the density source for the lanes of `hit` (the others
+  // read back as 0).
+  HWY_INLINE VF PacketDensity(DF df, MF hit, VF px, VF py, VF pz) {
+    const DI di;
+    alignas(64) float x[kMaxLanes], y[kMaxLanes], z[kMaxLanes], d[kMaxLanes];
+    alignas(64) int32_t valid[kMaxLanes];
+    hn::Store(px, df, x);
+    hn::Store(py, df, y);
+    hn::Store(pz, df, z);
+    hn::Store(hn::Zero(df), df, d);
+    const auto hit_i = hn::RebindMask(di, hit);
+    hn::Store(hn::VecFromMask(di, hit_i), di, valid);
+    const pnt_density_packet packet = {(unsigned)lanes, valid, x, y, z, d, density.user};
+    density.evaluate(&packet);
+    return hn::IfThenElseZero(hit, hn::Load(df, d));
+  }
+
   // The density at the tentative points s.t of the lanes in `hit`: clamp,
   // record, update the estimator; lanes whose ray is settled finish.
-  template <int kKind>
   HWY_INLINE void Evaluate(DF df, MF hit) {
     const DI di;
     const pnt_transmittance_estimator est = job.estimator;
@@ -481,17 +543,7 @@ struct Runner {
     const VF px = hn::Add(hn::Load(df, s.ox), hn::Mul(next, hn::Load(df, s.dx)));
     const VF py = hn::Add(hn::Load(df, s.oy), hn::Mul(next, hn::Load(df, s.dy)));
     const VF pz = hn::Add(hn::Load(df, s.oz), hn::Mul(next, hn::Load(df, s.dz)));
-    VF raw;
-    if constexpr (kKind == kNanoVdb) {
-#ifdef PNT_SIMD_HAVE_NANOVDB
-      raw = NanoDensity(df, *static_cast<const nanovdb::NanoGrid<float> *>(job.nanovdb),
-                        nano_acc, lanes, hit, px, py, pz);
-#else
-      raw = hn::Zero(df);
-#endif
-    } else {
-      raw = Density<kKind>(df, job, px, py, pz);
-    }
+    const VF raw = PacketDensity(df, hit, px, py, pz);
     // Sanitise like pnt_tr_density: NaN/negative -> 0, +Inf -> majorant.
     const MF nonneg = hn::Ge(raw, hn::Zero(df)); // false for NaN
     const MF is_inf = hn::Eq(raw, hn::Set(df, INFINITY));
@@ -582,27 +634,25 @@ struct Runner {
   // lane with a point, so a lane does useful work in every iteration.
   // Expensive ones (noise, exp, sin) wait (pending) until 3/4 of the active
   // lanes have a point, so they run on nearly full vectors.
-  template <int kKind>
   void Run() {
     const DF df;
     const DI di;
     for (size_t i = 0; i < lanes; ++i) Load(i);
     const pnt_transmittance_estimator est = job.estimator;
     const bool free_flight = job.task == kFreeFlight;
-    constexpr bool kExpensive = kKind == PNT_MEDIUM_CLOUD || kKind == PNT_MEDIUM_GAUSSIANS ||
-                                kKind == PNT_MEDIUM_SINE;
+    const bool expensive = density.expensive != 0;
     for (;;) {
       EnsureSegments(df);
       const MF active = hn::RebindMask(df, hn::Gt(hn::Load(di, s.ray), hn::Set(di, -1)));
       if (hn::AllFalse(df, active)) break;
       MF stepping = active;
-      if constexpr (kExpensive) {
+      if (expensive) {
         const MF pend = hn::RebindMask(df, hn::Ne(hn::Load(di, s.pending), hn::Zero(di)));
         stepping = hn::AndNot(pend, active);
         const size_t n_active = hn::CountTrue(df, active), n_pend = hn::CountTrue(df, pend);
         if (n_pend > 0 && (4 * n_pend >= 3 * n_active || hn::AllFalse(df, stepping))) {
           hn::Store(hn::Zero(di), di, s.pending);
-          Evaluate<kKind>(df, pend);
+          Evaluate(df, pend);
           continue;
         }
       }
@@ -626,10 +676,10 @@ struct Runner {
       // Lanes that left their segment walk the DDA next.
       hn::Store(hn::Or(hn::Load(di, s.need_seg), hn::VecFromMask(di, hn::RebindMask(di, leave))), di, s.need_seg);
       hn::Store(hn::IfThenElse(hit, next, t), df, s.t);
-      if constexpr (kExpensive) {
+      if (expensive) {
         hn::Store(hn::Or(hn::Load(di, s.pending), hn::VecFromMask(di, hn::RebindMask(di, hit))), di, s.pending);
       } else {
-        if (!hn::AllFalse(df, hit)) Evaluate<kKind>(df, hit);
+        if (!hn::AllFalse(df, hit)) Evaluate(df, hit);
       }
     }
   }
@@ -641,25 +691,22 @@ void RunJobImpl(Job *job) {
   const DF df;
   LaneState state;
   std::memset(&state, 0, sizeof state);
-  Runner runner{*job, state, hn::Lanes(df)};
+  Runner runner{*job, state, hn::Lanes(df), job->density};
+  // pnt's medium density: this target's code directly (no second dispatch).
+  if (runner.density.evaluate == &pnt_simd_medium_density)
+    runner.density.evaluate = &MediumDensityImpl;
 #ifdef PNT_SIMD_HAVE_NANOVDB
   if (job->nanovdb) {
     const auto *grid = static_cast<const nanovdb::NanoGrid<float> *>(job->nanovdb);
     std::vector<NanoAccessor> acc(runner.lanes, grid->getAccessor());
-    runner.nano_acc = acc.data();
-    runner.Run<kNanoVdb>();
+    NanoUser user{grid, acc.data()};
+    runner.density = {&NanoPacket, &user, 1};
+    runner.Run();
     FinishJob(job, runner);
     return;
   }
 #endif
-  switch (job->medium->kind) {
-    case PNT_MEDIUM_CONSTANT: runner.Run<PNT_MEDIUM_CONSTANT>(); break;
-    case PNT_MEDIUM_RAMP: runner.Run<PNT_MEDIUM_RAMP>(); break;
-    case PNT_MEDIUM_GAUSSIANS: runner.Run<PNT_MEDIUM_GAUSSIANS>(); break;
-    case PNT_MEDIUM_SINE: runner.Run<PNT_MEDIUM_SINE>(); break;
-    case PNT_MEDIUM_VOXELS: runner.Run<PNT_MEDIUM_VOXELS>(); break;
-    case PNT_MEDIUM_CLOUD: runner.Run<PNT_MEDIUM_CLOUD>(); break;
-  }
+  runner.Run();
   FinishJob(job, runner);
 }
 
@@ -682,8 +729,12 @@ HWY_AFTER_NAMESPACE();
 namespace pnt_simd {
 HWY_EXPORT(RunJobImpl);
 HWY_EXPORT(LanesImpl);
+HWY_EXPORT(MediumDensityImpl);
 
 void RunJob(Job *job) { HWY_DYNAMIC_DISPATCH(RunJobImpl)(job); }
 unsigned ChosenLanes() { return (unsigned)HWY_DYNAMIC_DISPATCH(LanesImpl)(); }
+void MediumDensity(const pnt_density_packet *packet) {
+  HWY_DYNAMIC_DISPATCH(MediumDensityImpl)(packet);
+}
 }  // namespace pnt_simd
 #endif

@@ -7,10 +7,12 @@
  * formulas and the same random streams as the scalar tracker. Each lane of a
  * packet follows one ray through pnt's majorant segments (a vectorised
  * 3D-DDA), draws exponential steps restarting at every segment boundary, and
- * evaluates the density of a pnt_medium (pnt_media.h: constant, ramp,
- * gaussians, sine, voxels = the dense trilinear grid, cloud = the procedural
- * cloud) or of a NanoVDB float grid (nanovdb_grid below) at its tentative
- * points. Lanes diverge (different numbers of
+ * evaluates the density at its tentative points through ONE interface, a
+ * packet density (pnt_packet_density.h): the renderer's own function, or
+ * one of pnt's: a pnt_medium (pnt_media.h: constant, ramp, gaussians, sine,
+ * voxels = the dense trilinear grid, cloud = the procedural cloud; see
+ * pnt_simd_medium_density) or a NanoVDB float grid (nanovdb_grid below).
+ * Lanes diverge (different numbers of
  * segments and collisions): they are handled with masks, and a lane whose
  * ray ends takes the next ray of the batch at once, so the vector stays
  * full. In PROGRESSIVE mode the vector code clamps min(density, majorant)
@@ -33,6 +35,7 @@
 #include <pnt/pnt.h>
 
 #include "pnt_media.h"
+#include "pnt_packet_density.h"
 #include "pnt_trackers.h"
 
 #ifdef __cplusplus
@@ -71,6 +74,10 @@ typedef struct pnt_simd_tracker {
    * the tree), then max(0, value). Lanes look voxels up through one NanoVDB
    * ReadAccessor each (per-lane gathers), the interpolation is vectorised. */
   const void *nanovdb_grid;
+  /* The renderer's own packet density (pnt_packet_density.h). When
+   * density.evaluate is set it is the density and medium / nanovdb_grid are
+   * ignored. Default: all zero (unset). */
+  pnt_packet_density density;
 } pnt_simd_tracker;
 
 void pnt_simd_tracker_init(pnt_simd_tracker *tracker, const pnt_grid *grid,
@@ -83,7 +90,8 @@ int pnt_simd_has_nanovdb(void);
  * (RATIO, TRACK_LENGTH = delta tracking, RESIDUAL_RATIO with the default
  * control m/2, ADAPTIVE_RATIO), like pnt_estimate_transmittance. rngs[i] is
  * ray i's stream and advances exactly as the scalar tracker's would.
- * Errors: INVALID_ARGUMENT (NULL, bad estimator/mode/floor, a ray with
+ * Errors: INVALID_ARGUMENT (NULL, no density source, bad
+ * estimator/mode/floor, a ray with
  * NaN/Inf; that ray's estimate is 0 and the others are computed; a
  * nanovdb_grid that is not a NanoVDB float grid or misaligned),
  * UNSUPPORTED_VERSION (nanovdb_grid set in a build without NanoVDB),
@@ -98,6 +106,27 @@ pnt_status pnt_simd_estimate_transmittance(pnt_simd_tracker *tracker,
 pnt_status pnt_simd_sample_free_flight(pnt_simd_tracker *tracker,
                                        const pnt_ray_batch *rays,
                                        pnt_rng *rngs, pnt_collision *out);
+
+/* ---- pnt's own densities as packet densities -----------------------------*/
+
+/* The packet density of a pnt_medium: packet->user is a `const pnt_medium *`
+ * (validated by the caller: pnt_medium_validate). Evaluates like
+ * pnt_medium_density, vectorised for the dispatched target; any width >= 1.
+ * The tracker uses it for `medium`; a renderer may call it directly. */
+void pnt_simd_medium_density(const pnt_density_packet *packet);
+
+/* {pnt_simd_medium_density, medium, cost hint of its kind}. */
+pnt_packet_density pnt_simd_medium_packet(const pnt_medium *medium);
+
+/* A scalar pnt_density_fn (pnt_trackers.h) as a packet density, one call
+ * per valid lane: lets a renderer with only a scalar density use the SIMD
+ * tracker (the traversal and estimators are vectorised, its density is
+ * not). packet->user is a `const pnt_scalar_density *`. */
+typedef struct pnt_scalar_density {
+  pnt_density_fn density;
+  void *user;
+} pnt_scalar_density;
+void pnt_simd_scalar_density(const pnt_density_packet *packet);
 
 /* ---- Run-time dispatch ---------------------------------------------------*/
 
@@ -114,7 +143,9 @@ unsigned pnt_simd_lanes(void);
  * while no tracker runs. */
 int pnt_simd_force_target(const char *name);
 
-/* The calling thread's message for the last failing pnt_simd_* call. */
+/* The calling thread's message for the last failing pnt_simd_* call: the
+ * core's pnt_last_error_message() (pnt_simd reports through pnt_set_error;
+ * kept as an alias). */
 const char *pnt_simd_last_error(void);
 
 #ifdef __cplusplus
