@@ -11,6 +11,12 @@ gtest_discover_tests(pnt_simd_tests DISCOVERY_MODE PRE_TEST TEST_FILTER "-*Progr
 gtest_discover_tests(pnt_simd_tests DISCOVERY_MODE PRE_TEST TEST_FILTER "*Progressive*"
   PROPERTIES LABELS nosan)
 
+# A renderer-owned packet density in a plain C file (no Highway).
+add_executable(pnt_simd_user_density_tests test_simd_user_density.cpp user_density.c)
+target_link_libraries(pnt_simd_user_density_tests PRIVATE pnt::simd GTest::gtest_main)
+target_compile_options(pnt_simd_user_density_tests PRIVATE -Wall -Wextra)
+gtest_discover_tests(pnt_simd_user_density_tests DISCOVERY_MODE PRE_TEST)
+
 # The NanoVDB density: a fog sphere made in the test, the scalar reference
 # through adapters/vdb (pnt_vdb_density).
 if(TARGET pnt_vdb AND PNT_SIMD_NANOVDB_INCLUDE_DIR)

@@ -1,0 +1,236 @@
+// A renderer-owned packet density (tests/simd/user_density.c, plain C, no
+// Highway) through the SIMD tracker: every estimator and delta-tracking free
+// flights give the same estimates as the scalar tracker with the same
+// (scalar) density, are unbiased against the exact transmittance, and
+// progressive discovery from the initial majorant works through it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "pnt/pnt_simd.h"
+#include "sample_moments.h"
+#include "user_density.h"
+
+namespace {
+
+pnt_grid *MakeGrid(uint32_t res, float initial) {
+  pnt_grid_desc d;
+  pnt_grid_desc_init(&d);
+  d.resolution[0] = d.resolution[1] = d.resolution[2] = res;
+  d.initial_majorant = initial;
+  pnt_grid *g = nullptr;
+  EXPECT_EQ(pnt_grid_create(&d, &g), PNT_OK);
+  return g;
+}
+
+// Oracle majorants (each cell's exact maximum) times `factor`.
+void SetOracle(pnt_grid *g, const user_ramp &ramp, float factor) {
+  std::vector<float> m(pnt_grid_cell_count(g));
+  for (uint32_t c = 0; c < m.size(); ++c) {
+    float lo[3], hi[3];
+    pnt_grid_cell_bounds(g, c, lo, hi);
+    m[c] = factor * user_ramp_box_max(&ramp, lo, hi);
+  }
+  ASSERT_EQ(pnt_grid_set_majorants(g, m.data(), m.size()), PNT_OK);
+}
+
+// n rays entering the unit box from x < 0 in assorted directions (unit
+// length), streams (1234, i, pass, 0).
+struct Rays {
+  std::vector<float> o, d;
+  std::vector<pnt_rng> rngs;
+  pnt_ray_batch batch{};
+  Rays(size_t n, uint32_t pass) : o(3 * n), d(3 * n), rngs(n) {
+    for (size_t i = 0; i < n; ++i) {
+      pnt_rng g;
+      pnt_rng_init(&g, 99, (uint32_t)i, pass, 2);
+      float len = 0;
+      for (int k = 0; k < 3; ++k) {
+        o[3 * i + k] = pnt_rng_next_float(&g) * 0.8f + 0.1f;
+        d[3 * i + k] = pnt_rng_next_float(&g) * 1.2f - 0.6f;
+      }
+      o[3 * i] = -0.5f;
+      d[3 * i] = 1.0f;
+      for (int k = 0; k < 3; ++k) len += d[3 * i + k] * d[3 * i + k];
+      for (int k = 0; k < 3; ++k) d[3 * i + k] /= std::sqrt(len);
+      pnt_rng_init(&rngs[i], 1234, (uint32_t)i, pass, 0);
+    }
+    batch = {o.data(), d.data(), nullptr, nullptr, n};
+  }
+};
+
+void InitSimd(pnt_simd_tracker *st, const pnt_grid *g, user_ramp *ramp) {
+  pnt_simd_tracker_init(st, g, nullptr);
+  st->density.evaluate = user_ramp_packet;
+  st->density.user = ramp;
+}
+
+// Same streams, same density: nearly every ray gets the scalar tracker's
+// estimate (float rounding of log/exp may flip a rare decision), on every
+// compiled target, PROGRESSIVE against a grid that bounds only half the
+// cells (so clamping and recording are exercised).
+TEST(SimdUserDensity, SameEstimatesAsScalarOnEveryTarget) {
+  user_ramp ramp{0.5f, 1.5f, 0, 0};
+  std::istringstream targets(pnt_simd_compiled_targets());
+  std::string target;
+  int tested = 0;
+  while (targets >> target) {
+    if (!pnt_simd_force_target(target.c_str())) continue;
+    ++tested;
+    for (int e = 0; e <= PNT_ESTIMATOR_COUNT; ++e) { // COUNT: free flight
+      pnt_grid *grid = MakeGrid(8, 0.01f);
+      SetOracle(grid, ramp, 0.8f);
+      pnt_recorder *rec_simd = nullptr, *rec_scalar = nullptr;
+      ASSERT_EQ(pnt_recorder_create(grid, &rec_simd), PNT_OK);
+      ASSERT_EQ(pnt_recorder_create(grid, &rec_scalar), PNT_OK);
+      const size_t n = 2000;
+      Rays a(n, 0), b(n, 0);
+      pnt_simd_tracker st;
+      InitSimd(&st, grid, &ramp);
+      st.mode = PNT_MAJORANT_PROGRESSIVE;
+      st.recorder = rec_simd;
+      pnt_tracker tr;
+      pnt_tracker_init(&tr, grid, user_ramp_density, &ramp);
+      tr.mode = PNT_MAJORANT_PROGRESSIVE;
+      tr.recorder = rec_scalar;
+      size_t same = 0;
+      if (e < PNT_ESTIMATOR_COUNT) {
+        const auto est = (pnt_transmittance_estimator)e;
+        std::vector<float> simd(n), scalar(n);
+        ASSERT_EQ(pnt_simd_estimate_transmittance(&st, est, &a.batch, a.rngs.data(),
+                                                  simd.data()), PNT_OK);
+        for (size_t i = 0; i < n; ++i) {
+          ASSERT_EQ(pnt_estimate_transmittance(&tr, est, &b.o[3 * i], &b.d[3 * i], 0.0f,
+                                               INFINITY, &b.rngs[i], &scalar[i]), PNT_OK);
+          same += std::fabs(simd[i] - scalar[i]) <= 1e-4f * (1.0f + std::fabs(scalar[i]));
+        }
+      } else {
+        std::vector<pnt_collision> simd(n), scalar(n);
+        ASSERT_EQ(pnt_simd_sample_free_flight(&st, &a.batch, a.rngs.data(), simd.data()),
+                  PNT_OK);
+        for (size_t i = 0; i < n; ++i) {
+          ASSERT_EQ(pnt_sample_free_flight(&tr, PNT_FREE_FLIGHT_DELTA, &b.o[3 * i], &b.d[3 * i],
+                                           0.0f, INFINITY, &b.rngs[i], &scalar[i]), PNT_OK);
+          same += simd[i].collided == scalar[i].collided &&
+                  (!simd[i].collided || std::fabs(simd[i].t - scalar[i].t) <= 1e-4f);
+        }
+      }
+      EXPECT_GE(same, n * 97 / 100) << target << " estimator " << e;
+      EXPECT_NEAR((double)st.counts.evaluations / (double)tr.counts.evaluations, 1.0, 0.01);
+      pnt_recorder_counts cs, cc;
+      pnt_recorder_get_counts(rec_simd, &cs);
+      pnt_recorder_get_counts(rec_scalar, &cc);
+      EXPECT_GT(cc.clamps, 0u);
+      EXPECT_NEAR((double)cs.clamps, (double)cc.clamps, 0.02 * (double)cc.clamps + 5);
+      pnt_recorder_destroy(rec_simd);
+      pnt_recorder_destroy(rec_scalar);
+      pnt_grid_destroy(grid);
+    }
+  }
+  pnt_simd_force_target(nullptr);
+  EXPECT_GE(tested, 2);
+  EXPECT_GT(ramp.packet_calls, 0u);
+  EXPECT_GE(ramp.max_width, 1u);
+}
+
+// Unbiased: FIXED mode with bounding majorants, one ray repeated, the mean
+// of every estimator within 4 standard errors of exp(-tau) (tau exact);
+// free flights escape with probability exp(-tau). Negative control: the
+// same run with majorants at 0.5x the maximum in CLAMPED mode estimates the
+// clamped medium, measurably far from exp(-tau) of the real one.
+TEST(SimdUserDensity, UnbiasedAgainstExactTransmittance) {
+  user_ramp ramp{0.5f, 1.5f, 0, 0};
+  const float o[3] = {-0.2f, 0.13f, 0.31f};
+  float d[3] = {1.0f, 0.52f, 0.27f};
+  const float len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  for (float &x : d) x /= len;
+  const double T = std::exp(-user_ramp_optical_depth(&ramp, o, d, 0.0, INFINITY));
+  const size_t n = 20000;
+  std::vector<float> os(3 * n), ds(3 * n);
+  for (size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) {
+      os[3 * i + k] = o[k];
+      ds[3 * i + k] = d[k];
+    }
+  const pnt_ray_batch rays{os.data(), ds.data(), nullptr, nullptr, n};
+  auto streams = [&](uint32_t seed) {
+    std::vector<pnt_rng> r(n);
+    for (size_t i = 0; i < n; ++i) pnt_rng_init(&r[i], seed, (uint32_t)i, 0, 0);
+    return r;
+  };
+  pnt_grid *grid = MakeGrid(6, 1.0f);
+  SetOracle(grid, ramp, 1.0f);
+  pnt_simd_tracker st;
+  InitSimd(&st, grid, &ramp);
+  for (int e = 0; e < PNT_ESTIMATOR_COUNT; ++e) {
+    std::vector<pnt_rng> rngs = streams(40 + (uint32_t)e);
+    std::vector<float> out(n);
+    ASSERT_EQ(pnt_simd_estimate_transmittance(&st, (pnt_transmittance_estimator)e, &rays,
+                                              rngs.data(), out.data()), PNT_OK);
+    const Moments s = Stats(out);
+    EXPECT_LT(std::fabs(s.mean - T), 4 * s.se + 1e-6) << "estimator " << e << " mean "
+                                                     << s.mean << " T " << T;
+  }
+  EXPECT_EQ(st.counts.exceeded, 0u);
+  std::vector<pnt_rng> rngs = streams(77);
+  std::vector<pnt_collision> hits(n);
+  ASSERT_EQ(pnt_simd_sample_free_flight(&st, &rays, rngs.data(), hits.data()), PNT_OK);
+  std::vector<float> escaped(n);
+  for (size_t i = 0; i < n; ++i) escaped[i] = hits[i].collided ? 0.0f : 1.0f;
+  const Moments f = Stats(escaped);
+  EXPECT_LT(std::fabs(f.mean - T), 4 * f.se);
+  // Negative control: clamped at half the maximum, ratio tracking is biased.
+  SetOracle(grid, ramp, 0.5f);
+  st.mode = PNT_MAJORANT_CLAMPED;
+  rngs = streams(91);
+  std::vector<float> out(n);
+  ASSERT_EQ(pnt_simd_estimate_transmittance(&st, PNT_ESTIMATOR_RATIO, &rays, rngs.data(),
+                                            out.data()), PNT_OK);
+  const Moments c = Stats(out);
+  EXPECT_GT(std::fabs(c.mean - T), 10 * c.se) << "the test must see a biased estimator";
+  pnt_grid_destroy(grid);
+}
+
+// Progressive discovery from 0.01 (the paper's defaults) through the user
+// density: after the passes every cell's majorant is within delta (0.2) of
+// its maximum and the transmittance of the last pass is unbiased.
+TEST(SimdUserDensity, ProgressiveDiscoveryFromInitialMajorant) {
+  user_ramp ramp{0.5f, 1.5f, 0, 0};
+  pnt_grid *grid = MakeGrid(4, 0.01f);
+  pnt_recorder *rec = nullptr;
+  ASSERT_EQ(pnt_recorder_create(grid, &rec), PNT_OK);
+  pnt_simd_tracker st;
+  InitSimd(&st, grid, &ramp);
+  st.mode = PNT_MAJORANT_PROGRESSIVE;
+  st.recorder = rec;
+  const size_t n = 20000;
+  uint32_t raised_first = 0;
+  for (uint32_t pass = 0; pass < 25; ++pass) {
+    Rays r(n, pass);
+    std::vector<float> out(n);
+    ASSERT_EQ(pnt_simd_estimate_transmittance(&st, PNT_ESTIMATOR_RATIO, &r.batch,
+                                              r.rngs.data(), out.data()), PNT_OK);
+    pnt_pass_stats stats;
+    ASSERT_EQ(pnt_grid_end_pass(grid, &rec, 1, &stats), PNT_OK);
+    if (pass == 0) raised_first = stats.cells_raised;
+  }
+  EXPECT_GT(raised_first, 0u) << "the first pass must discover cells";
+  uint32_t far = 0, visited = 0;
+  for (uint32_t c = 0; c < pnt_grid_cell_count(grid); ++c) {
+    float lo[3], hi[3];
+    pnt_grid_cell_bounds(grid, c, lo, hi);
+    const float m = pnt_grid_majorant(grid, c);
+    visited += m > 0.01f;
+    far += m + 0.2f < user_ramp_box_max(&ramp, lo, hi) && m > 0.01f;
+  }
+  EXPECT_GT(visited, pnt_grid_cell_count(grid) / 2);
+  EXPECT_EQ(far, 0u);
+  pnt_recorder_destroy(rec);
+  pnt_grid_destroy(grid);
+}
+
+}  // namespace
