@@ -18,6 +18,22 @@ file(MAKE_DIRECTORY ${pocl_cache})
 gtest_discover_tests(pnt_opencl_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache};ASAN_OPTIONS=detect_leaks=0" LABELS opencl)
 
+# A renderer-owned density in OpenCL C against the scalar tracker with the
+# same density in plain C (shared with tests/simd).
+if(TARGET pnt_trackers AND TARGET pnt_media)
+  add_executable(pnt_opencl_user_density_tests test_cl_user_density.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/../simd/user_density.c)
+  target_link_libraries(pnt_opencl_user_density_tests PRIVATE pnt::opencl GTest::gtest_main)
+  target_include_directories(pnt_opencl_user_density_tests PRIVATE
+    ${CMAKE_CURRENT_SOURCE_DIR}/../simd ${CMAKE_CURRENT_SOURCE_DIR}/../shared
+    ${PROJECT_SOURCE_DIR}/adapters/simd/include) # pnt_packet_density.h: header only
+  target_compile_definitions(pnt_opencl_user_density_tests PRIVATE
+    PNT_TEST_USER_RAMP_CL="${CMAKE_CURRENT_SOURCE_DIR}/user_ramp.cl")
+  target_compile_options(pnt_opencl_user_density_tests PRIVATE -Wall -Wextra)
+  gtest_discover_tests(pnt_opencl_user_density_tests DISCOVERY_MODE PRE_TEST
+    PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache};ASAN_OPTIONS=detect_leaks=0" LABELS opencl)
+endif()
+
 # The NanoVDB density on the device (PNanoVDB.h), against the scalar tracker
 # on adapters/vdb's pnt_vdb_density; the fog sphere helper is shared with
 # tests/simd.

@@ -1,5 +1,10 @@
 /* pnt_cl_media.cl: the densities of pnt_media.h (adapters/media) on a
  * device, with the same formulas and operation order as pnt_medium_density.
+ * Like a renderer's own density (pnt_cl_medium_create_source), it defines
+ * the tracker's one density entry point
+ *   float pnt_density(__global const uint *params, __global const float *data, float3 p)
+ * here with params = the packed medium and data = its voxels. One program
+ * per medium kind (PNT_CL_MEDIUM chooses the formula at build time).
  * The medium arrives as a packed uint array (layout in cl_tracker.c).
  * PNT_CL_MEDIUM_NANOVDB: a NanoVDB float grid (the `voxels` buffer holds
  * the grid's bytes) read with PNanoVDB.h, sampled like pnt_vdb_density()
@@ -115,7 +120,7 @@ float pnt_cl_nanovdb_density(__global const float *bytes, float3 p) {
 }
 #endif
 
-float pnt_cl_density(__global const uint *pm, __global const float *voxels, float3 p) {
+float pnt_density(__global const uint *pm, __global const float *voxels, float3 p) {
 #if PNT_CL_MEDIUM == PNT_CL_MEDIUM_NANOVDB
   return pnt_cl_nanovdb_density(voxels, p);
 #else

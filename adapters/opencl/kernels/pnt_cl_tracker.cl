@@ -1,7 +1,9 @@
 /* pnt_cl_tracker.cl: the transmittance estimators of pnt_trackers.h, one
  * ray per work-item: the same 3D-DDA stepping, exponential steps restarting
  * at every segment boundary, the same random stream per ray, and clamping +
- * recording through pnt_cl_clamp (pnt_cl_record.cl). */
+ * recording through pnt_cl_clamp (pnt_cl_record.cl). The density is the
+ * program's pnt_density(params, data, p), defined by the source before this
+ * one: pnt's media (pnt_cl_media.cl) or the renderer's own. */
 #define PNT_EST_RATIO 0
 #define PNT_EST_TRACK_LENGTH 1
 #define PNT_EST_RESIDUAL_RATIO 2
@@ -59,7 +61,7 @@ __kernel void pnt_cl_transmittance(
     __global const float *t_range, /* 2 per ray: t_min, t_max */
     uint n, __global uint *rng_state, /* 3 per ray, in/out */
     __global float *estimates, int estimator, int mode, int walk_on,
-    float adaptive_floor, __global const uint *pm, __global const float *voxels,
+    float adaptive_floor, __global const uint *params, __global const float *data,
     float4 box_min, float4 box_max, int4 res, __global const float *majorants,
     uint cell_count, __global const float *faces,
     __global volatile uint *max_bits, __global uint *group_counts) {
@@ -125,7 +127,7 @@ __kernel void pnt_cl_transmittance(
         if (next >= s1) break;
         t = next;
         const float3 p = (float3)(o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]);
-        const float raw = pnt_cl_density(pm, voxels, p);
+        const float raw = pnt_density(params, data, p);
         float mu;
         if (mode == PNT_MODE_PROGRESSIVE) {
           mu = pnt_cl_clamp(&rec, seg_cell, raw, m);

@@ -110,6 +110,12 @@ void pnt_cl_context_destroy(pnt_cl_context *ctx) {
   if (!ctx) return;
   for (int i = 0; i < PNT_CL_PROGRAM_COUNT; ++i)
     if (ctx->programs[i]) clReleaseProgram(ctx->programs[i]);
+  for (size_t i = 0; i < ctx->user_count; ++i) {
+    clReleaseProgram(ctx->user_programs[i].program);
+    free(ctx->user_programs[i].source);
+    free(ctx->user_programs[i].options);
+  }
+  free(ctx->user_programs);
   if (ctx->queue) clReleaseCommandQueue(ctx->queue);
   if (ctx->context) clReleaseContext(ctx->context);
   free(ctx->build_options);
@@ -226,4 +232,44 @@ pnt_status pnt_cl_get_program(pnt_cl_context *ctx, pnt_cl_program_id id,
   pnt_status st = build_program(ctx, sources, n, options, &ctx->programs[id]);
   *out = ctx->programs[id];
   return st;
+}
+
+static char *copy_string(const char *s) {
+  const size_t n = strlen(s) + 1;
+  char *c = (char *)malloc(n);
+  if (c) memcpy(c, s, n);
+  return c;
+}
+
+pnt_status pnt_cl_get_user_program(pnt_cl_context *ctx, const char *source,
+                                   const char *options, cl_program *out) {
+  if (!options) options = "";
+  for (size_t i = 0; i < ctx->user_count; ++i) {
+    const pnt_cl_user_program *u = &ctx->user_programs[i];
+    if (strcmp(u->source, source) == 0 && strcmp(u->options, options) == 0) {
+      *out = u->program;
+      return PNT_OK;
+    }
+  }
+  const char *sources[4] = {pnt_cl_source_record, pnt_cl_source_rng, source,
+                            pnt_cl_source_tracker};
+  cl_program program;
+  pnt_status st = build_program(ctx, sources, 4, options, &program);
+  if (st != PNT_OK) return st;
+  pnt_cl_user_program *grown = (pnt_cl_user_program *)realloc(
+      ctx->user_programs, (ctx->user_count + 1) * sizeof *grown);
+  char *src_copy = copy_string(source), *opt_copy = copy_string(options);
+  if (grown) ctx->user_programs = grown;
+  if (!grown || !src_copy || !opt_copy) {
+    free(src_copy);
+    free(opt_copy);
+    clReleaseProgram(program);
+    return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot cache the density program");
+  }
+  pnt_cl_user_program *u = &ctx->user_programs[ctx->user_count++];
+  u->source = src_copy;
+  u->options = opt_copy;
+  u->program = program;
+  *out = program;
+  return PNT_OK;
 }

@@ -1,20 +1,20 @@
-/* Per-thread error message of the OpenCL adapter. */
+/* Errors of the OpenCL adapter: formatted here, stored in the core's
+ * per-thread message (pnt_set_error), the one error channel of pnt. */
 #include <stdarg.h>
 #include <stdio.h>
 
 #include "cl_internal.h"
 
-static _Thread_local char pnt_cl_message[512];
-
 pnt_status pnt_cl_fail(pnt_status status, const char *format, ...) {
+  char message[512];
   va_list args;
   va_start(args, format);
-  vsnprintf(pnt_cl_message, sizeof pnt_cl_message, format, args);
+  vsnprintf(message, sizeof message, format, args);
   va_end(args);
-  return status;
+  return pnt_set_error(status, "%s", message);
 }
 
-const char *pnt_cl_last_error_message(void) { return pnt_cl_message; }
+const char *pnt_cl_last_error_message(void) { return pnt_last_error_message(); }
 
 const char *pnt_cl_error_string(cl_int err) {
   switch (err) {

@@ -17,6 +17,14 @@ typedef enum pnt_cl_program_id {
   PNT_CL_PROGRAM_COUNT = PNT_CL_PROGRAM_TRACKER_NANOVDB + 1
 } pnt_cl_program_id;
 
+/* A tracker program built around a renderer's density source, cached by
+ * (source, options). */
+typedef struct pnt_cl_user_program {
+  char *source;  /* owned copy */
+  char *options; /* owned copy, "" if none */
+  cl_program program;
+} pnt_cl_user_program;
+
 struct pnt_cl_context {
   cl_platform_id platform;
   cl_device_id device;
@@ -30,6 +38,8 @@ struct pnt_cl_context {
   char *build_log;      /* last failed build's log, owned, may be NULL  */
   unsigned build_count;
   cl_program programs[PNT_CL_PROGRAM_COUNT];
+  pnt_cl_user_program *user_programs; /* owned, user_count entries */
+  size_t user_count;
 };
 
 struct pnt_cl_recorder {
@@ -64,6 +74,12 @@ const char *pnt_cl_error_string(cl_int err);
 /* The cached program `id`, built on first use. */
 pnt_status pnt_cl_get_program(pnt_cl_context *ctx, pnt_cl_program_id id,
                               cl_program *out);
+
+/* The tracker program around a renderer's density source (record + rng +
+ * source + tracker), built on first use per (source, options) and cached
+ * in the context. Errors: OUT_OF_MEMORY, CORRUPT_DATA (build log kept). */
+pnt_status pnt_cl_get_user_program(pnt_cl_context *ctx, const char *source,
+                                   const char *options, cl_program *out);
 
 /* Makes sure rec->group_counts holds n_groups * 3 uints. */
 pnt_status pnt_cl_recorder_reserve_groups(pnt_cl_recorder *rec,

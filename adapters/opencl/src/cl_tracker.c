@@ -26,6 +26,8 @@ struct pnt_cl_medium {
   int nanovdb;   /* 1: voxels holds a NanoVDB float grid            */
   cl_mem params; /* PM_COUNT uints */
   cl_mem voxels; /* the voxel nodes, or one float                  */
+  cl_program program; /* a renderer's density program (cached in the
+                         context, not owned), or NULL for pnt's media */
 };
 
 static cl_uint float_bits(float f) {
@@ -152,6 +154,50 @@ pnt_status pnt_cl_medium_create_nanovdb(pnt_cl_context *ctx, const void *grid,
 #endif
 }
 
+/* A device buffer with a copy of `bytes` (one zero float when empty: a
+ * kernel argument must be a valid buffer). */
+static cl_mem upload(pnt_cl_context *ctx, const void *bytes, size_t size, cl_int *err) {
+  static const float zero = 0.0f;
+  if (!bytes || size == 0) {
+    bytes = &zero;
+    size = sizeof zero;
+  }
+  return clCreateBuffer(ctx->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, size,
+                        (void *)bytes, err);
+}
+
+pnt_status pnt_cl_medium_create_source(pnt_cl_context *ctx,
+                                       const pnt_cl_density_source *density,
+                                       pnt_cl_medium **out) {
+  if (!out) return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
+  *out = NULL;
+  if (!ctx || !density || !density->source || !*density->source)
+    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "context or density source is NULL");
+  if ((density->params_bytes && !density->params) || (density->data_bytes && !density->data))
+    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "density buffer size without data");
+  if (density->params_bytes % 4u || density->data_bytes % 4u)
+    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT,
+                       "density buffers must be whole 32-bit words");
+  cl_program program;
+  pnt_status st = pnt_cl_get_user_program(ctx, density->source, density->build_options,
+                                          &program);
+  if (st != PNT_OK) return st;
+  pnt_cl_medium *m = (pnt_cl_medium *)calloc(1, sizeof *m);
+  if (!m) return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate medium");
+  m->ctx = ctx;
+  m->program = program;
+  cl_int err;
+  m->params = upload(ctx, density->params, density->params_bytes, &err);
+  if (err == CL_SUCCESS) m->voxels = upload(ctx, density->data, density->data_bytes, &err);
+  if (err != CL_SUCCESS) {
+    pnt_cl_medium_destroy(m);
+    return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "uploading the density buffers: %s",
+                       pnt_cl_error_string(err));
+  }
+  *out = m;
+  return PNT_OK;
+}
+
 void pnt_cl_medium_destroy(pnt_cl_medium *medium) {
   if (!medium) return;
   if (medium->params) clReleaseMemObject(medium->params);
@@ -212,8 +258,8 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
   pnt_status st = PNT_OK;
   if (!rec->in_pass && (st = pnt_cl_recorder_begin_pass(rec)) != PNT_OK) return st;
   pnt_cl_context *ctx = rec->ctx;
-  cl_program program;
-  if ((st = pnt_cl_get_program(ctx, program_for(medium), &program)) != PNT_OK)
+  cl_program program = medium->program;
+  if (!program && (st = pnt_cl_get_program(ctx, program_for(medium), &program)) != PNT_OK)
     return st;
   const size_t local = pnt_cl_local_size(ctx);
   const size_t groups = (n + local - 1) / local;

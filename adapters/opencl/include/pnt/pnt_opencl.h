@@ -14,7 +14,8 @@
  *                    bits) and the evaluation/clamp/invalid counts. At the
  *                    pass boundary pnt_cl_recorder_end_pass() reads it back
  *                    and hands it to pnt_grid_end_pass_dense().
- *   pnt_cl_medium    a density uploaded to the device: a pnt_medium
+ *   pnt_cl_medium    a density on the device: the renderer's own OpenCL C
+ *                    (pnt_cl_medium_create_source), a pnt_medium
  *                    (pnt_media.h) or a NanoVDB float grid.
  *
  * A pass on the device:
@@ -24,7 +25,8 @@
  *
  * Threading: a context, and everything made from it, is used by one host
  * thread at a time. Errors: every call returns a pnt_status; the message is
- * in pnt_cl_last_error_message() (per host thread).
+ * the core's per-thread pnt_last_error_message() (pnt_cl_last_error_message
+ * is an alias).
  */
 #ifndef PNT_OPENCL_H
 #define PNT_OPENCL_H
@@ -139,6 +141,47 @@ pnt_status pnt_cl_medium_create(pnt_cl_context *ctx, const pnt_medium *medium,
 pnt_status pnt_cl_medium_create_nanovdb(pnt_cl_context *ctx, const void *grid,
                                         uint64_t size, pnt_cl_medium **out);
 
+/* A renderer-owned density on the device. `source` is OpenCL C 1.2 that
+ * defines the tracker's one density entry point, with exactly this
+ * signature:
+ *
+ *   float pnt_density(__global const uint *params,
+ *                     __global const float *data, float3 p);
+ *
+ * p is the world-space point (the rays' units); params and data are device
+ * copies of the two host buffers below (cast them as needed, e.g.
+ * as_float(params[i]) or (__global const my_struct *)params). It returns
+ * the extinction at p; NaN/negative count as invalid and become 0, +Inf the
+ * majorant, as on the CPU. pnt's own media are defined the same way
+ * (kernels/pnt_cl_media.cl). Identifiers starting with pnt_ are reserved
+ * except pnt_density itself.
+ *
+ * pnt compiles the source into the tracker program (its RNG, recorder and
+ * estimators around it) once per context and (source, build_options): a
+ * second medium with the same source reuses the built program (see
+ * pnt_cl_context_build_count). */
+typedef struct pnt_cl_density_source {
+  const char *source;        /* OpenCL C defining pnt_density, NUL-ended   */
+  const char *build_options; /* NULL or extra options (e.g. "-DMY_SCALE=2") */
+  const void *params;        /* params_bytes bytes (a multiple of 4), or
+                                NULL/0: a buffer holding one zero           */
+  size_t params_bytes;
+  const void *data;          /* data_bytes bytes (a multiple of 4), or NULL */
+  size_t data_bytes;
+} pnt_cl_density_source;
+
+/* Builds (or finds in the cache) the tracker program around
+ * density->source and uploads its buffers (copied: the host memory may be
+ * freed after the call). The medium is then used like pnt's own with
+ * pnt_cl_estimate_transmittance. Errors: INVALID_ARGUMENT (NULL or empty
+ * source, sizes not multiples of 4, size without data), CORRUPT_DATA (the
+ * compiler rejected the source: the compiler's log is in
+ * pnt_cl_context_build_log, its start in the error message),
+ * OUT_OF_MEMORY. */
+pnt_status pnt_cl_medium_create_source(pnt_cl_context *ctx,
+                                       const pnt_cl_density_source *density,
+                                       pnt_cl_medium **out);
+
 /* 1 if this build has the NanoVDB density (PNanoVDB.h was found). */
 int pnt_cl_has_nanovdb(void);
 
@@ -173,7 +216,8 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
                                          size_t n, pnt_rng *rngs,
                                          float *estimates);
 
-/* The calling thread's message for the last failing pnt_cl_* call. */
+/* The calling thread's message for the last failing pnt_cl_* call: the
+ * core's pnt_last_error_message() (kept as an alias). */
 const char *pnt_cl_last_error_message(void);
 
 #ifdef __cplusplus
