@@ -233,4 +233,58 @@ TEST(SimdUserDensity, ProgressiveDiscoveryFromInitialMajorant) {
   pnt_grid_destroy(grid);
 }
 
+// Discovery probes: the same probe streams and points as the scalar
+// tracker, so after one pass from the initial majorant both grids agree
+// cell by cell (to float rounding: the SIMD DDA's segment ends may differ
+// from the scalar iterator's by an ulp, so a probe point moves a little), and the
+// estimates are unchanged by probes.
+TEST(SimdUserDensity, ProbesMatchTheScalarTracker) {
+  user_ramp ramp{0.5f, 1.5f, 0, 0};
+  pnt_grid *g_simd = MakeGrid(8, 0.01f), *g_scalar = MakeGrid(8, 0.01f);
+  pnt_recorder *r_simd = nullptr, *r_scalar = nullptr;
+  ASSERT_EQ(pnt_recorder_create(g_simd, &r_simd), PNT_OK);
+  ASSERT_EQ(pnt_recorder_create(g_scalar, &r_scalar), PNT_OK);
+  const size_t n = 3000;
+  Rays a(n, 0), b(n, 0);
+  pnt_simd_tracker st;
+  InitSimd(&st, g_simd, &ramp);
+  st.mode = PNT_MAJORANT_PROGRESSIVE;
+  st.recorder = r_simd;
+  st.probe_rate = 0.5f;
+  pnt_tracker tr;
+  pnt_tracker_init(&tr, g_scalar, user_ramp_density, &ramp);
+  tr.mode = PNT_MAJORANT_PROGRESSIVE;
+  tr.recorder = r_scalar;
+  tr.probe_rate = 0.5f;
+  std::vector<float> simd(n), scalar(n);
+  ASSERT_EQ(pnt_simd_estimate_transmittance(&st, PNT_ESTIMATOR_RATIO, &a.batch, a.rngs.data(),
+                                            simd.data()), PNT_OK);
+  size_t same = 0;
+  for (size_t i = 0; i < n; ++i) {
+    ASSERT_EQ(pnt_estimate_transmittance(&tr, PNT_ESTIMATOR_RATIO, &b.o[3 * i], &b.d[3 * i],
+                                         0.0f, INFINITY, &b.rngs[i], &scalar[i]), PNT_OK);
+    same += std::fabs(simd[i] - scalar[i]) <= 1e-4f * (1.0f + std::fabs(scalar[i]));
+  }
+  EXPECT_GE(same, n * 97 / 100);
+  ASSERT_GT(tr.counts.probes, 1000u);
+  EXPECT_NEAR((double)st.counts.probes / (double)tr.counts.probes, 1.0, 0.01);
+  EXPECT_NEAR((double)st.counts.probe_exceeded / (double)tr.counts.probe_exceeded, 1.0, 0.01);
+  EXPECT_NEAR((double)st.counts.evaluations / (double)tr.counts.evaluations, 1.0, 0.01);
+  ASSERT_EQ(pnt_grid_end_pass(g_simd, &r_simd, 1, nullptr), PNT_OK);
+  ASSERT_EQ(pnt_grid_end_pass(g_scalar, &r_scalar, 1, nullptr), PNT_OK);
+  uint32_t equal = 0, raised = 0;
+  const uint32_t cells = pnt_grid_cell_count(g_simd);
+  for (uint32_t c = 0; c < cells; ++c) {
+    const float ms = pnt_grid_majorant(g_simd, c), mc = pnt_grid_majorant(g_scalar, c);
+    equal += std::fabs(ms - mc) <= 1e-4f * mc; // segment ends differ by ulps
+    raised += pnt_grid_majorant(g_scalar, c) > 0.01f;
+  }
+  EXPECT_GT(raised, cells / 4);
+  EXPECT_GE(equal, cells * 97 / 100);
+  pnt_recorder_destroy(r_simd);
+  pnt_recorder_destroy(r_scalar);
+  pnt_grid_destroy(g_simd);
+  pnt_grid_destroy(g_scalar);
+}
+
 }  // namespace

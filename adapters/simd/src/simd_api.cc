@@ -109,6 +109,9 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
   if (!(tr->adaptive_floor > 0.0f && tr->adaptive_floor <= 1.0f))
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
+  if (!(tr->probe_rate >= 0.0f && tr->probe_rate < INFINITY) ||
+      !(tr->probe_decay >= 0.0f && tr->probe_decay < INFINITY))
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "probe_rate and probe_decay must be finite, >= 0");
   if (tr->mode == PNT_MAJORANT_PROGRESSIVE) {
     if (!tr->recorder)
       return Fail(PNT_ERROR_INVALID_ARGUMENT, "progressive mode needs the thread's recorder");
@@ -126,6 +129,15 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
     job->nanovdb = tr->nanovdb_grid; // the kernel builds its packet density
   } else {
     job->density = pnt_simd_medium_packet(tr->medium);
+  }
+  if (tr->mode == PNT_MAJORANT_PROGRESSIVE && tr->probe_rate > 0.0f) {
+    // The scalar tracker's probe probability, to the bit (pnt_tr_begin).
+    pnt_grid_desc gd;
+    pnt_grid_get_desc(tr->grid, &gd);
+    const double n = (double)pnt_grid_pass_count(tr->grid);
+    const double p = (double)tr->probe_rate / std::pow(1.0 + n, (double)tr->probe_decay);
+    job->probe_probability = p < 1.0 ? (float)p : 1.0f;
+    job->initial_majorant = gd.initial_majorant;
   }
   BuildView(tr->grid, &job->grid, table);
   job->rays = rays;
@@ -150,6 +162,8 @@ void AddCounts(pnt_simd_tracker *tr, const Job &job, size_t calls) {
   tr->counts.exceeded += job.counts.exceeded;
   tr->counts.invalid += job.counts.invalid;
   tr->counts.segments += job.counts.segments;
+  tr->counts.probes += job.counts.probes;
+  tr->counts.probe_exceeded += job.counts.probe_exceeded;
   tr->counts.calls += calls;
 }
 
@@ -225,6 +239,7 @@ void pnt_simd_tracker_init(pnt_simd_tracker *tracker, const pnt_grid *grid,
   tracker->mode = PNT_MAJORANT_FIXED;
   tracker->walk_on = 1;
   tracker->adaptive_floor = 0.1f;
+  tracker->probe_decay = 1.0f;
 }
 
 void pnt_simd_medium_density(const pnt_density_packet *packet) {

@@ -36,6 +36,8 @@ struct Job {
   // which needs one ReadAccessor per lane.
   pnt_packet_density density;
   const void *nanovdb;       // a nanovdb::NanoGrid<float>, or NULL
+  float probe_probability; // PROGRESSIVE probes: 0 = off
+  float initial_majorant;  // the grid's m0 (segments still at it are probed)
   GridView grid;
   const pnt_ray_batch *rays;
   pnt_rng *rngs;

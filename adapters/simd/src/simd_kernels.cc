@@ -341,6 +341,7 @@ struct alignas(64) LaneState {
   float t[kMaxLanes], w[kMaxLanes], mu_last[kMaxLanes], lambda[kMaxLanes];
   int32_t have_mu[kMaxLanes];
   uint32_t key0[kMaxLanes], key1[kMaxLanes], counter[kMaxLanes];
+  uint32_t probe_key0[kMaxLanes], probe_key1[kMaxLanes], probe_counter[kMaxLanes];
   int32_t ray[kMaxLanes];      // ray index, -1 idle
   int32_t need_seg[kMaxLanes]; // -1: walk the DDA before the next step
   int32_t dda_done[kMaxLanes]; // -1: the DDA has no more segments
@@ -354,6 +355,7 @@ struct Runner {
   pnt_packet_density density; // the one density source
   size_t next_ray = 0;
   uint64_t evaluations = 0, exceeded = 0, invalid = 0, segments = 0, clamps = 0;
+  uint64_t probes = 0, probe_exceeded = 0;
 
   // Stores lane i's result and loads the next ray (or idles the lane).
   void Finish(size_t i) {
@@ -407,6 +409,13 @@ struct Runner {
       s.key0[i] = job.rngs[r].key0;
       s.key1[i] = job.rngs[r].key1;
       s.counter[i] = job.rngs[r].counter;
+      if (job.probe_probability > 0.0f) {
+        pnt_rng probe;
+        pnt_tracker_probe_rng(&job.rngs[r], &probe);
+        s.probe_key0[i] = probe.key0;
+        s.probe_key1[i] = probe.key1;
+        s.probe_counter[i] = probe.counter;
+      }
       s.need_seg[i] = -1;
       s.dda_done[i] = 0;
       return;
@@ -476,6 +485,49 @@ struct Runner {
     return emitted;
   }
 
+  // Discovery probes (pnt_tr_probe lane by lane) for the lanes of `got`
+  // whose new segment is still at the initial majorant: the same probe
+  // streams, points and records as the scalar tracker; the densities of all
+  // probing lanes in one packet call.
+  void Probe(DF df, MF got) {
+    const MF initial = hn::And(got, hn::Eq(hn::Load(df, s.maj), hn::Set(df, job.initial_majorant)));
+    if (hn::AllFalse(df, initial)) return;
+    const DI di;
+    alignas(64) int32_t want[kMaxLanes], valid[kMaxLanes];
+    alignas(64) float x[kMaxLanes], y[kMaxLanes], z[kMaxLanes], d[kMaxLanes];
+    hn::Store(hn::VecFromMask(di, hn::RebindMask(di, initial)), di, want);
+    bool any = false;
+    for (size_t i = 0; i < lanes; ++i) {
+      valid[i] = 0;
+      x[i] = y[i] = z[i] = d[i] = 0.0f;
+      if (!want[i]) continue;
+      pnt_rng pr{s.probe_key0[i], s.probe_key1[i], s.probe_counter[i]};
+      const bool draw = !(job.probe_probability < 1.0f) ||
+                        pnt_rng_next_float(&pr) < job.probe_probability;
+      if (draw) {
+        float t = s.seg_t0[i] + pnt_rng_next_float(&pr) * (s.seg_t1[i] - s.seg_t0[i]);
+        if (!(t < s.seg_t1[i])) t = s.seg_t0[i];
+        x[i] = s.ox[i] + t * s.dx[i];
+        y[i] = s.oy[i] + t * s.dy[i];
+        z[i] = s.oz[i] + t * s.dz[i];
+        valid[i] = -1;
+        any = true;
+      }
+      s.probe_counter[i] = pr.counter;
+    }
+    if (!any) return;
+    const pnt_density_packet packet = {(unsigned)lanes, valid, x, y, z, d, density.user};
+    density.evaluate(&packet);
+    for (size_t i = 0; i < lanes; ++i) {
+      if (!valid[i]) continue;
+      const float raw = d[i];
+      ++probes;
+      if (!(raw >= 0.0f) || raw == INFINITY) ++invalid;
+      else if (raw > s.maj[i]) ++probe_exceeded;
+      pnt_recorder_record(job.recorder, (uint32_t)s.seg_cell[i], raw);
+    }
+  }
+
   // Gives every active lane a segment (or finishes its ray).
   void EnsureSegments(DF df) {
     const DI di;
@@ -493,6 +545,7 @@ struct Runner {
       const size_t n_got = hn::CountTrue(df, got);
       if (n_got == 0) continue;
       segments += n_got;
+      if (job.probe_probability > 0.0f) Probe(df, got);
       const auto goti = hn::RebindMask(di, got);
       hn::Store(hn::IfThenElseZero(hn::Not(goti), hn::Load(di, s.need_seg)), di, s.need_seg);
       const VF m = hn::Load(df, s.maj), t0 = hn::Load(df, s.seg_t0);
@@ -711,7 +764,9 @@ void RunJobImpl(Job *job) {
 }
 
 void FinishJob(Job *job, const Runner &runner) {
-  job->counts.evaluations = runner.evaluations;
+  job->counts.evaluations = runner.evaluations + runner.probes;
+  job->counts.probes = runner.probes;
+  job->counts.probe_exceeded = runner.probe_exceeded;
   job->counts.exceeded = runner.exceeded;
   job->counts.invalid = runner.invalid;
   job->counts.segments = runner.segments;

@@ -78,6 +78,11 @@ typedef struct pnt_simd_tracker {
    * density.evaluate is set it is the density and medium / nanovdb_grid are
    * ignored. Default: all zero (unset). */
   pnt_packet_density density;
+  /* Discovery probes, exactly as pnt_tracker.probe_rate / probe_decay
+   * (PROGRESSIVE only; same probe streams, same points, recorded only,
+   * counted in counts.evaluations and counts.probes). Default 0 / 1. */
+  float probe_rate;
+  float probe_decay;
 } pnt_simd_tracker;
 
 void pnt_simd_tracker_init(pnt_simd_tracker *tracker, const pnt_grid *grid,
