@@ -3,8 +3,8 @@
 #   PNT_WITH_PNG     (ON when libpng is found): the PNG preview.
 # Needs the scalar trackers (pnt_trackers) and test media (pnt_media); the
 # .vdb/.nvdb media come from adapters/vdb (pnt_vdb) when it was built.
-if(NOT TARGET pnt_trackers OR NOT TARGET pnt_media OR NOT TARGET pnt_vdb)
-  message(STATUS "pnt render: needs pnt_trackers, pnt_media and pnt_vdb -> pnt-render SKIPPED")
+if(NOT TARGET pnt_trackers OR NOT TARGET pnt_media OR NOT TARGET pnt_vdb OR NOT TARGET pnt_simd)
+  message(STATUS "pnt render: needs pnt_trackers, pnt_media, pnt_vdb and pnt_simd -> pnt-render SKIPPED")
   return()
 endif()
 find_package(Threads REQUIRED)
@@ -29,12 +29,15 @@ add_library(pnt_render_core STATIC
   src/scene_parser.cpp
   src/medium.cpp
   src/render.cpp
+  src/render_simd.cpp
   src/progress.cpp
 )
 target_include_directories(pnt_render_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(pnt_render_core PUBLIC pnt_trackers pnt_media pnt_vdb pnt::pnt
                       Threads::Threads ZLIB::ZLIB)
+# The SIMD fast path (render_simd.cpp).
+target_link_libraries(pnt_render_core PUBLIC pnt::simd)
 target_compile_options(pnt_render_core PRIVATE ${PNT_WARNINGS})
 
 if(PNT_WITH_OPENEXR)

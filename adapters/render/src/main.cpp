@@ -50,7 +50,9 @@ const char *kUsage =
     "  --load-grid FILE        warm start from a saved grid (.pntgrid)\n"
     "  --no-save-grid          do not save the learned grid beside the image\n"
     "trackers:\n"
-    "  --free-flight F         delta (default) | weighted-delta\n"
+    "  --tracker T             simd (default: batched through the SIMD tracker) |\n"
+    "                          scalar | opencl (not wired to the path tracer yet)\n"
+    "  --free-flight F         delta (default) | weighted-delta (scalar tracker)\n"
     "  --nee E                 ratio (default) | adaptive-ratio | track-length | residual-ratio\n"
     "  --no-walk-on            stop ratio tracking once its weight is 0\n"
     "  --probe-rate C          progressive: discovery probes at rate C (0.1; 0 = off,\n"
@@ -210,6 +212,13 @@ int main(int argc, char **argv) {
     else if (a == "--grid-res") { const char *v = need(a.c_str()); if (!parse_u64(v, &u) || u < 1 || u > 1024) bad(v); rs.grid_res = uint32_t(u); }
     else if (a == "--load-grid") load_grid = need(a.c_str());
     else if (a == "--no-save-grid") save_grid = false;
+    else if (a == "--tracker") {
+      std::string v = need(a.c_str());
+      if (v == "simd") rs.tracker = TrackerBackend::Simd;
+      else if (v == "scalar") rs.tracker = TrackerBackend::Scalar;
+      else if (v == "opencl") rs.tracker = TrackerBackend::OpenCl;
+      else bad(v);
+    }
     else if (a == "--free-flight") {
       std::string v = need(a.c_str());
       if (v == "delta") rs.free_flight = PNT_FREE_FLIGHT_DELTA;
@@ -395,10 +404,10 @@ int main(int argc, char **argv) {
   pnt_grid_summary gs;
   pnt_grid_summarize(r.grid(), &gs);
   const double total = double(r.total_evaluations());
-  std::printf("pnt-render: %s: %" PRIu64 " passes x %d spp, %dx%d, %d threads, %.2f s, "
+  std::printf("pnt-render: %s: tracker %s, %" PRIu64 " passes x %d spp, %dx%d, %d threads, %.2f s, "
               "%" PRIu64 " density evaluations (%.3g/s; %" PRIu64 " probes), exceeded %.4f%%, "
               "majorant integral %.4g%s\n",
-              mode_name(rs.mode), r.passes(), rs.spp, r.width(), r.height(), r.thread_count(),
+              mode_name(rs.mode), r.tracker_backend().c_str(), r.passes(), rs.spp, r.width(), r.height(), r.thread_count(),
               render_seconds, r.total_evaluations(), render_seconds > 0 ? total / render_seconds : 0.0,
               r.total_probes(), total > 0 ? 100.0 * double(r.total_exceeded()) / total : 0.0, gs.majorant_integral,
               err_rmse >= 0 ? (", RMSE vs reference " + std::to_string(err_rmse)).c_str() : "");

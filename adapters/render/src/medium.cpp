@@ -165,6 +165,12 @@ float Medium::unit_density(const float p[3]) const {
 
 float Medium::extinction(const float p[3]) const { return k_ * unit_density(p); }
 
+const pnt_medium *Medium::vector_medium(float *scale) const {
+  if (!analytic_ && type_ != MediumType::Cloud) return nullptr;
+  *scale = k_;
+  return &pm_;
+}
+
 float Medium::extinction_fn(void *user, const float p[3]) {
   return static_cast<const Medium *>(user)->extinction(p);
 }

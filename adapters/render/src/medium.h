@@ -43,6 +43,11 @@ class Medium {
   // estimate (cloud) and *exact = false.
   float max_extinction(bool *exact) const;
 
+  // The pnt_medium behind the extinction, if there is one (cloud and
+  // analytic media): extinction = *scale x pnt_medium_density; else NULL.
+  // Lets the SIMD path evaluate it vectorised.
+  const pnt_medium *vector_medium(float *scale) const;
+
   const float *box_min() const { return lo_; }
   const float *box_max() const { return hi_; }
   Rgb albedo() const { return albedo_; }

@@ -13,6 +13,8 @@
 #include <sstream>
 #include <thread>
 
+#include "render_simd.h"
+
 #include <unistd.h>
 
 namespace pntr {
@@ -32,6 +34,7 @@ const char *mode_name(MajorantMode m) {
 struct Renderer::Worker {
   pnt_tracker tracker;
   pnt_recorder *recorder = nullptr;
+  std::unique_ptr<SimdPath> simd;  // the fast path, when it is used
   ~Worker() { pnt_recorder_destroy(recorder); }
 };
 
@@ -133,6 +136,7 @@ bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> med
       *err = std::string("tracker: ") + pnt_last_error_message();
       return false;
     }
+    if (!attach_simd(*w, err)) return false;
     workers_.push_back(std::move(w));
   }
   size_t px = size_t(width_) * size_t(height_);
@@ -143,6 +147,25 @@ bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> med
   last_evals_.assign(px, 0);
   last_exceeded_.assign(px, 0);
   passes_ = total_evals_ = total_exceeded_ = 0;
+  return true;
+}
+
+// The tracker backend of a worker (render_simd.h); the scalar tracker stays
+// set up either way.
+bool Renderer::attach_simd(Worker &w, std::string *err) {
+  backend_ = "scalar";
+  if (settings_.tracker == TrackerBackend::OpenCl) {
+    *err = "--tracker opencl: the OpenCL tracker has no free-flight kernel yet; use simd or scalar";
+    return false;
+  }
+  if (settings_.tracker != TrackerBackend::Simd) return true;
+  std::string why;
+  w.simd = SimdPath::create(settings_, grid_, *medium_, tracker_mode_, w.recorder, &why);
+  if (!w.simd) {
+    if (workers_.empty()) warnings_.push_back("tracker: scalar, since " + why);
+    return true;
+  }
+  backend_ = simd_backend_name();
   return true;
 }
 
@@ -165,14 +188,14 @@ Rgb Renderer::environment(Vec3 d) const {
   return sum;
 }
 
-static float hg_phase(float cos_theta, float g) {
+float hg_phase(float cos_theta, float g) {
   float denom = 1 + g * g - 2 * g * cos_theta;
   return (1 - g * g) / (4.0f * 3.14159265f * denom * std::sqrt(std::max(denom, 1e-12f)));
 }
 
 // Samples a direction from Henyey-Greenstein around the propagation
 // direction d (cos = dot(d, d_new)); phase / pdf = 1.
-static Vec3 sample_hg(Vec3 d, float g, float u1, float u2) {
+Vec3 sample_hg(Vec3 d, float g, float u1, float u2) {
   float cos_t;
   if (std::fabs(g) < 1e-3f) {
     cos_t = 1 - 2 * u1;
@@ -250,6 +273,10 @@ void Renderer::camera_ray(int x, int y, float jx, float jy, Vec3 *o, Vec3 *d) co
 
 void Renderer::render_rows(Worker &w, std::atomic<int> &next_row, const std::atomic<bool> *cancel,
                            std::atomic<bool> &cancelled) {
+  if (w.simd) {
+    render_rows_simd(*w.simd, &w.tracker.counts, next_row, cancel, cancelled);
+    return;
+  }
   for (int y; (y = next_row.fetch_add(1)) < height_;) {
     if (cancel && cancel->load(std::memory_order_relaxed)) {
       cancelled = true;
@@ -539,6 +566,7 @@ bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
     workers_[t]->recorder = fresh[t];
     workers_[t]->tracker.recorder = fresh[t];
     workers_[t]->tracker.grid = g;
+    if (workers_[t]->simd) workers_[t]->simd->rebind(g, fresh[t]);
   }
   pnt_grid_destroy(grid_);
   grid_ = g;

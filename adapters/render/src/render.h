@@ -24,6 +24,14 @@
 
 namespace pntr {
 
+struct SimdPath;
+struct PathState;
+
+// Which pnt tracker traces the rays: the scalar one (pnt_trackers.h), the
+// SIMD one batched wavefront-style (render_simd.h), or OpenCL (not wired to
+// the path tracer yet: setup fails with a message).
+enum class TrackerBackend { Scalar, Simd, OpenCl };
+
 enum class MajorantMode {
   Progressive,  // start at `initial`, clamp + record, raise at pass ends
   Oracle,       // per-cell maximum of the voxels (pbrt-v4's MajorantGrid)
@@ -56,6 +64,8 @@ struct RenderSettings {
   uint64_t seed = 1;
   bool jitter = true;          // false: pixel centres (tests)
   std::string warm_start;      // a saved pnt grid to start from
+  TrackerBackend tracker = TrackerBackend::Simd; // falls back to scalar
+                               // where SIMD lacks a feature (see warnings)
 };
 
 // What one pass did.
@@ -98,6 +108,8 @@ class Renderer {
   const Medium &medium() const { return *medium_; }
   const std::vector<std::string> &warnings() const { return warnings_; }
   int thread_count() const { return int(workers_.size()); }
+  // The tracker actually used: "scalar" or "simd-<target>" (e.g. simd-AVX3).
+  const std::string &tracker_backend() const { return backend_; }
   // The camera ray through raster point (x + jx, y + jy), y down from the
   // top; d is unit length.
   void camera_ray(int x, int y, float jx, float jy, Vec3 *o, Vec3 *d) const;
@@ -125,7 +137,17 @@ class Renderer {
   void render_rows(Worker &w, std::atomic<int> &next_row, const std::atomic<bool> *cancel,
                    std::atomic<bool> &cancelled);
   Rgb trace(Worker &w, Vec3 o, Vec3 d, pnt_rng &rng) const;
+  // The SIMD fast path (render_simd.cpp).
+  void render_rows_simd(SimdPath &sp, pnt_tracker_counts *counts, std::atomic<int> &next_row,
+                        const std::atomic<bool> *cancel, std::atomic<bool> &cancelled);
+  void render_row_simd(SimdPath &sp, int y, pnt_tracker_counts *counts);
+  size_t simd_free_flights(SimdPath &sp, std::vector<PathState> &paths,
+                           std::vector<pnt_rng> &rngs) const;
+  void simd_shadow_rays(SimdPath &sp, std::vector<PathState> &paths,
+                        std::vector<pnt_rng> &rngs) const;
+  void simd_scatter(std::vector<PathState> &paths, std::vector<pnt_rng> &rngs) const;
   Rgb environment(Vec3 d) const;
+  bool attach_simd(Worker &w, std::string *err);
 
   Scene scene_;
   RenderSettings settings_;
@@ -137,6 +159,7 @@ class Renderer {
   int width_ = 0, height_ = 0, max_depth_ = 5;
   float tan_half_ = 1;
   std::vector<std::string> warnings_;
+  std::string backend_ = "scalar";
 
   // accumulators (double sums make the average exact and order-fixed)
   std::vector<double> sum_;            // 3 per pixel

@@ -1,0 +1,252 @@
+// render_simd.cpp — the wavefront fast path of pnt-render (see
+// render_simd.h): one row of paths advanced bounce by bounce, the free
+// flights and shadow rays of each bounce traced as one SIMD batch.
+#include "render_simd.h"
+
+#include "render.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pntr {
+
+namespace {
+
+// extinction = scale x (pnt's vectorised pnt_medium density).
+void scaled_medium_density(const pnt_density_packet *packet) {
+  const SimdPath &path = *static_cast<const SimdPath *>(packet->user);
+  pnt_density_packet inner = *packet;
+  inner.user = const_cast<pnt_medium *>(path.medium);
+  pnt_simd_medium_density(&inner);
+  for (unsigned i = 0; i < packet->width; ++i)
+    if (packet->valid[i]) packet->density[i] = path.scale * packet->density[i];
+}
+
+}  // namespace
+
+std::string simd_backend_name() { return std::string("simd-") + pnt_simd_chosen_target(); }
+
+std::unique_ptr<SimdPath> SimdPath::create(const RenderSettings &settings, const pnt_grid *grid,
+                                           const Medium &medium, pnt_majorant_mode mode,
+                                           pnt_recorder *recorder, std::string *why) {
+  if (settings.free_flight != PNT_FREE_FLIGHT_DELTA) {
+    *why = "weighted-delta free flights run on the scalar tracker (the SIMD tracker has delta "
+           "tracking only)";
+    return nullptr;
+  }
+  std::unique_ptr<SimdPath> p(new SimdPath);
+  pnt_simd_tracker_init(&p->tracker, grid, nullptr);
+  p->tracker.mode = mode;
+  p->tracker.recorder = mode == PNT_MAJORANT_PROGRESSIVE ? recorder : nullptr;
+  p->tracker.walk_on = settings.walk_on ? 1 : 0;
+  if (mode == PNT_MAJORANT_PROGRESSIVE) {
+    p->tracker.probe_rate = settings.probe_rate;
+    p->tracker.probe_decay = settings.probe_decay;
+  }
+  float scale = 1.0f;
+  p->medium = medium.vector_medium(&scale);
+  if (p->medium) {
+    p->scale = scale;
+    p->tracker.density = pnt_simd_medium_packet(p->medium);
+    p->tracker.density.evaluate = scaled_medium_density;
+    p->tracker.density.user = p.get();
+  } else {
+    p->scalar.density = &Medium::extinction_fn;
+    p->scalar.user = const_cast<Medium *>(&medium);
+    p->tracker.density = {pnt_simd_scalar_density, &p->scalar, 1};
+  }
+  return p;
+}
+
+// Queues the ray of path k (render space o, d over [t0, t1]) in medium space.
+static void queue_ray(SimdPath &sp, const Mat4 &mfr, Vec3 o, Vec3 d, float t0, float t1,
+                      const pnt_rng &rng, uint32_t k) {
+  const Vec3 om = mfr.point(o), dm = mfr.vector(d);
+  sp.o.insert(sp.o.end(), {om.x, om.y, om.z});
+  sp.d.insert(sp.d.end(), {dm.x, dm.y, dm.z});
+  sp.t0.push_back(t0);
+  sp.t1.push_back(t1);
+  sp.rngs.push_back(rng);
+  sp.index.push_back(k);
+}
+
+static void clear_queue(SimdPath &sp) {
+  sp.o.clear();
+  sp.d.clear();
+  sp.t0.clear();
+  sp.t1.clear();
+  sp.rngs.clear();
+  sp.index.clear();
+}
+
+static pnt_ray_batch queued_batch(const SimdPath &sp) {
+  return {sp.o.data(), sp.d.data(), sp.t0.data(), sp.t1.data(), sp.index.size()};
+}
+
+// Boundary test and one batched free flight for every live path; a path
+// that escapes gathers the environment and ends. Returns the paths queued.
+size_t Renderer::simd_free_flights(SimdPath &sp, std::vector<PathState> &paths,
+                                   std::vector<pnt_rng> &rngs) const {
+  const Mat4 &mfr = medium_->medium_from_render();
+  clear_queue(sp);
+  for (uint32_t k = 0; k < paths.size(); ++k) {
+    PathState &p = paths[k];
+    if (!p.alive) continue;
+    float t0, t1;
+    if (!intersect_boundary(scene_.boundary, object_from_render_, p.o, p.d, &t0, &t1)) {
+      p.L = p.L + p.beta * environment(p.d);
+      p.alive = false;
+      continue;
+    }
+    queue_ray(sp, mfr, p.o, p.d, t0, t1, rngs[k], k);
+  }
+  const size_t n = sp.index.size();
+  if (n == 0) return 0;
+  sp.hits.resize(n);
+  const pnt_ray_batch batch = queued_batch(sp);
+  pnt_simd_sample_free_flight(&sp.tracker, &batch, sp.rngs.data(), sp.hits.data());
+  for (size_t q = 0; q < n; ++q) {
+    PathState &p = paths[sp.index[q]];
+    rngs[sp.index[q]] = sp.rngs[q];
+    const pnt_collision &c = sp.hits[q];
+    p.beta = p.beta * c.weight;
+    if (!c.collided) {  // the boundary is convex: the ray leaves for good
+      p.L = p.L + p.beta * environment(p.d);
+      p.alive = false;
+      continue;
+    }
+    p.beta = p.beta * medium_->albedo();
+    if (p.depth++ >= max_depth_) {
+      p.alive = false;
+      continue;
+    }
+    p.x = p.o + p.d * c.t;
+  }
+  return n;
+}
+
+// Next-event estimation: per distant light, one batch of shadow rays from
+// every live path's collision point (the order of the scalar trace).
+void Renderer::simd_shadow_rays(SimdPath &sp, std::vector<PathState> &paths,
+                                std::vector<pnt_rng> &rngs) const {
+  const Mat4 &mfr = medium_->medium_from_render();
+  for (const Light &l : scene_.lights) {
+    if (l.type != LightType::Distant) continue;
+    clear_queue(sp);
+    for (uint32_t k = 0; k < paths.size(); ++k) {
+      const PathState &p = paths[k];
+      float s0, s1;
+      if (p.alive &&
+          intersect_boundary(scene_.boundary, object_from_render_, p.x, l.to_light, &s0, &s1))
+        queue_ray(sp, mfr, p.x, l.to_light, s0, s1, rngs[k], k);
+    }
+    sp.T.assign(sp.index.size(), 1.0f);
+    if (!sp.index.empty()) {
+      const pnt_ray_batch batch = queued_batch(sp);
+      pnt_simd_estimate_transmittance(&sp.tracker, settings_.nee, &batch, sp.rngs.data(),
+                                      sp.T.data());
+    }
+    size_t q = 0;
+    for (uint32_t k = 0; k < paths.size(); ++k) {
+      PathState &p = paths[k];
+      if (!p.alive) continue;
+      float T = 1.0f;
+      if (q < sp.index.size() && sp.index[q] == k) {
+        T = sp.T[q];
+        rngs[k] = sp.rngs[q];
+        ++q;
+      }
+      if (T != 0.0f) p.L = p.L + p.beta * l.L * (hg_phase(dot(p.d, l.to_light), medium_->g()) * T);
+    }
+  }
+}
+
+// Phase sampling and Russian roulette, per path (scalar, as in trace()).
+void Renderer::simd_scatter(std::vector<PathState> &paths, std::vector<pnt_rng> &rngs) const {
+  for (uint32_t k = 0; k < paths.size(); ++k) {
+    PathState &p = paths[k];
+    if (!p.alive) continue;
+    pnt_rng &rng = rngs[k];
+    const float u1 = pnt_rng_next_float(&rng), u2 = pnt_rng_next_float(&rng);
+    p.d = sample_hg(p.d, medium_->g(), u1, u2);
+    p.o = p.x;
+    if (p.depth >= 3) {
+      const float q = std::max(std::fabs(p.beta.r), std::max(std::fabs(p.beta.g), std::fabs(p.beta.b)));
+      if (q < 1.0f) {
+        if (pnt_rng_next_float(&rng) >= q) {
+          p.alive = false;
+          continue;
+        }
+        p.beta = p.beta * (1.0f / q);
+      }
+    }
+  }
+}
+
+// One image row: width x spp paths from the camera to the end.
+void Renderer::render_row_simd(SimdPath &sp, int y, pnt_tracker_counts *counts) {
+  const int spp = settings_.spp;
+  const size_t n = size_t(width_) * size_t(spp);
+  std::vector<PathState> paths(n);
+  std::vector<pnt_rng> rngs(n);
+  for (int x = 0; x < width_; ++x) {
+    const size_t i = size_t(y) * size_t(width_) + size_t(x);
+    for (int s = 0; s < spp; ++s) {
+      const size_t k = size_t(x) * size_t(spp) + size_t(s);
+      pnt_rng_init(&rngs[k], settings_.seed, uint32_t(i), uint32_t(passes_), uint32_t(s));
+      float jx = 0.5f, jy = 0.5f;
+      if (settings_.jitter) {
+        jx = pnt_rng_next_float(&rngs[k]);
+        jy = pnt_rng_next_float(&rngs[k]);
+      }
+      camera_ray(x, y, jx, jy, &paths[k].o, &paths[k].d);
+    }
+  }
+  const pnt_tracker_counts before = sp.tracker.counts;
+  while (simd_free_flights(sp, paths, rngs) > 0) {
+    simd_shadow_rays(sp, paths, rngs);
+    simd_scatter(paths, rngs);
+  }
+  const uint64_t evals = sp.tracker.counts.evaluations - before.evaluations;
+  const uint64_t exceeded = sp.tracker.counts.exceeded - before.exceeded;
+  for (int x = 0; x < width_; ++x) {
+    const size_t i = size_t(y) * size_t(width_) + size_t(x);
+    Rgb acc(0.0f);
+    for (int s = 0; s < spp; ++s) {
+      Rgb L = paths[size_t(x) * size_t(spp) + size_t(s)].L;
+      for (int c = 0; c < 3; ++c)
+        if (!std::isfinite(L[c])) L[c] = 0.0f;  // never let one NaN poison the average
+      acc = acc + L;
+    }
+    acc = acc * (1.0f / float(spp));
+    for (int c = 0; c < 3; ++c) pass_rgb_[3 * i + size_t(c)] = acc[c];
+    // Batched calls count per row, not per pixel: the row's count spread
+    // evenly over its pixels (the remainder to the first ones), so the AOV
+    // still sums to the pass's total.
+    const uint64_t w = uint64_t(width_), xi = uint64_t(x);
+    pass_evals_[i] = uint32_t(std::min<uint64_t>(evals / w + (xi < evals % w), UINT32_MAX));
+    pass_exceeded_[i] =
+        uint32_t(std::min<uint64_t>(exceeded / w + (xi < exceeded % w), UINT32_MAX));
+  }
+  counts->evaluations += evals;
+  counts->exceeded += exceeded;
+  counts->invalid += sp.tracker.counts.invalid - before.invalid;
+  counts->probes += sp.tracker.counts.probes - before.probes;
+  counts->probe_exceeded += sp.tracker.counts.probe_exceeded - before.probe_exceeded;
+  counts->segments += sp.tracker.counts.segments - before.segments;
+  counts->calls += sp.tracker.counts.calls - before.calls;
+}
+
+void Renderer::render_rows_simd(SimdPath &sp, pnt_tracker_counts *counts,
+                                std::atomic<int> &next_row, const std::atomic<bool> *cancel,
+                                std::atomic<bool> &cancelled) {
+  for (int y; (y = next_row.fetch_add(1)) < height_;) {
+    if (cancel && cancel->load(std::memory_order_relaxed)) {
+      cancelled = true;
+      return;
+    }
+    render_row_simd(sp, y, counts);
+  }
+}
+
+}  // namespace pntr

@@ -1,0 +1,80 @@
+// render_simd.h — pnt-render's fast path: the path tracer of render.cpp run
+// wavefront-style, one image row at a time, with every free flight and every
+// shadow ray of the row batched through pnt's SIMD tracker (pnt_simd.h).
+//
+// The same random streams are consumed in the same order as the scalar
+// path (camera jitter, free flight, one shadow ray per distant light, phase
+// sampling, roulette), and the SIMD tracker draws exactly the scalar
+// tracker's numbers, so the image agrees with the scalar path pixel by
+// pixel except where float rounding of a segment end or of log/exp flips a
+// decision (then the pixel differs by one sample's worth of noise; the
+// tests compare tiles within 3 standard errors). Rows are independent, so
+// the image is still bit-identical for any thread count.
+//
+// The density: a pnt_medium (cloud, analytic media) is evaluated by pnt's
+// vectorised medium packet times the extinction scale; any other medium
+// (vdb, uniform grid, homogeneous) goes through the renderer's scalar
+// extinction per lane (traversal and estimators stay vectorised).
+// Not covered (the renderer keeps the scalar path, and says so): weighted
+// delta tracking (the SIMD tracker has delta tracking only).
+#ifndef PNT_RENDER_RENDER_SIMD_H
+#define PNT_RENDER_RENDER_SIMD_H
+
+#include "math.h"
+
+#include <pnt/pnt_simd.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace pntr {
+
+class Medium;
+struct RenderSettings;
+
+// One worker thread's SIMD tracker and wavefront buffers (never shared).
+struct SimdPath {
+  pnt_simd_tracker tracker;
+  pnt_scalar_density scalar{};   // the per-lane fallback density
+  const pnt_medium *medium = nullptr;
+  float scale = 1.0f;            // extinction = scale * pnt_medium density
+  // Wavefront buffers, reused from row to row.
+  std::vector<float> o, d, t0, t1;
+  std::vector<pnt_rng> rngs;
+  std::vector<pnt_collision> hits;
+  std::vector<float> T;
+  std::vector<uint32_t> index; // path of each queued ray
+
+  // A SIMD path for this worker, or nullptr with *why set when the
+  // settings need the scalar path. `recorder` is the worker's.
+  // Points the tracker at a new grid and recorder (a resumed checkpoint).
+  void rebind(const pnt_grid *grid, pnt_recorder *recorder) {
+    tracker.grid = grid;
+    if (tracker.recorder) tracker.recorder = recorder;
+  }
+
+  static std::unique_ptr<SimdPath> create(const RenderSettings &settings, const pnt_grid *grid,
+                                          const Medium &medium, pnt_majorant_mode mode,
+                                          pnt_recorder *recorder, std::string *why);
+};
+
+// One path of a wavefront row: its ray, collision point, throughput,
+// radiance (its random stream lives beside it, in an array for the batch).
+struct PathState {
+  Vec3 o, d, x;  // ray origin and direction; x: the last collision point
+  Rgb beta{1.0f}, L{0.0f};
+  int depth = 0;
+  bool alive = true;
+};
+
+// The scattering helpers of the scalar trace (render.cpp), shared.
+float hg_phase(float cos_theta, float g);
+Vec3 sample_hg(Vec3 d, float g, float u1, float u2);
+
+// "simd-AVX3" etc.: the backend name for the summary line.
+std::string simd_backend_name();
+
+}  // namespace pntr
+
+#endif
