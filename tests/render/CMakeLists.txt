@@ -5,7 +5,7 @@ if(NOT TARGET pnt_render_core)
   return()
 endif()
 
-add_executable(pnt_render_tests test_parser.cpp test_render.cpp)
+add_executable(pnt_render_tests test_parser.cpp test_render.cpp test_render_simd.cpp)
 target_link_libraries(pnt_render_tests PRIVATE pnt_render_core GTest::gtest_main)
 target_compile_definitions(pnt_render_tests PRIVATE
   PNT_RENDER_TEST_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/scenes"

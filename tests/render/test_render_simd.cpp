@@ -1,0 +1,136 @@
+// pnt-render's SIMD fast path (render_simd.cpp) against the scalar path:
+// the same random streams, so most pixels of every pass agree to float
+// rounding (progressive and oracle mode), and with fixed (oracle) majorants
+// every 8x8 tile's mean agrees within 3 standard errors estimated from the
+// passes (a 50% denser medium must fail that check: the negative control);
+// bit-identical for any thread
+// count; the summary's backend name; weighted delta falls back to scalar.
+#include "render_test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+using namespace pntr;
+using namespace pntr_test;
+
+namespace {
+
+RenderSettings Settings(TrackerBackend backend, int threads) {
+  RenderSettings rs;
+  rs.mode = MajorantMode::Progressive;
+  rs.grid_res = 8;
+  rs.threads = threads;
+  rs.seed = 17;
+  rs.spp = 4;
+  rs.tracker = backend;
+  return rs;
+}
+
+// Renders `passes` passes of the cloud (medium 5, vectorised density) or the
+// Gaussians (2); returns each pass's image (green channel) back to back.
+std::vector<float> Render(const Scene &s, uint32_t medium, float k, const RenderSettings &rs,
+                          int passes, std::string *backend = nullptr) {
+  Renderer r;
+  // Albedo 0.3: the image depends on the density (mostly transmittance).
+  EXPECT_TRUE(setup(r, s, analytic(medium, k, Rgb(0.3f), 0.3f, s), rs));
+  std::string err;
+  std::vector<float> out;
+  for (int p = 0; p < passes; ++p) {
+    EXPECT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+    for (size_t i = 0; i < r.last_pass().size(); i += 3) out.push_back(r.last_pass()[i + 1]);
+  }
+  if (backend) *backend = r.tracker_backend();
+  return out;
+}
+
+// Tiles of 8x8 pixels: how many tile means (over all passes) differ by more
+// than 3 combined standard errors, the errors from the spread of the tile
+// mean over the passes (independent in oracle mode: fixed majorants).
+int TilesApart(const std::vector<float> &a, const std::vector<float> &b, int w, int h,
+               int passes) {
+  int apart = 0;
+  const size_t px = size_t(w) * size_t(h);
+  for (int ty = 0; ty + 8 <= h; ty += 8)
+    for (int tx = 0; tx + 8 <= w; tx += 8) {
+      double sa = 0, sa2 = 0, sb = 0, sb2 = 0;
+      for (int p = 0; p < passes; ++p) {
+        double ma = 0, mb = 0;
+        for (int y = ty; y < ty + 8; ++y)
+          for (int x = tx; x < tx + 8; ++x) {
+            ma += a[size_t(p) * px + size_t(y * w + x)] / 64.0;
+            mb += b[size_t(p) * px + size_t(y * w + x)] / 64.0;
+          }
+        sa += ma;
+        sa2 += ma * ma;
+        sb += mb;
+        sb2 += mb * mb;
+      }
+      const double n = passes, ma = sa / n, mb = sb / n;
+      const double va = std::max(0.0, sa2 / n - ma * ma) / (n - 1);
+      const double vb = std::max(0.0, sb2 / n - mb * mb) / (n - 1);
+      apart += std::fabs(ma - mb) > 3 * std::sqrt(va + vb) + 1e-6;
+      if (std::getenv("PNT_TEST_VERBOSE"))
+        std::printf("tile %d,%d: %.5f vs %.5f, se %.5f\n", tx, ty, ma, mb, std::sqrt(va + vb));
+    }
+  return apart;
+}
+
+}  // namespace
+
+TEST(RenderSimd, SameImageAsScalarPerTile) {
+  const Scene s = box_scene(24, 16, 0.5f, true);
+  const int passes = 8;
+  for (uint32_t medium : {5u, 2u}) {
+    for (MajorantMode mode : {MajorantMode::Progressive, MajorantMode::Oracle}) {
+      RenderSettings simd_rs = Settings(TrackerBackend::Simd, 1);
+      RenderSettings scalar_rs = Settings(TrackerBackend::Scalar, 1);
+      simd_rs.mode = scalar_rs.mode = mode;
+      std::string backend;
+      const std::vector<float> simd = Render(s, medium, 3.0f, simd_rs, passes, &backend);
+      EXPECT_EQ(backend.rfind("simd-", 0), 0u) << backend;
+      const std::vector<float> scalar = Render(s, medium, 3.0f, scalar_rs, passes, &backend);
+      EXPECT_EQ(backend, "scalar");
+      size_t close = 0;
+      for (size_t i = 0; i < simd.size(); ++i)
+        close += std::fabs(simd[i] - scalar[i]) <= 1e-4f * (1.0f + std::fabs(scalar[i]));
+      EXPECT_GE(close, simd.size() * 9 / 10) << "medium " << medium << ": same streams";
+      if (mode != MajorantMode::Oracle) continue;
+      EXPECT_EQ(TilesApart(simd, scalar, s.width, s.height, passes), 0) << "medium " << medium;
+      // Negative control: a 50% denser medium on the scalar path is told apart.
+      const std::vector<float> denser = Render(s, medium, 4.5f, scalar_rs, passes);
+      EXPECT_GT(TilesApart(simd, denser, s.width, s.height, passes), 0) << "medium " << medium;
+    }
+  }
+}
+
+TEST(RenderSimd, BitIdenticalForAnyThreadCount) {
+  const Scene s = box_scene(14, 11, 0.5f, true);
+  const std::vector<float> one = Render(s, 5, 3.0f, Settings(TrackerBackend::Simd, 1), 3);
+  for (int threads : {2, 3}) {
+    const std::vector<float> many = Render(s, 5, 3.0f, Settings(TrackerBackend::Simd, threads), 3);
+    ASSERT_EQ(one.size(), many.size());
+    EXPECT_EQ(std::memcmp(one.data(), many.data(), one.size() * sizeof(float)), 0) << threads;
+  }
+}
+
+TEST(RenderSimd, WeightedDeltaFallsBackToScalarWithAWarning) {
+  const Scene s = box_scene(8, 6, 0.5f, false);
+  RenderSettings rs = Settings(TrackerBackend::Simd, 1);
+  rs.free_flight = PNT_FREE_FLIGHT_WEIGHTED_DELTA;
+  Renderer r;
+  ASSERT_TRUE(setup(r, s, analytic(5, 3.0f, Rgb(0.9f), 0.3f, s), rs));
+  EXPECT_EQ(r.tracker_backend(), "scalar");
+  bool warned = false;
+  for (const std::string &w : r.warnings()) warned |= w.find("weighted-delta") != std::string::npos;
+  EXPECT_TRUE(warned);
+  rs.tracker = TrackerBackend::OpenCl;
+  Renderer c;
+  std::string err;
+  EXPECT_FALSE(c.setup_with_medium(s, analytic(5, 3.0f, Rgb(0.9f), 0.3f, s), rs, &err));
+  EXPECT_NE(err.find("opencl"), std::string::npos) << err;
+}
