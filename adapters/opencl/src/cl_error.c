@@ -6,6 +6,8 @@
 #include "cl_internal.h"
 
 pnt_status pnt_cl_fail(pnt_status status, const char *format, ...) {
+  /* Formatted here (an argument may be the current message), then handed to
+   * the core's one per-thread channel. */
   char message[512];
   va_list args;
   va_start(args, format);
@@ -13,8 +15,6 @@ pnt_status pnt_cl_fail(pnt_status status, const char *format, ...) {
   va_end(args);
   return pnt_set_error(status, "%s", message);
 }
-
-const char *pnt_cl_last_error_message(void) { return pnt_last_error_message(); }
 
 const char *pnt_cl_error_string(cl_int err) {
   switch (err) {

@@ -25,8 +25,7 @@
  *
  * Threading: a context, and everything made from it, is used by one host
  * thread at a time. Errors: every call returns a pnt_status; the message is
- * the core's per-thread pnt_last_error_message() (pnt_cl_last_error_message
- * is an alias).
+ * pnt's one per-thread channel, pnt_last_error_message().
  */
 #ifndef PNT_OPENCL_H
 #define PNT_OPENCL_H
@@ -216,9 +215,6 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
                                          size_t n, pnt_rng *rngs,
                                          float *estimates);
 
-/* The calling thread's message for the last failing pnt_cl_* call: the
- * core's pnt_last_error_message() (kept as an alias). */
-const char *pnt_cl_last_error_message(void);
 
 #ifdef __cplusplus
 }

@@ -148,10 +148,6 @@ unsigned pnt_simd_lanes(void);
  * while no tracker runs. */
 int pnt_simd_force_target(const char *name);
 
-/* The calling thread's message for the last failing pnt_simd_* call: the
- * core's pnt_last_error_message() (pnt_simd reports through pnt_set_error;
- * kept as an alias). */
-const char *pnt_simd_last_error(void);
 
 #ifdef __cplusplus
 }
