@@ -1,0 +1,84 @@
+#!/usr/bin/env python3
+"""pnt end-to-end benchmark, one run, one table per part:
+
+1. traversal: pnt-bench-traversal (the segment iterator vs a plain float
+   3D-DDA, ns per segment, 16^3 / 64^3 / 128^3);
+2. pnt-render throughput per tracker backend at equal image (the same
+   scene, passes, spp and seed; the SIMD image agrees with the scalar one to
+   float rounding): density evaluations per second and seconds per pass on
+   the default scene (procedural cloud) and the NanoVDB fog sphere, median
+   of --repeats runs, one thread each (2 shared cores here).
+
+Usage: bench/end_to_end.py BUILD_DIR [--repeats 3] [--size 96] [--passes 6]
+The OpenCL tracker is not wired to pnt-render's path tracer (it has no
+free-flight kernel), so its row says so instead of a number.
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def run(cmd):
+    return subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+
+
+def render(binary, scene_args, tracker, size, passes, out_dir):
+    stats = os.path.join(out_dir, "stats.json")
+    cmd = [binary] + scene_args + [
+        "--tracker", tracker, "--width", str(size), "--height", str(size),
+        "--passes", str(passes), "--spp", "1", "--threads", "1", "--seed", "7",
+        "--no-save-grid", "-o", os.path.join(out_dir, "img.exr"), "--stats", stats]
+    summary = run(cmd)
+    with open(stats) as f:
+        s = json.load(f)
+    backend = "?"
+    for word in summary.split(","):
+        if "tracker" in word:
+            backend = word.split("tracker")[-1].strip()
+    return s["seconds"], s["evaluations"], backend
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("build")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--size", type=int, default=96)
+    ap.add_argument("--passes", type=int, default=6)
+    a = ap.parse_args()
+    traversal = os.path.join(a.build, "bench", "pnt-bench-traversal")
+    binary = os.path.join(a.build, "adapters", "render", "pnt-render")
+    print("## traversal (pnt-bench-traversal)\n")
+    print(run([traversal]))
+    volumes = os.path.join(ROOT, "build", "volumes")
+    if not os.path.exists(os.path.join(volumes, "fog_sphere.nvdb")):
+        run([os.path.join(a.build, "adapters", "vdb", "pnt-make-volumes"), volumes])
+    scenes = [("default (cloud)", ["--default"]),
+              ("NanoVDB fog sphere", [os.path.join(ROOT, "scenes", "fog_sphere.pbrt")])]
+    print(f"## pnt-render, {a.size}x{a.size}, {a.passes} passes x 1 spp, 1 thread, "
+          f"median of {a.repeats}\n")
+    print("| scene | tracker | s/pass | Mevals/s | evaluations | x scalar (time) |")
+    print("|---|---|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, args in scenes:
+            base = None
+            for tracker in ["scalar", "simd"]:
+                times, evals, backend = [], 0, ""
+                for _ in range(a.repeats):
+                    t, evals, backend = render(binary, args, tracker, a.size, a.passes, tmp)
+                    times.append(t)
+                t = statistics.median(times)
+                base = base or t
+                print(f"| {name} | {backend} | {t / a.passes:.4f} | {evals / t / 1e6:.2f} | "
+                      f"{evals} | {base / t:.2f} |")
+            print(f"| {name} | opencl | n/a | n/a | n/a | not wired to the path tracer |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
