@@ -14,15 +14,16 @@ if(PNT_PNANOVDB_HEADER)
   set(pnanovdb_input "${kdir}/pnt_cl_pnanovdb_prelude.cl+${PNT_PNANOVDB_HEADER}")
   set(pnanovdb_depends ${PNT_PNANOVDB_HEADER})
 endif()
-set(kernel_files ${kdir}/pnt_cl_record.cl ${kdir}/pnt_cl_rng.cl
+set(kernel_header ${PROJECT_SOURCE_DIR}/include/pnt/pnt_kernel.h)
+set(kernel_files ${kernel_header} ${kdir}/pnt_cl_record.cl ${kdir}/pnt_cl_rng.cl
     ${kdir}/pnt_cl_media.cl ${kdir}/pnt_cl_tracker.cl
     ${kdir}/pnt_cl_pnanovdb_prelude.cl)
 set(embedded ${CMAKE_CURRENT_BINARY_DIR}/pnt_cl_sources.c)
 add_custom_command(
   OUTPUT ${embedded}
   COMMAND ${CMAKE_COMMAND} -DOUTPUT=${embedded}
-    "-DNAMES=pnt_cl_source_record\;pnt_cl_source_rng\;pnt_cl_source_media\;pnt_cl_source_tracker\;pnt_cl_source_pnanovdb"
-    "-DINPUTS=${kdir}/pnt_cl_record.cl\;${kdir}/pnt_cl_rng.cl\;${kdir}/pnt_cl_media.cl\;${kdir}/pnt_cl_tracker.cl\;${pnanovdb_input}"
+    "-DNAMES=pnt_cl_source_kernel_header\;pnt_cl_source_record\;pnt_cl_source_rng\;pnt_cl_source_media\;pnt_cl_source_tracker\;pnt_cl_source_pnanovdb"
+    "-DINPUTS=${kernel_header}\;${kdir}/pnt_cl_record.cl\;${kdir}/pnt_cl_rng.cl\;${kdir}/pnt_cl_media.cl\;${kdir}/pnt_cl_tracker.cl\;${pnanovdb_input}"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_sources.cmake
   DEPENDS ${kernel_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_sources.cmake ${pnanovdb_depends}
   COMMENT "Embedding OpenCL kernel sources")

@@ -2,6 +2,8 @@
  * SIMD and OpenCL trackers reimplement), the cloud noise, validation. */
 #include "media_internal.h"
 
+#include <pnt/pnt_kernel.h>
+
 #include <math.h>
 #include <string.h>
 
@@ -16,52 +18,19 @@ const float pnt_media_gradients[16][3] = {
     {1, 0, -1}, {-1, 0, -1}, {0, 1, 1}, {0, -1, 1},  {0, 1, -1}, {0, -1, -1},
     {1, 1, 0},  {-1, 1, 0}, {0, -1, 1}, {0, -1, -1}};
 
-uint32_t pnt_media_hash32(uint32_t x) {
-  x ^= x >> 17;
-  x *= 0xed5ad4bbu;
-  x ^= x >> 11;
-  x *= 0xac4c1b51u;
-  x ^= x >> 15;
-  x *= 0x31848babu;
-  x ^= x >> 14;
-  return x;
-}
+uint32_t pnt_media_hash32(uint32_t x) { return pnt_k_hash32(x); }
 
 /* The gradient at lattice corner i + (dx, dy, dz): shared by the float
  * cloud and its double-precision twin, so both see the same lattice. */
 static const float *lattice_gradient(const int32_t i[3], int dx, int dy, int dz,
                                      uint32_t seed) {
-  const uint32_t h = ((uint32_t)(i[0] + dx) * 0x8da6b343u) ^
-                     ((uint32_t)(i[1] + dy) * 0xd8163841u) ^
-                     ((uint32_t)(i[2] + dz) * 0xcb1ab31fu) ^ seed;
-  return pnt_media_gradients[pnt_media_hash32(h) & 15u];
+  return pnt_media_gradients[pnt_k_lattice_index(i[0] + dx, i[1] + dy, i[2] + dz, seed)];
 }
 
-static float fade(float f) { return f * f * f * (f * (f * 6.0f - 15.0f) + 10.0f); }
-
-static float lerp(float a, float b, float t) { return a + t * (b - a); }
-
+/* The kernel header's noise (pnt_kernel.h): one definition for the scalar
+ * code, the SIMD lanes and the OpenCL kernels. */
 float pnt_media_noise(const float q[3], uint32_t seed) {
-  int32_t i[3];
-  float f[3], u[3];
-  for (int k = 0; k < 3; ++k) {
-    float fl = floorf(q[k]);
-    i[k] = (int32_t)fl;
-    f[k] = q[k] - fl;
-    u[k] = fade(f[k]);
-  }
-  float corner[8];
-  for (int c = 0; c < 8; ++c) {
-    const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
-    const float *g = lattice_gradient(i, dx, dy, dz, seed);
-    corner[c] = g[0] * (f[0] - (float)dx) + g[1] * (f[1] - (float)dy) +
-                g[2] * (f[2] - (float)dz);
-  }
-  float x00 = lerp(corner[0], corner[1], u[0]);
-  float x10 = lerp(corner[2], corner[3], u[0]);
-  float x01 = lerp(corner[4], corner[5], u[0]);
-  float x11 = lerp(corner[6], corner[7], u[0]);
-  return lerp(lerp(x00, x10, u[1]), lerp(x01, x11, u[1]), u[2]);
+  return pnt_k_noise(q[0], q[1], q[2], seed);
 }
 
 static float cloud_density(const pnt_medium *m, const float p[3]) {
@@ -102,11 +71,11 @@ static float voxel_density(const pnt_medium *m, const float p[3]) {
   const float *v = m->voxels;
   const size_t sx = 1, sy = n[0], sz = (size_t)n[0] * n[1];
   const size_t b = i[0] + sy * i[1] + sz * i[2];
-  float x00 = lerp(v[b], v[b + sx], f[0]);
-  float x10 = lerp(v[b + sy], v[b + sy + sx], f[0]);
-  float x01 = lerp(v[b + sz], v[b + sz + sx], f[0]);
-  float x11 = lerp(v[b + sz + sy], v[b + sz + sy + sx], f[0]);
-  return lerp(lerp(x00, x10, f[1]), lerp(x01, x11, f[1]), f[2]);
+  float x00 = pnt_k_lerp(v[b], v[b + sx], f[0]);
+  float x10 = pnt_k_lerp(v[b + sy], v[b + sy + sx], f[0]);
+  float x01 = pnt_k_lerp(v[b + sz], v[b + sz + sx], f[0]);
+  float x11 = pnt_k_lerp(v[b + sz + sy], v[b + sz + sy + sx], f[0]);
+  return pnt_k_lerp(pnt_k_lerp(x00, x10, f[1]), pnt_k_lerp(x01, x11, f[1]), f[2]);
 }
 
 float pnt_medium_density(const pnt_medium *m, const float p[3]) {

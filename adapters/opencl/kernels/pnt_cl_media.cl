@@ -36,39 +36,14 @@
 #define PM_CLOUD_NOISE 104
 #define PM_CLOUD_OCTAVES 105
 #define PM_CLOUD_SEED 106
-#define PM_GRAD_POS 107
+#define PM_GRAD_POS 107 /* unused since the noise's gradients are in pnt_kernel.h */
 #define PM_GRAD_NEG 110
 #define PM_COUNT 113
 
 #define PMF(i) as_float(pm[(i)])
 
-float pnt_cl_lerp(float a, float b, float t) { return a + t * (b - a); }
-float pnt_cl_fade(float f) { return f * f * f * (f * (f * 6.0f - 15.0f) + 10.0f); }
-
-float pnt_cl_grad(uint pos, uint neg, uint h15) {
-  return (float)((int)((pos >> h15) & 1u) - (int)((neg >> h15) & 1u));
-}
-
-float pnt_cl_noise(__global const uint *pm, float3 q, uint seed) {
-  const float3 fl = floor(q);
-  const int3 i = convert_int3(fl);
-  const float3 f = q - fl;
-  const float ux = pnt_cl_fade(f.x), uy = pnt_cl_fade(f.y), uz = pnt_cl_fade(f.z);
-  float c[8];
-  for (int k = 0; k < 8; ++k) {
-    const int dx = k & 1, dy = (k >> 1) & 1, dz = (k >> 2) & 1;
-    uint h = ((uint)(i.x + dx) * 0x8da6b343u) ^ ((uint)(i.y + dy) * 0xd8163841u) ^
-             ((uint)(i.z + dz) * 0xcb1ab31fu) ^ seed;
-    const uint h15 = pnt_cl_hash32(h) & 15u;
-    const float gx = pnt_cl_grad(pm[PM_GRAD_POS + 0], pm[PM_GRAD_NEG + 0], h15);
-    const float gy = pnt_cl_grad(pm[PM_GRAD_POS + 1], pm[PM_GRAD_NEG + 1], h15);
-    const float gz = pnt_cl_grad(pm[PM_GRAD_POS + 2], pm[PM_GRAD_NEG + 2], h15);
-    c[k] = gx * (f.x - (float)dx) + gy * (f.y - (float)dy) + gz * (f.z - (float)dz);
-  }
-  const float x00 = pnt_cl_lerp(c[0], c[1], ux), x10 = pnt_cl_lerp(c[2], c[3], ux);
-  const float x01 = pnt_cl_lerp(c[4], c[5], ux), x11 = pnt_cl_lerp(c[6], c[7], ux);
-  return pnt_cl_lerp(pnt_cl_lerp(x00, x10, uy), pnt_cl_lerp(x01, x11, uy), uz);
-}
+/* Lerp and the cloud noise come from the kernel header (pnt_kernel.h). */
+#define pnt_cl_lerp pnt_k_lerp
 
 #if PNT_CL_MEDIUM == PNT_CL_MEDIUM_NANOVDB
 /* The voxel at ijk (the background outside the tree). */
@@ -187,7 +162,7 @@ float pnt_density(__global const uint *pm, __global const float *voxels, float3 
   float fbm = 0.0f, amplitude = 1.0f;
   const uint octaves = pm[PM_CLOUD_OCTAVES], seed = pm[PM_CLOUD_SEED];
   for (uint o = 0; o < octaves; ++o) {
-    fbm += amplitude * pnt_cl_noise(pm, (float3)(q[0], q[1], q[2]), seed + o);
+    fbm += amplitude * pnt_k_noise(q[0], q[1], q[2], seed + o);
     amplitude *= 0.5f;
     q[0] *= 2.0f;
     q[1] *= 2.0f;

@@ -4,13 +4,8 @@
  * recording through pnt_cl_clamp (pnt_cl_record.cl). The density is the
  * program's pnt_density(params, data, p), defined by the source before this
  * one: pnt's media (pnt_cl_media.cl) or the renderer's own. */
-#define PNT_EST_RATIO 0
-#define PNT_EST_TRACK_LENGTH 1
-#define PNT_EST_RESIDUAL_RATIO 2
-#define PNT_EST_ADAPTIVE_RATIO 3
-#define PNT_MODE_FIXED 0
-#define PNT_MODE_CLAMPED 1
-#define PNT_MODE_PROGRESSIVE 2
+/* Estimator and mode ids, the exponential step and the residual control
+ * come from the kernel header (pnt_kernel.h). */
 
 typedef struct pnt_cl_grid {
   float box_min[3], box_max[3];
@@ -18,12 +13,6 @@ typedef struct pnt_cl_grid {
   __global const float *majorants;
   __global const float *faces[3];
 } pnt_cl_grid;
-
-/* t + dt, strictly greater than t (pnt_tr_advance). */
-float pnt_cl_advance(float t, float dt) {
-  const float next = t + dt;
-  return next > t ? next : nextafter(t, INFINITY);
-}
 
 /* Clip to the box and find the entry cell (pnt's DDA set-up, in float). */
 int pnt_cl_start(const pnt_cl_grid *g, const float o[3], const float d[3],
@@ -112,24 +101,24 @@ __kernel void pnt_cl_transmittance(
       /* Tentative points in [s0, s1) with this segment's majorant. */
       const float m = g.majorants[seg_cell];
       float rate = m, c = 0.0f;
-      if (estimator == PNT_EST_ADAPTIVE_RATIO) rate = have_mu ? fmax(m - mu_last, f * m) : m;
-      if (estimator == PNT_EST_RESIDUAL_RATIO) {
-        c = 0.5f * m;
+      if (estimator == PNT_K_EST_ADAPTIVE_RATIO) rate = have_mu ? fmax(m - mu_last, f * m) : m;
+      if (estimator == PNT_K_EST_RESIDUAL_RATIO) {
+        c = PNT_K_RESIDUAL_CONTROL * m;
         rate = fmax(m - c, c);
         w *= exp(-c * (s1 - s0));
       }
       float t = s0;
       for (;;) {
         const float u = pnt_cl_rng_next_float(&rng);
-        const float next = pnt_cl_advance(t, -log(1.0f - u) / rate);
-        if (estimator == PNT_EST_ADAPTIVE_RATIO)
+        const float next = pnt_k_advance(t, pnt_k_exp_step(u, rate));
+        if (estimator == PNT_K_EST_ADAPTIVE_RATIO)
           w *= exp(-(m - rate) * ((next >= s1 ? s1 : next) - t));
         if (next >= s1) break;
         t = next;
         const float3 p = (float3)(o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]);
         const float raw = pnt_density(params, data, p);
         float mu;
-        if (mode == PNT_MODE_PROGRESSIVE) {
+        if (mode == PNT_K_MODE_PROGRESSIVE) {
           mu = pnt_cl_clamp(&rec, seg_cell, raw, m);
         } else {
           float value = raw;
@@ -138,15 +127,15 @@ __kernel void pnt_cl_transmittance(
           else if (isinf(raw)) { value = m; rec.invalid++; }
           const int exceeded = value > m;
           rec.clamps += (uint)exceeded;
-          mu = (mode == PNT_MODE_CLAMPED && exceeded) ? m : value;
+          mu = (mode == PNT_K_MODE_CLAMPED && exceeded) ? m : value;
         }
-        if (estimator == PNT_EST_TRACK_LENGTH) {
+        if (estimator == PNT_K_EST_TRACK_LENGTH) {
           if (pnt_cl_rng_next_float(&rng) * m < mu) { w = 0.0f; running = 0; break; }
           continue;
         }
-        if (estimator == PNT_EST_RATIO) {
+        if (estimator == PNT_K_EST_RATIO) {
           w *= 1.0f - mu / m;
-        } else if (estimator == PNT_EST_RESIDUAL_RATIO) {
+        } else if (estimator == PNT_K_EST_RESIDUAL_RATIO) {
           w *= 1.0f - (mu - c) / rate;
         } else {
           w *= (m - mu) / rate;

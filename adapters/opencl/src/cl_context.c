@@ -205,8 +205,9 @@ pnt_status pnt_cl_get_program(pnt_cl_context *ctx, pnt_cl_program_id id,
     *out = ctx->programs[id];
     return PNT_OK;
   }
-  const char *sources[5];
+  const char *sources[6];
   cl_uint n = 0;
+  sources[n++] = pnt_cl_source_kernel_header; /* RNG, step, constants, noise */
   const char *options = "";
   char medium_option[64];
   if (id == PNT_CL_PROGRAM_RECORD) {
@@ -251,10 +252,10 @@ pnt_status pnt_cl_get_user_program(pnt_cl_context *ctx, const char *source,
       return PNT_OK;
     }
   }
-  const char *sources[4] = {pnt_cl_source_record, pnt_cl_source_rng, source,
-                            pnt_cl_source_tracker};
+  const char *sources[5] = {pnt_cl_source_kernel_header, pnt_cl_source_record,
+                            pnt_cl_source_rng, source, pnt_cl_source_tracker};
   cl_program program;
-  pnt_status st = build_program(ctx, sources, 4, options, &program);
+  pnt_status st = build_program(ctx, sources, 5, options, &program);
   if (st != PNT_OK) return st;
   pnt_cl_user_program *grown = (pnt_cl_user_program *)realloc(
       ctx->user_programs, (ctx->user_count + 1) * sizeof *grown);

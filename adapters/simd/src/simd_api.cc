@@ -10,6 +10,8 @@
 
 #include "simd_internal.h"
 
+#include <pnt/pnt_kernel.h>
+
 #ifdef PNT_SIMD_HAVE_NANOVDB
 #include <nanovdb/NanoVDB.h>
 #endif
@@ -168,22 +170,8 @@ void AddCounts(pnt_simd_tracker *tr, const Job &job, size_t calls) {
 
 std::string g_compiled;
 
-GradientMasks MakeCloudGradients() {
-  GradientMasks gm{};
-  for (int k = 0; k < 3; ++k)
-    for (int h = 0; h < 16; ++h) {
-      if (pnt_media_gradients[h][k] > 0.0f) gm.pos[k] |= (uint16_t)(1u << h);
-      if (pnt_media_gradients[h][k] < 0.0f) gm.neg[k] |= (uint16_t)(1u << h);
-    }
-  return gm;
-}
-
 }  // namespace
 
-const GradientMasks &CloudGradients() {
-  static const GradientMasks masks = MakeCloudGradients();
-  return masks;
-}
 
 int StartRay(const GridView &g, const float o[3], const float d[3], float t_min,
              float t_max, RayStart *out) {
@@ -237,7 +225,7 @@ void pnt_simd_tracker_init(pnt_simd_tracker *tracker, const pnt_grid *grid,
   tracker->medium = medium;
   tracker->mode = PNT_MAJORANT_FIXED;
   tracker->walk_on = 1;
-  tracker->adaptive_floor = 0.1f;
+  tracker->adaptive_floor = PNT_K_ADAPTIVE_FLOOR;
   tracker->probe_decay = 1.0f;
 }
 

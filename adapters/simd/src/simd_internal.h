@@ -59,12 +59,6 @@ struct RayStart {
 int StartRay(const GridView &g, const float o[3], const float d[3], float t_min,
              float t_max, RayStart *out);
 
-// The cloud's gradient table as +1/-1 bit masks per component (h & 15).
-struct GradientMasks {
-  uint16_t pos[3], neg[3];
-};
-const GradientMasks &CloudGradients();
-
 void RunJob(Job *job);       // dispatches
 void MediumDensity(const pnt_density_packet *packet); // dispatches
 unsigned ChosenLanes();

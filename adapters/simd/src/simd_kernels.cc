@@ -29,6 +29,8 @@
 
 #include "simd_internal.h"
 
+#include <pnt/pnt_kernel.h>
+
 HWY_BEFORE_NAMESPACE();
 namespace pnt_simd {
 namespace HWY_NAMESPACE {
@@ -45,14 +47,15 @@ using MF = hn::Mask<DF>;
 constexpr size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
 
 // ---- Random numbers: pnt_rng (pnt_trackers.h) lane by lane ---------------
+// pnt_k_hash32 (pnt_kernel.h) lane by lane, from the header's constants.
 HWY_INLINE VU Hash32(DU du, VU x) {
-  x = hn::Xor(x, hn::ShiftRight<17>(x));
-  x = hn::Mul(x, hn::Set(du, 0xed5ad4bbu));
-  x = hn::Xor(x, hn::ShiftRight<11>(x));
-  x = hn::Mul(x, hn::Set(du, 0xac4c1b51u));
-  x = hn::Xor(x, hn::ShiftRight<15>(x));
-  x = hn::Mul(x, hn::Set(du, 0x31848babu));
-  x = hn::Xor(x, hn::ShiftRight<14>(x));
+  x = hn::Xor(x, hn::ShiftRight<PNT_K_HASH_SHIFT1>(x));
+  x = hn::Mul(x, hn::Set(du, PNT_K_HASH_MUL1));
+  x = hn::Xor(x, hn::ShiftRight<PNT_K_HASH_SHIFT2>(x));
+  x = hn::Mul(x, hn::Set(du, PNT_K_HASH_MUL2));
+  x = hn::Xor(x, hn::ShiftRight<PNT_K_HASH_SHIFT3>(x));
+  x = hn::Mul(x, hn::Set(du, PNT_K_HASH_MUL3));
+  x = hn::Xor(x, hn::ShiftRight<PNT_K_HASH_SHIFT4>(x));
   return x;
 }
 
@@ -67,8 +70,8 @@ HWY_INLINE VF NextFloat(DF df, MF m, uint32_t *key0, uint32_t *key1,
   x = Hash32(du, hn::Xor(x, hn::Load(du, key1)));
   const auto mu = hn::RebindMask(du, m);
   hn::Store(hn::IfThenElse(mu, hn::Add(ctr, hn::Set(du, 1u)), ctr), du, counter);
-  const VF f = hn::ConvertTo(df, hn::BitCast(di, hn::ShiftRight<8>(x)));
-  return hn::Mul(f, hn::Set(df, 0x1p-24f));
+  const VF f = hn::ConvertTo(df, hn::BitCast(di, hn::ShiftRight<PNT_K_FLOAT_BITS_SHIFT>(x)));
+  return hn::Mul(f, hn::Set(df, PNT_K_FLOAT_SCALE));
 }
 
 // t + dt, strictly greater than t (pnt_tr_advance): nextafterf(t, +inf).
@@ -103,7 +106,7 @@ HWY_INLINE VF GradComponent(DF df, VU h15, uint16_t pos, uint16_t neg) {
   return hn::ConvertTo(df, hn::Sub(hn::BitCast(di, p), hn::BitCast(di, n)));
 }
 
-HWY_INLINE VF Noise(DF df, const GradientMasks &gm, VF qx, VF qy, VF qz, uint32_t seed) {
+HWY_INLINE VF Noise(DF df, VF qx, VF qy, VF qz, uint32_t seed) {
   const DI di;
   const DU du;
   const VF flx = hn::Floor(qx), fly = hn::Floor(qy), flz = hn::Floor(qz);
@@ -114,14 +117,14 @@ HWY_INLINE VF Noise(DF df, const GradientMasks &gm, VF qx, VF qy, VF qz, uint32_
   VF corner[8];
   for (int c = 0; c < 8; ++c) {
     const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
-    const VU hx = hn::Mul(hn::BitCast(du, hn::Add(ix, hn::Set(di, dx))), hn::Set(du, 0x8da6b343u));
-    const VU hy = hn::Mul(hn::BitCast(du, hn::Add(iy, hn::Set(di, dy))), hn::Set(du, 0xd8163841u));
-    const VU hz = hn::Mul(hn::BitCast(du, hn::Add(iz, hn::Set(di, dz))), hn::Set(du, 0xcb1ab31fu));
+    const VU hx = hn::Mul(hn::BitCast(du, hn::Add(ix, hn::Set(di, dx))), hn::Set(du, PNT_K_LATTICE_X));
+    const VU hy = hn::Mul(hn::BitCast(du, hn::Add(iy, hn::Set(di, dy))), hn::Set(du, PNT_K_LATTICE_Y));
+    const VU hz = hn::Mul(hn::BitCast(du, hn::Add(iz, hn::Set(di, dz))), hn::Set(du, PNT_K_LATTICE_Z));
     const VU h = hn::Xor(hn::Xor(hn::Xor(hx, hy), hz), hn::Set(du, seed));
     const VU h15 = hn::And(Hash32(du, h), hn::Set(du, 15u));
-    const VF gx = GradComponent(df, h15, gm.pos[0], gm.neg[0]);
-    const VF gy = GradComponent(df, h15, gm.pos[1], gm.neg[1]);
-    const VF gz = GradComponent(df, h15, gm.pos[2], gm.neg[2]);
+    const VF gx = GradComponent(df, h15, PNT_K_GRAD_POS_X, PNT_K_GRAD_NEG_X);
+    const VF gy = GradComponent(df, h15, PNT_K_GRAD_POS_Y, PNT_K_GRAD_NEG_Y);
+    const VF gz = GradComponent(df, h15, PNT_K_GRAD_POS_Z, PNT_K_GRAD_NEG_Z);
     const VF ax = hn::Sub(fx, hn::Set(df, (float)dx));
     const VF ay = hn::Sub(fy, hn::Set(df, (float)dy));
     const VF az = hn::Sub(fz, hn::Set(df, (float)dz));
@@ -203,7 +206,7 @@ HWY_INLINE VF Density(DF df, const pnt_medium &m, VF px, VF py, VF pz) {
     float amplitude = 1.0f;
     const VF two = hn::Set(df, 2.0f);
     for (uint32_t o = 0; o < m.cloud_octaves; ++o) {
-      fbm = hn::Add(fbm, hn::Mul(hn::Set(df, amplitude), Noise(df, CloudGradients(), q[0], q[1], q[2], m.cloud_seed + o)));
+      fbm = hn::Add(fbm, hn::Mul(hn::Set(df, amplitude), Noise(df, q[0], q[1], q[2], m.cloud_seed + o)));
       amplitude *= 0.5f;
       q[0] = hn::Mul(q[0], two);
       q[1] = hn::Mul(q[1], two);
@@ -557,7 +560,7 @@ struct Runner {
         const VF lambda = hn::IfThenElse(have, adapted, m);
         hn::Store(hn::IfThenElse(got, lambda, hn::Load(df, s.lambda)), df, s.lambda);
       } else if (job.estimator == PNT_ESTIMATOR_RESIDUAL_RATIO && job.task == kTransmittance) {
-        const VF c = hn::Mul(hn::Set(df, 0.5f), m);
+        const VF c = hn::Mul(hn::Set(df, PNT_K_RESIDUAL_CONTROL), m);
         const VF len = hn::Sub(hn::Load(df, s.seg_t1), t0);
         const VF w = hn::Load(df, s.w);
         hn::Store(hn::IfThenElse(got, hn::Mul(w, hn::Exp(df, hn::Neg(hn::Mul(c, len)))), w), df, s.w);
@@ -660,7 +663,7 @@ struct Runner {
     } else if (est == PNT_ESTIMATOR_RATIO) {
       w = hn::IfThenElse(hit, hn::Mul(w, hn::Sub(hn::Set(df, 1.0f), hn::Div(mu, m))), w);
     } else if (est == PNT_ESTIMATOR_RESIDUAL_RATIO) {
-      const VF c = hn::Mul(hn::Set(df, 0.5f), m);
+      const VF c = hn::Mul(hn::Set(df, PNT_K_RESIDUAL_CONTROL), m);
       const VF r = hn::Max(hn::Sub(m, c), c);
       w = hn::IfThenElse(hit, hn::Mul(w, hn::Sub(hn::Set(df, 1.0f), hn::Div(hn::Sub(mu, c), r))), w);
     } else { // adaptive ratio
@@ -712,7 +715,7 @@ struct Runner {
       const VF m = hn::Load(df, s.maj);
       VF rate = m;
       if (!free_flight && est == PNT_ESTIMATOR_ADAPTIVE_RATIO) rate = hn::Load(df, s.lambda);
-      if (!free_flight && est == PNT_ESTIMATOR_RESIDUAL_RATIO) rate = hn::Mul(hn::Set(df, 0.5f), m);
+      if (!free_flight && est == PNT_ESTIMATOR_RESIDUAL_RATIO) rate = hn::Mul(hn::Set(df, PNT_K_RESIDUAL_CONTROL), m);
       const VF u = NextFloat(df, stepping, s.key0, s.key1, s.counter);
       const VF dt = hn::Div(hn::Neg(hn::Log(df, hn::Sub(hn::Set(df, 1.0f), u))), rate);
       const VF t = hn::Load(df, s.t);

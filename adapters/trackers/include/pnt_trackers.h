@@ -43,6 +43,7 @@
 #define PNT_TRACKERS_H
 
 #include <pnt/pnt.h>
+#include <pnt/pnt_kernel.h>
 
 #include <stdint.h>
 
@@ -72,16 +73,7 @@ typedef struct pnt_rng {
 } pnt_rng;
 
 /* Wellons' triple32 mixer: a bijection on 32-bit integers. */
-static inline uint32_t pnt_rng_hash32(uint32_t x) {
-  x ^= x >> 17;
-  x *= 0xed5ad4bbu;
-  x ^= x >> 11;
-  x *= 0xac4c1b51u;
-  x ^= x >> 15;
-  x *= 0x31848babu;
-  x ^= x >> 14;
-  return x;
-}
+static inline uint32_t pnt_rng_hash32(uint32_t x) { return pnt_k_hash32(x); }
 
 /* Starts stream (seed, a, b, c) at counter 0. */
 static inline void pnt_rng_init(pnt_rng *rng, uint64_t seed, uint32_t a,
@@ -97,14 +89,14 @@ static inline void pnt_rng_init(pnt_rng *rng, uint64_t seed, uint32_t a,
 
 /* Next 32 random bits. */
 static inline uint32_t pnt_rng_next_u32(pnt_rng *rng) {
-  uint32_t x = pnt_rng_hash32(rng->counter ^ rng->key0);
+  const uint32_t bits = pnt_k_rng_bits(rng->key0, rng->key1, rng->counter);
   rng->counter += 1u;
-  return pnt_rng_hash32(x ^ rng->key1);
+  return bits;
 }
 
 /* Next float, uniform in [0, 1) on a 2^-24 lattice. */
 static inline float pnt_rng_next_float(pnt_rng *rng) {
-  return (float)(pnt_rng_next_u32(rng) >> 8) * 0x1p-24f;
+  return pnt_k_unit_float(pnt_rng_next_u32(rng));
 }
 
 /* ======================================================================== */

@@ -17,7 +17,7 @@ void pnt_tracker_init(pnt_tracker *tracker, const pnt_grid *grid,
   tracker->mode = PNT_MAJORANT_FIXED;
   tracker->recorder = NULL;
   tracker->walk_on = 1;
-  tracker->adaptive_floor = 0.1f;
+  tracker->adaptive_floor = PNT_K_ADAPTIVE_FLOOR;
   tracker->control = NULL;
   tracker->control_user = NULL;
   tracker->probe_rate = 0.0f;

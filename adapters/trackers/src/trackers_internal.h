@@ -42,16 +42,12 @@ static inline int pnt_tr_next_segment(pnt_tracker *tracker, pnt_tr_walk *walk,
 
 /* Exponential step of rate `rate` (> 0): -ln(1 - u) / rate, u in [0,1). */
 static inline float pnt_tr_step(pnt_rng *rng, float rate) {
-  float u = pnt_rng_next_float(rng);
-  return -logf(1.0f - u) / rate;
+  return pnt_k_exp_step(pnt_rng_next_float(rng), rate);
 }
 
 /* t + dt, always strictly greater than t (so a walk ends even when dt is
  * below the float spacing at t). */
-static inline float pnt_tr_advance(float t, float dt) {
-  float next = t + dt;
-  return next > t ? next : nextafterf(t, INFINITY);
-}
+static inline float pnt_tr_advance(float t, float dt) { return pnt_k_advance(t, dt); }
 
 /* Result of one density lookup. */
 typedef struct pnt_tr_sample {

@@ -46,7 +46,7 @@ static float control_density(const pnt_tracker *tr, const pnt_segment *seg) {
     float c = tr->control(tr->control_user, seg);
     if (c >= 0.0f && c < INFINITY) return c;
   }
-  return 0.5f * seg->majorant;
+  return PNT_K_RESIDUAL_CONTROL * seg->majorant;
 }
 
 /* Residual ratio tracking: exp(-c L) per segment, rate r = max(m - c, c),

@@ -43,6 +43,7 @@ int main(void) {
 
   /* Caller-allocated: its size is ABI even though its contents are not. */
   STRUCT(pnt_segment_iterator);
+  STRUCT(pnt_segment_walk_);
 
   STRUCT(pnt_recorder_counts);
   FIELD(pnt_recorder_counts, evaluations);

@@ -1,0 +1,168 @@
+/*
+ * pnt_kernel.h — the per-sample maths every pnt tracker shares, in a C
+ * subset that C11, C++17, OpenCL C 1.2 and CUDA all compile: the random
+ * stream (pnt_rng's hash and float mapping), the exponential step, the
+ * estimator numbers and the procedural cloud's gradient noise.
+ *
+ * One definition, included by the scalar trackers (pnt_trackers.h), the
+ * media (adapters/media), the OpenCL kernels (embedded before them) and the
+ * SIMD kernels (constants; the vector code applies the same operations lane
+ * by lane). Changing a number here changes every backend at once, and the
+ * random streams stay bit-identical across them.
+ *
+ * Rules for this file: no headers beyond <stdint.h>/<math.h> outside OpenCL,
+ * no globals (OpenCL would need __constant), no pointers to private memory
+ * (address spaces), no double. Everything is static inline (PNT_K_FN) and
+ * prefixed pnt_k_ / PNT_K_. Threading: pure functions.
+ */
+#ifndef PNT_KERNEL_H
+#define PNT_KERNEL_H
+
+#if defined(__OPENCL_VERSION__)
+typedef uint pnt_k_u32;
+typedef int pnt_k_i32;
+#define PNT_K_FN static inline
+#define PNT_K_LOGF(x) log(x)
+#define PNT_K_FLOORF(x) floor(x)
+#define PNT_K_NEXT_UP(x) nextafter((x), INFINITY)
+#else
+#include <math.h>
+#include <stdint.h>
+typedef uint32_t pnt_k_u32;
+typedef int32_t pnt_k_i32;
+#if defined(__CUDACC__)
+#define PNT_K_FN static inline __host__ __device__
+#else
+#define PNT_K_FN static inline
+#endif
+#define PNT_K_LOGF(x) logf(x)
+#define PNT_K_FLOORF(x) floorf(x)
+#define PNT_K_NEXT_UP(x) nextafterf((x), INFINITY)
+#endif
+
+/* ---- Random stream ------------------------------------------------------
+ * u_i = H(H(i ^ key0) ^ key1), H = Wellons' "triple32" mixer (a bijection
+ * on 32 bits), i the stream's counter; the float is the top 24 bits times
+ * 2^-24, uniform in [0, 1). */
+#define PNT_K_HASH_MUL1 0xed5ad4bbu
+#define PNT_K_HASH_MUL2 0xac4c1b51u
+#define PNT_K_HASH_MUL3 0x31848babu
+#define PNT_K_HASH_SHIFT1 17
+#define PNT_K_HASH_SHIFT2 11
+#define PNT_K_HASH_SHIFT3 15
+#define PNT_K_HASH_SHIFT4 14
+#define PNT_K_FLOAT_BITS_SHIFT 8   /* 32 - 24 */
+#define PNT_K_FLOAT_SCALE 0x1p-24f
+
+PNT_K_FN pnt_k_u32 pnt_k_hash32(pnt_k_u32 x) {
+  x ^= x >> PNT_K_HASH_SHIFT1;
+  x *= PNT_K_HASH_MUL1;
+  x ^= x >> PNT_K_HASH_SHIFT2;
+  x *= PNT_K_HASH_MUL2;
+  x ^= x >> PNT_K_HASH_SHIFT3;
+  x *= PNT_K_HASH_MUL3;
+  x ^= x >> PNT_K_HASH_SHIFT4;
+  return x;
+}
+
+/* The stream's bits at `counter` (the caller advances the counter). */
+PNT_K_FN pnt_k_u32 pnt_k_rng_bits(pnt_k_u32 key0, pnt_k_u32 key1, pnt_k_u32 counter) {
+  return pnt_k_hash32(pnt_k_hash32(counter ^ key0) ^ key1);
+}
+
+/* 32 random bits -> a float in [0, 1) on the 2^-24 lattice. */
+PNT_K_FN float pnt_k_unit_float(pnt_k_u32 bits) {
+  return (float)(bits >> PNT_K_FLOAT_BITS_SHIFT) * PNT_K_FLOAT_SCALE;
+}
+
+/* ---- Exponential step ---------------------------------------------------
+ * The free path to the next tentative point at `rate`: -log(1 - u) / rate
+ * (u in [0, 1), so the log is finite), and t + dt strictly greater than t
+ * (a step that rounds to no move advances by one ulp, so a walk always
+ * ends). */
+PNT_K_FN float pnt_k_exp_step(float u, float rate) { return -PNT_K_LOGF(1.0f - u) / rate; }
+
+PNT_K_FN float pnt_k_advance(float t, float dt) {
+  const float next = t + dt;
+  return next > t ? next : PNT_K_NEXT_UP(t);
+}
+
+/* ---- Estimator numbers --------------------------------------------------
+ * The ids match pnt_transmittance_estimator / pnt_majorant_mode
+ * (pnt_trackers.h); residual ratio tracking's default control density is
+ * PNT_K_RESIDUAL_CONTROL x the segment majorant; the adaptive-ratio floor
+ * default is f = 0.1 in lambda = max(m - mu, f m). */
+#define PNT_K_EST_RATIO 0
+#define PNT_K_EST_TRACK_LENGTH 1
+#define PNT_K_EST_RESIDUAL_RATIO 2
+#define PNT_K_EST_ADAPTIVE_RATIO 3
+#define PNT_K_MODE_FIXED 0
+#define PNT_K_MODE_CLAMPED 1
+#define PNT_K_MODE_PROGRESSIVE 2
+#define PNT_K_RESIDUAL_CONTROL 0.5f
+#define PNT_K_ADAPTIVE_FLOOR 0.1f
+
+/* ---- Cloud noise --------------------------------------------------------
+ * Gradient noise on the integer lattice: the corner (i, j, k) hashes to
+ * h = H(i * A ^ j * B ^ k * C ^ seed) & 15, which picks one of 16
+ * gradients (the 12 cube edge directions, the first four repeated, Perlin
+ * 2002). Each gradient component is +1, -1 or 0: bit h of the POS / NEG
+ * masks below. Corners are blended with the quintic fade. */
+#define PNT_K_LATTICE_X 0x8da6b343u
+#define PNT_K_LATTICE_Y 0xd8163841u
+#define PNT_K_LATTICE_Z 0xcb1ab31fu
+#define PNT_K_GRAD_POS_X 0x1055u
+#define PNT_K_GRAD_NEG_X 0x20aau
+#define PNT_K_GRAD_POS_Y 0x3503u
+#define PNT_K_GRAD_NEG_Y 0xca0cu
+#define PNT_K_GRAD_POS_Z 0x4330u
+#define PNT_K_GRAD_NEG_Z 0x8cc0u
+
+/* Gradient index of lattice corner (i, j, k). */
+PNT_K_FN pnt_k_u32 pnt_k_lattice_index(pnt_k_i32 i, pnt_k_i32 j, pnt_k_i32 k, pnt_k_u32 seed) {
+  const pnt_k_u32 h = ((pnt_k_u32)i * PNT_K_LATTICE_X) ^ ((pnt_k_u32)j * PNT_K_LATTICE_Y) ^
+                      ((pnt_k_u32)k * PNT_K_LATTICE_Z) ^ seed;
+  return pnt_k_hash32(h) & 15u;
+}
+
+/* Component of gradient h from its masks: +1, -1 or 0. */
+PNT_K_FN float pnt_k_gradient(pnt_k_u32 pos, pnt_k_u32 neg, pnt_k_u32 h) {
+  return (float)((pnt_k_i32)((pos >> h) & 1u) - (pnt_k_i32)((neg >> h) & 1u));
+}
+
+PNT_K_FN float pnt_k_fade(float f) { return f * f * f * (f * (f * 6.0f - 15.0f) + 10.0f); }
+
+PNT_K_FN float pnt_k_lerp(float a, float b, float t) { return a + t * (b - a); }
+
+/* floor(x) as a lattice index without undefined behaviour: values beyond
+ * +-2^30 are clamped (the noise is meaningless there anyway: float spacing
+ * exceeds one cell), NaN gives 0. */
+PNT_K_FN pnt_k_i32 pnt_k_lattice_floor(float fl) {
+  if (!(fl > -1073741824.0f)) return fl != fl ? 0 : -1073741824;
+  if (!(fl < 1073741824.0f)) return 1073741824;
+  return (pnt_k_i32)fl;
+}
+
+/* The noise at q (lattice units), value roughly in [-1, 1]. */
+PNT_K_FN float pnt_k_noise(float qx, float qy, float qz, pnt_k_u32 seed) {
+  const float flx = PNT_K_FLOORF(qx), fly = PNT_K_FLOORF(qy), flz = PNT_K_FLOORF(qz);
+  const pnt_k_i32 ix = pnt_k_lattice_floor(flx), iy = pnt_k_lattice_floor(fly),
+                  iz = pnt_k_lattice_floor(flz);
+  const float fx = qx - flx, fy = qy - fly, fz = qz - flz;
+  float corner[8];
+  for (int c = 0; c < 8; ++c) {
+    const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
+    const pnt_k_u32 h = pnt_k_lattice_index(ix + dx, iy + dy, iz + dz, seed);
+    corner[c] = pnt_k_gradient(PNT_K_GRAD_POS_X, PNT_K_GRAD_NEG_X, h) * (fx - (float)dx) +
+                pnt_k_gradient(PNT_K_GRAD_POS_Y, PNT_K_GRAD_NEG_Y, h) * (fy - (float)dy) +
+                pnt_k_gradient(PNT_K_GRAD_POS_Z, PNT_K_GRAD_NEG_Z, h) * (fz - (float)dz);
+  }
+  const float ux = pnt_k_fade(fx), uy = pnt_k_fade(fy), uz = pnt_k_fade(fz);
+  const float x00 = pnt_k_lerp(corner[0], corner[1], ux);
+  const float x10 = pnt_k_lerp(corner[2], corner[3], ux);
+  const float x01 = pnt_k_lerp(corner[4], corner[5], ux);
+  const float x11 = pnt_k_lerp(corner[6], corner[7], ux);
+  return pnt_k_lerp(pnt_k_lerp(x00, x10, uy), pnt_k_lerp(x01, x11, uy), uz);
+}
+
+#endif /* PNT_KERNEL_H */
