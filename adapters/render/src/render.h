@@ -140,7 +140,7 @@ class Renderer {
   // The SIMD fast path (render_simd.cpp).
   void render_rows_simd(SimdPath &sp, pnt_tracker_counts *counts, std::atomic<int> &next_row,
                         const std::atomic<bool> *cancel, std::atomic<bool> &cancelled);
-  void render_row_simd(SimdPath &sp, int y, pnt_tracker_counts *counts);
+  void render_rows_batch_simd(SimdPath &sp, int y0, int y1, pnt_tracker_counts *counts);
   size_t simd_free_flights(SimdPath &sp, std::vector<PathState> &paths,
                            std::vector<pnt_rng> &rngs) const;
   void simd_shadow_rays(SimdPath &sp, std::vector<PathState> &paths,

@@ -183,25 +183,28 @@ void Renderer::simd_scatter(std::vector<PathState> &paths, std::vector<pnt_rng> 
   }
 }
 
-// One image row: width x spp paths from the camera to the end.
-void Renderer::render_row_simd(SimdPath &sp, int y, pnt_tracker_counts *counts) {
+// Rows [y0, y1): width x spp paths per row, traced together from the
+// camera to the end (one batch per bounce for all of them).
+void Renderer::render_rows_batch_simd(SimdPath &sp, int y0, int y1, pnt_tracker_counts *counts) {
   const int spp = settings_.spp;
-  const size_t n = size_t(width_) * size_t(spp);
+  const size_t per_row = size_t(width_) * size_t(spp);
+  const size_t n = per_row * size_t(y1 - y0);
   std::vector<PathState> paths(n);
   std::vector<pnt_rng> rngs(n);
-  for (int x = 0; x < width_; ++x) {
-    const size_t i = size_t(y) * size_t(width_) + size_t(x);
-    for (int s = 0; s < spp; ++s) {
-      const size_t k = size_t(x) * size_t(spp) + size_t(s);
-      pnt_rng_init(&rngs[k], settings_.seed, uint32_t(i), uint32_t(passes_), uint32_t(s));
-      float jx = 0.5f, jy = 0.5f;
-      if (settings_.jitter) {
-        jx = pnt_rng_next_float(&rngs[k]);
-        jy = pnt_rng_next_float(&rngs[k]);
+  for (int y = y0; y < y1; ++y)
+    for (int x = 0; x < width_; ++x) {
+      const size_t i = size_t(y) * size_t(width_) + size_t(x);
+      for (int s = 0; s < spp; ++s) {
+        const size_t k = size_t(y - y0) * per_row + size_t(x) * size_t(spp) + size_t(s);
+        pnt_rng_init(&rngs[k], settings_.seed, uint32_t(i), uint32_t(passes_), uint32_t(s));
+        float jx = 0.5f, jy = 0.5f;
+        if (settings_.jitter) {
+          jx = pnt_rng_next_float(&rngs[k]);
+          jy = pnt_rng_next_float(&rngs[k]);
+        }
+        camera_ray(x, y, jx, jy, &paths[k].o, &paths[k].d);
       }
-      camera_ray(x, y, jx, jy, &paths[k].o, &paths[k].d);
     }
-  }
   const pnt_tracker_counts before = sp.tracker.counts;
   while (simd_free_flights(sp, paths, rngs) > 0) {
     simd_shadow_rays(sp, paths, rngs);
@@ -209,24 +212,24 @@ void Renderer::render_row_simd(SimdPath &sp, int y, pnt_tracker_counts *counts) 
   }
   const uint64_t evals = sp.tracker.counts.evaluations - before.evaluations;
   const uint64_t exceeded = sp.tracker.counts.exceeded - before.exceeded;
-  for (int x = 0; x < width_; ++x) {
-    const size_t i = size_t(y) * size_t(width_) + size_t(x);
+  const uint64_t pixels = uint64_t(width_) * uint64_t(y1 - y0);
+  for (uint64_t j = 0; j < pixels; ++j) {
+    const size_t i = size_t(y0) * size_t(width_) + size_t(j);
     Rgb acc(0.0f);
     for (int s = 0; s < spp; ++s) {
-      Rgb L = paths[size_t(x) * size_t(spp) + size_t(s)].L;
+      Rgb L = paths[size_t(j) * size_t(spp) + size_t(s)].L;
       for (int c = 0; c < 3; ++c)
         if (!std::isfinite(L[c])) L[c] = 0.0f;  // never let one NaN poison the average
       acc = acc + L;
     }
     acc = acc * (1.0f / float(spp));
     for (int c = 0; c < 3; ++c) pass_rgb_[3 * i + size_t(c)] = acc[c];
-    // Batched calls count per row, not per pixel: the row's count spread
+    // Batched calls count per batch, not per pixel: the batch's count spread
     // evenly over its pixels (the remainder to the first ones), so the AOV
     // still sums to the pass's total.
-    const uint64_t w = uint64_t(width_), xi = uint64_t(x);
-    pass_evals_[i] = uint32_t(std::min<uint64_t>(evals / w + (xi < evals % w), UINT32_MAX));
+    pass_evals_[i] = uint32_t(std::min<uint64_t>(evals / pixels + (j < evals % pixels), UINT32_MAX));
     pass_exceeded_[i] =
-        uint32_t(std::min<uint64_t>(exceeded / w + (xi < exceeded % w), UINT32_MAX));
+        uint32_t(std::min<uint64_t>(exceeded / pixels + (j < exceeded % pixels), UINT32_MAX));
   }
   counts->evaluations += evals;
   counts->exceeded += exceeded;
@@ -240,12 +243,16 @@ void Renderer::render_row_simd(SimdPath &sp, int y, pnt_tracker_counts *counts) 
 void Renderer::render_rows_simd(SimdPath &sp, pnt_tracker_counts *counts,
                                 std::atomic<int> &next_row, const std::atomic<bool> *cancel,
                                 std::atomic<bool> &cancelled) {
-  for (int y; (y = next_row.fetch_add(1)) < height_;) {
+  // About 2048 paths per batch: full vectors for most of each bounce (a
+  // batch's last rays run with idle lanes, so small batches waste lanes).
+  const int per_row = std::max(1, width_ * settings_.spp);
+  const int chunk = std::max(1, std::min(height_, 2048 / per_row));
+  for (int y; (y = next_row.fetch_add(chunk)) < height_;) {
     if (cancel && cancel->load(std::memory_order_relaxed)) {
       cancelled = true;
       return;
     }
-    render_row_simd(sp, y, counts);
+    render_rows_batch_simd(sp, y, std::min(height_, y + chunk), counts);
   }
 }
 

@@ -1,6 +1,7 @@
 // render_simd.h — pnt-render's fast path: the path tracer of render.cpp run
-// wavefront-style, one image row at a time, with every free flight and every
-// shadow ray of the row batched through pnt's SIMD tracker (pnt_simd.h).
+// wavefront-style, a batch of image rows (about 2048 paths) at a time, with
+// every free flight and every shadow ray of a bounce batched through pnt's
+// SIMD tracker (pnt_simd.h).
 //
 // The same random streams are consumed in the same order as the scalar
 // path (camera jitter, free flight, one shadow ray per distant light, phase
@@ -8,8 +9,9 @@
 // tracker's numbers, so the image agrees with the scalar path pixel by
 // pixel except where float rounding of a segment end or of log/exp flips a
 // decision (then the pixel differs by one sample's worth of noise; the
-// tests compare tiles within 3 standard errors). Rows are independent, so
-// the image is still bit-identical for any thread count.
+// tests compare tiles within 3 standard errors). Paths are independent, so
+// the image is still bit-identical for any thread count. The per-pixel
+// evaluation AOV is the batch's count spread evenly over its pixels.
 //
 // The density: a pnt_medium (cloud, analytic media) is evaluated by pnt's
 // vectorised medium packet times the extinction scale; any other medium
