@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "pnt/pnt_opencl.h"
+#include "tracker_test_rays.h"
 
 namespace {
 
@@ -109,27 +110,16 @@ TEST(ClVsScalar, SameStreamsSameEstimatesAndRaises) {
       for (size_t c = 0; c < maj.size(); ++c) maj[c] = 0.3f + 0.5f * (float)(c % 13);
       ASSERT_EQ(pnt_grid_set_majorants(grid, maj.data(), maj.size()), PNT_OK);
       const size_t n = 3000;
-      std::vector<float> o(3 * n), d(3 * n);
-      std::vector<pnt_rng> rngs(n), rngs2(n);
-      for (size_t i = 0; i < n; ++i) {
-        pnt_rng g;
-        pnt_rng_init(&g, 99, (uint32_t)i, 1, 2);
-        for (int k = 0; k < 3; ++k) {
-          o[3 * i + k] = pnt_rng_next_float(&g) * 0.8f + 0.1f;
-          d[3 * i + k] = pnt_rng_next_float(&g) * 2.0f - 1.0f;
-        }
-        o[3 * i] = -0.5f;
-        d[3 * i] = 1.0f;
-        pnt_rng_init(&rngs[i], 1234, (uint32_t)i, 0, 0);
-        rngs2[i] = rngs[i];
-      }
+      const TestRays start = TestRays::Assorted(n, 1, 0, 1.0f, false);
+      const std::vector<float> &o = start.o, &d = start.d;
+      std::vector<pnt_rng> rngs = start.rngs;
       pnt_cl_recorder *dev = nullptr;
       ASSERT_EQ(pnt_cl_recorder_create(g_ctx, grid, &dev), PNT_OK);
       pnt_cl_trace_desc desc;
       pnt_cl_trace_desc_init(&desc);
       desc.estimator = est;
       desc.mode = PNT_MAJORANT_PROGRESSIVE;
-      std::vector<float> cl(n), scalar(n);
+      std::vector<float> cl(n);
       ASSERT_EQ(pnt_cl_estimate_transmittance(dev, med.dev, &desc, o.data(), d.data(), nullptr,
                                               nullptr, n, rngs.data(), cl.data()), PNT_OK)
           << pnt_last_error_message();
@@ -139,13 +129,8 @@ TEST(ClVsScalar, SameStreamsSameEstimatesAndRaises) {
       pnt_tracker_init(&tr, grid, pnt_medium_density_fn, &med.m);
       tr.mode = PNT_MAJORANT_PROGRESSIVE;
       tr.recorder = rec;
-      size_t same = 0, same_rng = 0;
-      for (size_t i = 0; i < n; ++i) {
-        ASSERT_EQ(pnt_estimate_transmittance(&tr, est, &o[3 * i], &d[3 * i], 0.0f, INFINITY,
-                                             &rngs2[i], &scalar[i]), PNT_OK);
-        same += std::fabs(cl[i] - scalar[i]) <= 1e-4f * (1.0f + std::fabs(scalar[i]));
-        same_rng += rngs[i].counter == rngs2[i].counter;
-      }
+      const SameAsScalar cmp = CompareWithScalar(&tr, est, start, cl, rngs);
+      const size_t same = cmp.same, same_rng = cmp.same_rng;
       EXPECT_GE(same, n * 97 / 100) << pnt_medium_kind_name(med.m.kind) << " "
                                     << pnt_estimator_name(est);
       EXPECT_GE(same_rng, n * 97 / 100);

@@ -96,13 +96,15 @@ TEST(ClUserDensity, SameEstimatesAsScalar) {
     SetOracle(grid, ramp.ramp, 0.8f); // bounds only some cells: clamps
     pnt_cl_recorder *rec = nullptr;
     ASSERT_EQ(pnt_cl_recorder_create(g_ctx, grid, &rec), PNT_OK);
-    TestRays rays(2000, 0);
+    TestRays rays = TestRays::Assorted(2000, 0, 0, 0.6f, true);
     pnt_tracker tr;
     pnt_tracker_init(&tr, grid, user_ramp_density, &ramp.ramp);
     tr.mode = PNT_MAJORANT_CLAMPED;
-    const std::vector<float> scalar = ScalarEstimates(&tr, est, rays);
+    const TestRays start = rays;
     const std::vector<float> device = Device(rec, ramp.dev, est, PNT_MAJORANT_PROGRESSIVE, &rays);
-    EXPECT_GE(SameCount(device, scalar), rays.n * 97 / 100) << pnt_estimator_name(est);
+    const SameAsScalar cmp = CompareWithScalar(&tr, est, start, device, rays.rngs);
+    EXPECT_GE(cmp.same, rays.n * 97 / 100) << pnt_estimator_name(est);
+    EXPECT_GE(cmp.same_rng, rays.n * 97 / 100) << pnt_estimator_name(est);
     pnt_recorder_counts c;
     pnt_cl_recorder_get_counts(rec, &c);
     EXPECT_NEAR((double)c.evaluations / (double)tr.counts.evaluations, 1.0, 0.01);
@@ -125,7 +127,7 @@ TEST(ClUserDensity, UnbiasedAgainstExactTransmittance) {
   pnt_cl_recorder *rec = nullptr;
   ASSERT_EQ(pnt_cl_recorder_create(g_ctx, grid, &rec), PNT_OK);
   for (int e = 0; e < PNT_ESTIMATOR_COUNT; ++e) {
-    TestRays rays(20000, o, d, 40 + (uint64_t)e);
+    TestRays rays = TestRays::Copies(20000, o, d, 40 + (uint64_t)e);
     const Moments s = Stats(Device(rec, ramp.dev, (pnt_transmittance_estimator)e,
                                    PNT_MAJORANT_FIXED, &rays));
     EXPECT_LT(std::fabs(s.mean - T), 4 * s.se + 1e-6) << "estimator " << e;
@@ -137,7 +139,7 @@ TEST(ClUserDensity, UnbiasedAgainstExactTransmittance) {
   pnt_cl_recorder_destroy(rec);
   SetOracle(grid, ramp.ramp, 0.5f);
   ASSERT_EQ(pnt_cl_recorder_create(g_ctx, grid, &rec), PNT_OK);
-  TestRays rays(20000, o, d, 91);
+  TestRays rays = TestRays::Copies(20000, o, d, 91);
   const Moments c2 = Stats(Device(rec, ramp.dev, PNT_ESTIMATOR_RATIO, PNT_MAJORANT_CLAMPED, &rays));
   EXPECT_GT(std::fabs(c2.mean - T), 10 * c2.se);
   pnt_cl_recorder_destroy(rec);
@@ -152,7 +154,7 @@ TEST(ClUserDensity, ProgressiveDiscoveryOnTheDevice) {
   ASSERT_EQ(pnt_cl_recorder_create(g_ctx, grid, &rec), PNT_OK);
   uint32_t raised_first = 0;
   for (uint32_t pass = 0; pass < 25; ++pass) {
-    TestRays rays(20000, pass);
+    TestRays rays = TestRays::Assorted(20000, pass, pass, 0.6f, true);
     ASSERT_EQ(pnt_cl_recorder_begin_pass(rec), PNT_OK);
     Device(rec, ramp.dev, PNT_ESTIMATOR_RATIO, PNT_MAJORANT_PROGRESSIVE, &rays);
     pnt_pass_stats stats;

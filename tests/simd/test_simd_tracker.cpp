@@ -11,6 +11,7 @@
 
 #include "pnt/pnt_simd.h"
 #include "sample_moments.h"
+#include "tracker_test_rays.h"
 
 namespace {
 
@@ -147,39 +148,23 @@ TEST(SimdVsScalar, SameStreamsSameEstimatesOnEveryTarget) {
         ASSERT_EQ(pnt_recorder_create(grid, &rec_scalar), PNT_OK);
         // Many different rays.
         const size_t n = 3000;
-        std::vector<float> o(3 * n), d(3 * n);
-        std::vector<pnt_rng> rngs(n), rngs2(n);
-        for (size_t i = 0; i < n; ++i) {
-          pnt_rng g;
-          pnt_rng_init(&g, 99, (uint32_t)i, 1, 2);
-          for (int k = 0; k < 3; ++k) {
-            o[3 * i + k] = pnt_rng_next_float(&g) * 0.8f + 0.1f;
-            d[3 * i + k] = pnt_rng_next_float(&g) * 2.0f - 1.0f;
-          }
-          o[3 * i] = -0.5f;
-          d[3 * i] = 1.0f;
-          pnt_rng_init(&rngs[i], 1234, (uint32_t)i, 0, 0);
-          rngs2[i] = rngs[i];
-        }
+        const TestRays start = TestRays::Assorted(n, 1, 0, 1.0f, false);
+        const std::vector<float> &o = start.o, &d = start.d;
+        std::vector<pnt_rng> rngs = start.rngs;
         pnt_ray_batch rays{o.data(), d.data(), nullptr, nullptr, n};
         pnt_simd_tracker st;
         pnt_simd_tracker_init(&st, grid, &med.m);
         st.mode = PNT_MAJORANT_PROGRESSIVE;
         st.recorder = rec_simd;
-        std::vector<float> simd(n), scalar(n);
+        std::vector<float> simd(n);
         ASSERT_EQ(pnt_simd_estimate_transmittance(&st, est, &rays, rngs.data(), simd.data()),
                   PNT_OK);
         pnt_tracker tr;
         pnt_tracker_init(&tr, grid, pnt_medium_density_fn, &med.m);
         tr.mode = PNT_MAJORANT_PROGRESSIVE;
         tr.recorder = rec_scalar;
-        size_t same = 0, same_rng = 0;
-        for (size_t i = 0; i < n; ++i) {
-          ASSERT_EQ(pnt_estimate_transmittance(&tr, est, &o[3 * i], &d[3 * i], 0.0f, INFINITY,
-                                               &rngs2[i], &scalar[i]), PNT_OK);
-          same += std::fabs(simd[i] - scalar[i]) <= 1e-4f * (1.0f + std::fabs(scalar[i]));
-          same_rng += rngs[i].counter == rngs2[i].counter;
-        }
+        const SameAsScalar cmp = CompareWithScalar(&tr, est, start, simd, rngs);
+        const size_t same = cmp.same, same_rng = cmp.same_rng;
         EXPECT_GE(same, n * 97 / 100) << target << " " << pnt_medium_kind_name(med.m.kind)
                                       << " " << pnt_estimator_name(est);
         EXPECT_GE(same_rng, n * 97 / 100) << target;

@@ -13,6 +13,7 @@
 
 #include "pnt/pnt_simd.h"
 #include "sample_moments.h"
+#include "tracker_test_rays.h"
 #include "user_density.h"
 
 namespace {
@@ -38,27 +39,10 @@ void SetOracle(pnt_grid *g, const user_ramp &ramp, float factor) {
   ASSERT_EQ(pnt_grid_set_majorants(g, m.data(), m.size()), PNT_OK);
 }
 
-// n rays entering the unit box from x < 0 in assorted directions (unit
-// length), streams (1234, i, pass, 0).
-struct Rays {
-  std::vector<float> o, d;
-  std::vector<pnt_rng> rngs;
+// The shared assorted rays (unit directions) and their SIMD batch view.
+struct Rays : TestRays {
   pnt_ray_batch batch{};
-  Rays(size_t n, uint32_t pass) : o(3 * n), d(3 * n), rngs(n) {
-    for (size_t i = 0; i < n; ++i) {
-      pnt_rng g;
-      pnt_rng_init(&g, 99, (uint32_t)i, pass, 2);
-      float len = 0;
-      for (int k = 0; k < 3; ++k) {
-        o[3 * i + k] = pnt_rng_next_float(&g) * 0.8f + 0.1f;
-        d[3 * i + k] = pnt_rng_next_float(&g) * 1.2f - 0.6f;
-      }
-      o[3 * i] = -0.5f;
-      d[3 * i] = 1.0f;
-      for (int k = 0; k < 3; ++k) len += d[3 * i + k] * d[3 * i + k];
-      for (int k = 0; k < 3; ++k) d[3 * i + k] /= std::sqrt(len);
-      pnt_rng_init(&rngs[i], 1234, (uint32_t)i, pass, 0);
-    }
+  Rays(size_t n, uint32_t pass) : TestRays(TestRays::Assorted(n, pass, pass, 0.6f, true)) {
     batch = {o.data(), d.data(), nullptr, nullptr, n};
   }
 };
