@@ -27,15 +27,23 @@ option(PNT_WITH_PNG "pnt-render writes PNG previews" ${_pnt_png_default})
 
 add_library(pnt_render_core STATIC
   src/scene_parser.cpp
+  src/scene_params.cpp
+  src/text_file.cpp
   src/medium.cpp
   src/render.cpp
   src/render_simd.cpp
   src/progress.cpp
 )
-target_include_directories(pnt_render_core PUBLIC
-  ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(pnt_render_core PUBLIC pnt_trackers pnt_media pnt_vdb pnt::pnt
+# Only include/ is public: src/ (which holds a math.h) stays private; the
+# tests that reach into the renderer's internals add it themselves.
+target_include_directories(pnt_render_core
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(pnt_render_core PUBLIC pnt::trackers pnt::media pnt::vdb pnt::pnt
                       Threads::Threads ZLIB::ZLIB)
+add_library(pnt::render ALIAS pnt_render_core)
+set(PNT_RENDER_PRIVATE_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/src CACHE INTERNAL
+    "pnt-render's private sources, for its white-box tests")
 # The SIMD fast path (render_simd.cpp).
 target_link_libraries(pnt_render_core PUBLIC pnt::simd)
 target_compile_options(pnt_render_core PRIVATE ${PNT_WARNINGS})
@@ -58,5 +66,6 @@ else()
 endif()
 
 add_executable(pnt-render src/main.cpp)
-target_link_libraries(pnt-render PRIVATE pnt_render_core)
+target_include_directories(pnt-render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(pnt-render PRIVATE pnt::render)
 target_compile_options(pnt-render PRIVATE ${PNT_WARNINGS})

@@ -10,7 +10,8 @@
  * by lane). Changing a number here changes every backend at once, and the
  * random streams stay bit-identical across them.
  *
- * Rules for this file: no headers beyond <stdint.h>/<math.h> outside OpenCL,
+ * Rules for this file: no headers beyond <stdint.h>/<math.h> (and <cmath>
+ * in C++) outside OpenCL,
  * no globals (OpenCL would need __constant), no pointers to private memory
  * (address spaces), no double. Everything is static inline (PNT_K_FN) and
  * prefixed pnt_k_ / PNT_K_. Threading: pure functions.
@@ -25,7 +26,11 @@ typedef int pnt_k_i32;
 #define PNT_K_LOGF(x) log(x)
 #define PNT_K_FLOORF(x) floor(x)
 #define PNT_K_NEXT_UP(x) nextafter((x), INFINITY)
+#define PNT_K_ISFINITE(x) isfinite(x)
 #else
+#ifdef __cplusplus
+#include <cmath> /* std::isfinite (<cmath> removes the C macro) */
+#endif
 #include <math.h>
 #include <stdint.h>
 typedef uint32_t pnt_k_u32;
@@ -38,6 +43,11 @@ typedef int32_t pnt_k_i32;
 #define PNT_K_LOGF(x) logf(x)
 #define PNT_K_FLOORF(x) floorf(x)
 #define PNT_K_NEXT_UP(x) nextafterf((x), INFINITY)
+#ifdef __cplusplus
+#define PNT_K_ISFINITE(x) std::isfinite(x)
+#else
+#define PNT_K_ISFINITE(x) isfinite(x)
+#endif
 #endif
 
 /* ---- Random stream ------------------------------------------------------
@@ -143,12 +153,16 @@ PNT_K_FN pnt_k_i32 pnt_k_lattice_floor(float fl) {
   return (pnt_k_i32)fl;
 }
 
-/* The noise at q (lattice units), value roughly in [-1, 1]. */
+/* The noise at q (lattice units), value roughly in [-1, 1]; defined for
+ * every float input (huge or non-finite q give a finite value). */
 PNT_K_FN float pnt_k_noise(float qx, float qy, float qz, pnt_k_u32 seed) {
   const float flx = PNT_K_FLOORF(qx), fly = PNT_K_FLOORF(qy), flz = PNT_K_FLOORF(qz);
   const pnt_k_i32 ix = pnt_k_lattice_floor(flx), iy = pnt_k_lattice_floor(fly),
                   iz = pnt_k_lattice_floor(flz);
-  const float fx = qx - flx, fy = qy - fly, fz = qz - flz;
+  /* Inf/NaN inputs: fraction 0 (a finite value, never NaN arithmetic). */
+  const float fx = PNT_K_ISFINITE(qx) ? qx - flx : 0.0f;
+  const float fy = PNT_K_ISFINITE(qy) ? qy - fly : 0.0f;
+  const float fz = PNT_K_ISFINITE(qz) ? qz - flz : 0.0f;
   float corner[8];
   for (int c = 0; c < 8; ++c) {
     const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "pnt_trackers.h"
+#include <pnt/pnt_trackers.h>
 
 struct TestRays {
   std::vector<float> o, d;

@@ -110,8 +110,12 @@ HWY_INLINE VF Noise(DF df, VF qx, VF qy, VF qz, uint32_t seed) {
   const DI di;
   const DU du;
   const VF flx = hn::Floor(qx), fly = hn::Floor(qy), flz = hn::Floor(qz);
-  const VI ix = hn::ConvertTo(di, flx), iy = hn::ConvertTo(di, fly),
-           iz = hn::ConvertTo(di, flz);
+  // The lattice index clamped to +-2^30 like pnt_k_lattice_floor (huge
+  // frequencies: the same cells as the scalar noise, no overflow).
+  const VF lim = hn::Set(df, 1073741824.0f), nlim = hn::Neg(lim);
+  const VI ix = hn::ConvertTo(di, hn::Min(hn::Max(flx, nlim), lim));
+  const VI iy = hn::ConvertTo(di, hn::Min(hn::Max(fly, nlim), lim));
+  const VI iz = hn::ConvertTo(di, hn::Min(hn::Max(flz, nlim), lim));
   const VF fx = hn::Sub(qx, flx), fy = hn::Sub(qy, fly), fz = hn::Sub(qz, flz);
   const VF ux = Fade(df, fx), uy = Fade(df, fy), uz = Fade(df, fz);
   VF corner[8];

@@ -118,7 +118,7 @@ typedef enum pnt_majorant_mode {
   /* The grid's majorants are used as they are and the density is not
    * clamped: what renderers do today. With a non-bounding grid ratio
    * tracking stays unbiased with exploding variance, delta tracking is
-   * biased (DESIGN.md section 1). */
+   * biased: it accepts with probability min(1, mu/m), an implicit clamp. */
   PNT_MAJORANT_FIXED = 0,
   /* Every density becomes min(density, majorant of its segment): every
    * estimator is exact for that clamped medium. Nothing is recorded. */
@@ -244,8 +244,19 @@ PNT_API void pnt_tracker_reset_counts(pnt_tracker *tracker);
  *
  * *estimate gets the estimate (0 on error). rng advances.
  * Errors: INVALID_ARGUMENT (tracker, NULL pointers, bad estimator, ray
- * input as for pnt_segment_iterator_init), MISMATCH.
+ * input as for pnt_segment_iterator_init), MISMATCH, TOO_LARGE (the work
+ * bound below).
+ *
+ * Work bound: every estimator and free-flight sampler takes tentative steps
+ * at a rate <= m, so a call's expected step count is at most the sum over
+ * its segments of m * (t1 - t0). A call whose sum passes
+ * PNT_TRACKER_MAX_EXPECTED_STEPS stops at the segment that passes it and
+ * returns TOO_LARGE (estimate 0, or "escaped, weight 0"): an all-zero or
+ * tiny direction with t_max = +inf, a huge t range, or an outlier majorant
+ * (see max_majorant in pnt_grid.h) then costs bounded time instead of
+ * hours. The actual count is Poisson-like around the expectation.
  */
+#define PNT_TRACKER_MAX_EXPECTED_STEPS 16777216.0 /* 2^24 per call */
 typedef enum pnt_transmittance_estimator {
   PNT_ESTIMATOR_RATIO = 0,
   PNT_ESTIMATOR_TRACK_LENGTH = 1,
@@ -272,7 +283,7 @@ PNT_API pnt_status pnt_estimate_transmittance(
  *                 probability min(1, mu/m), weight 1. A clamped point
  *                 (mu > m in CLAMPED/PROGRESSIVE: its density becomes m)
  *                 is always a real collision. In FIXED mode with mu > m: biased (implicit
- *                 clamp), as DESIGN.md section 1 says.
+ *                 clamp) and silently so.
  * WEIGHTED_DELTA  rate m; real with probability q = mu / (mu + |m - mu|),
  *                 weight *= mu / (m q) if real, (m - mu) / (m (1 - q)) if
  *                 null. Identical to DELTA when mu <= m (all weights 1);
@@ -281,7 +292,7 @@ PNT_API pnt_status pnt_estimate_transmittance(
  * Unbiasedness means: E[weight * 1{collided, t in A}] = int_A mu T dt and
  * E[weight * 1{escaped}] = T(t_min, t_max). The renderer scatters or absorbs
  * at a real collision with its albedo (pnt keeps the albedo; the clamped
- * extinction scales both, DESIGN.md section 2).
+ * extinction scales both).
  */
 typedef enum pnt_free_flight_method {
   PNT_FREE_FLIGHT_DELTA = 0,
