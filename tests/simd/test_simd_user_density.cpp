@@ -271,4 +271,28 @@ TEST(SimdUserDensity, ProbesMatchTheScalarTracker) {
   pnt_grid_destroy(g_scalar);
 }
 
+// density_scale multiplies every density: the SIMD tracker on the ramp with
+// scale 2 gives the scalar tracker's estimates on the doubled ramp; a bad
+// scale is a status.
+TEST(SimdUserDensity, DensityScaleMultipliesTheDensity) {
+  user_ramp ramp{0.5f, 1.5f, 0, 0}, doubled{1.0f, 3.0f, 0, 0};
+  pnt_grid *grid = MakeGrid(8, 1.0f);
+  SetOracle(grid, doubled, 1.0f);
+  Rays a(2000, 0), b(2000, 0);
+  pnt_simd_tracker st;
+  InitSimd(&st, grid, &ramp);
+  st.density_scale = 2.0f;
+  std::vector<float> simd(a.n);
+  ASSERT_EQ(pnt_simd_estimate_transmittance(&st, PNT_ESTIMATOR_RATIO, &a.batch, a.rngs.data(),
+                                            simd.data()), PNT_OK);
+  pnt_tracker tr;
+  pnt_tracker_init(&tr, grid, user_ramp_density, &doubled);
+  const SameAsScalar cmp = CompareWithScalar(&tr, PNT_ESTIMATOR_RATIO, b, simd, a.rngs);
+  EXPECT_GE(cmp.same, a.n * 97 / 100);
+  st.density_scale = -1.0f;
+  EXPECT_EQ(pnt_simd_estimate_transmittance(&st, PNT_ESTIMATOR_RATIO, &a.batch, a.rngs.data(),
+                                            simd.data()), PNT_ERROR_INVALID_ARGUMENT);
+  pnt_grid_destroy(grid);
+}
+
 }  // namespace

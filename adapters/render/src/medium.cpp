@@ -165,6 +165,12 @@ float Medium::unit_density(const float p[3]) const {
 
 float Medium::extinction(const float p[3]) const { return k_ * unit_density(p); }
 
+const void *Medium::nanovdb_grid(float *scale) const {
+  if (analytic_ || type_ != MediumType::Vdb) return nullptr;
+  *scale = k_;
+  return pnt_vdb_nanovdb_grid(vdb_);
+}
+
 const pnt_medium *Medium::vector_medium(float *scale) const {
   if (!analytic_ && type_ != MediumType::Cloud) return nullptr;
   *scale = k_;

@@ -47,6 +47,9 @@ class Medium {
   // analytic media): extinction = *scale x pnt_medium_density; else NULL.
   // Lets the SIMD path evaluate it vectorised.
   const pnt_medium *vector_medium(float *scale) const;
+  // The NanoVDB float grid behind a vdb medium (extinction = *scale x its
+  // density), else NULL: the SIMD path samples it with per-lane accessors.
+  const void *nanovdb_grid(float *scale) const;
 
   const float *box_min() const { return lo_; }
   const float *box_max() const { return hi_; }

@@ -45,7 +45,11 @@ std::unique_ptr<SimdPath> SimdPath::create(const RenderSettings &settings, const
   }
   float scale = 1.0f;
   p->medium = medium.vector_medium(&scale);
-  if (p->medium) {
+  const void *nano = p->medium ? nullptr : medium.nanovdb_grid(&scale);
+  if (nano && pnt_simd_has_nanovdb()) {
+    p->tracker.nanovdb_grid = nano;  // vectorised lerps, one accessor per lane
+    p->tracker.density_scale = scale;
+  } else if (p->medium) {
     p->scale = scale;
     p->tracker.density = pnt_simd_medium_packet(p->medium);
     p->tracker.density.evaluate = scaled_medium_density;

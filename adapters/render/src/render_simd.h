@@ -14,9 +14,11 @@
 // evaluation AOV is the batch's count spread evenly over its pixels.
 //
 // The density: a pnt_medium (cloud, analytic media) is evaluated by pnt's
-// vectorised medium packet times the extinction scale; any other medium
-// (vdb, uniform grid, homogeneous) goes through the renderer's scalar
-// extinction per lane (traversal and estimators stay vectorised).
+// vectorised medium packet times the extinction scale; a NanoVDB medium by
+// the SIMD tracker's own NanoVDB sampling (one ReadAccessor per lane) times
+// the scale; any other medium (uniform grid, homogeneous) goes through the
+// renderer's scalar extinction per lane (traversal and estimators stay
+// vectorised).
 // Not covered (the renderer keeps the scalar path, and says so): weighted
 // delta tracking (the SIMD tracker has delta tracking only).
 #ifndef PNT_RENDER_RENDER_SIMD_H

@@ -110,6 +110,8 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
   if (!(tr->adaptive_floor > 0.0f && tr->adaptive_floor <= 1.0f))
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
+  if (!(tr->density_scale >= 0.0f && tr->density_scale < INFINITY))
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "density_scale must be finite and >= 0");
   if (!(tr->probe_rate >= 0.0f && tr->probe_rate < INFINITY) ||
       !(tr->probe_decay >= 0.0f && tr->probe_decay < INFINITY))
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "probe_rate and probe_decay must be finite, >= 0");
@@ -123,6 +125,7 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
   job->mode = tr->mode;
   job->walk_on = tr->walk_on;
   job->adaptive_floor = tr->adaptive_floor;
+  job->density_scale = tr->density_scale;
   job->recorder = tr->recorder;
   if (tr->density.evaluate) {
     job->density = tr->density;
@@ -227,6 +230,7 @@ void pnt_simd_tracker_init(pnt_simd_tracker *tracker, const pnt_grid *grid,
   tracker->walk_on = 1;
   tracker->adaptive_floor = PNT_K_ADAPTIVE_FLOOR;
   tracker->probe_decay = 1.0f;
+  tracker->density_scale = 1.0f;
 }
 
 void pnt_simd_medium_density(const pnt_density_packet *packet) {

@@ -36,6 +36,7 @@ struct Job {
   // which needs one ReadAccessor per lane.
   pnt_packet_density density;
   const void *nanovdb;       // a nanovdb::NanoGrid<float>, or NULL
+  float density_scale;     // every density x this (1: untouched)
   float probe_probability; // PROGRESSIVE probes: 0 = off
   float initial_majorant;  // the grid's m0 (segments still at it are probed)
   GridView grid;

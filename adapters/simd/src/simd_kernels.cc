@@ -527,7 +527,7 @@ struct Runner {
     density.evaluate(&packet);
     for (size_t i = 0; i < lanes; ++i) {
       if (!valid[i]) continue;
-      const float raw = d[i];
+      const float raw = job.density_scale != 1.0f ? job.density_scale * d[i] : d[i];
       ++probes;
       if (!(raw >= 0.0f) || raw == INFINITY) ++invalid;
       else if (raw > s.maj[i]) ++probe_exceeded;
@@ -586,7 +586,9 @@ struct Runner {
     hn::Store(hn::VecFromMask(di, hit_i), di, valid);
     const pnt_density_packet packet = {(unsigned)lanes, valid, x, y, z, d, density.user};
     density.evaluate(&packet);
-    return hn::IfThenElseZero(hit, hn::Load(df, d));
+    VF v = hn::Load(df, d);
+    if (job.density_scale != 1.0f) v = hn::Mul(hn::Set(df, job.density_scale), v);
+    return hn::IfThenElseZero(hit, v);
   }
 
   // The density at the tentative points s.t of the lanes in `hit`: clamp,

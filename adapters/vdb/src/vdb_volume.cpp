@@ -163,6 +163,10 @@ extern "C" float pnt_vdb_voxel_size(const pnt_vdb_volume *v) {
   return float(v->grid->voxelSize()[0]);
 }
 
+extern "C" const void *pnt_vdb_nanovdb_grid(const pnt_vdb_volume *v) {
+  return v ? static_cast<const void *>(v->grid) : nullptr;
+}
+
 extern "C" float pnt_vdb_density(const pnt_vdb_volume *v, const float p[3]) {
   // A fresh accessor per call keeps the volume shareable by all threads.
   auto acc = v->grid->getAccessor();

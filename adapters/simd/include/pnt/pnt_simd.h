@@ -83,6 +83,11 @@ typedef struct pnt_simd_tracker {
    * counted in counts.evaluations and counts.probes). Default 0 / 1. */
   float probe_rate;
   float probe_decay;
+  /* Every density (any source) is multiplied by this before use; default
+   * 1. For a renderer's extinction scale over a unit-density grid, e.g.
+   * sigma_t x a NanoVDB fog volume: the result equals scale x density as
+   * the scalar tracker's callback would compute it. */
+  float density_scale;
 } pnt_simd_tracker;
 
 void pnt_simd_tracker_init(pnt_simd_tracker *tracker, const pnt_grid *grid,

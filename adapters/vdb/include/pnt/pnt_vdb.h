@@ -44,6 +44,11 @@ void pnt_vdb_bounds(const pnt_vdb_volume *volume, float lo[3], float hi[3]);
  * density). */
 float pnt_vdb_max_value(const pnt_vdb_volume *volume);
 
+/* The volume's in-memory NanoVDB float grid (GridHandle data: 32-byte
+ * aligned, read-only), for trackers that sample it themselves, e.g.
+ * pnt_simd_tracker.nanovdb_grid. Owned by the volume; NULL for NULL. */
+const void *pnt_vdb_nanovdb_grid(const pnt_vdb_volume *volume);
+
 /* Number of voxels in the grid's index bounding box, and its voxel size. */
 uint64_t pnt_vdb_voxel_count(const pnt_vdb_volume *volume);
 float pnt_vdb_voxel_size(const pnt_vdb_volume *volume);
