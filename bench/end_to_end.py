@@ -16,6 +16,7 @@ free-flight kernel), so its row says so instead of a number.
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -34,14 +35,17 @@ def render(binary, scene_args, tracker, size, passes, out_dir):
         "--tracker", tracker, "--width", str(size), "--height", str(size),
         "--passes", str(passes), "--spp", "1", "--threads", "1", "--seed", "7",
         "--no-save-grid", "-o", os.path.join(out_dir, "img.exr"), "--stats", stats]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     summary = run(cmd)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     with open(stats) as f:
         s = json.load(f)
     backend = "?"
     for word in summary.split(","):
         if "tracker" in word:
             backend = word.split("tracker")[-1].strip()
-    return s["seconds"], s["evaluations"], backend
+    return s["seconds"], s["evaluations"], backend, cpu
 
 
 def main():
@@ -62,21 +66,24 @@ def main():
               ("NanoVDB fog sphere", [os.path.join(ROOT, "scenes", "fog_sphere.pbrt")])]
     print(f"## pnt-render, {a.size}x{a.size}, {a.passes} passes x 1 spp, 1 thread, "
           f"median of {a.repeats}\n")
-    print("| scene | tracker | s/pass | Mevals/s | evaluations | x scalar (time) |")
-    print("|---|---|---|---|---|---|")
+    print("| scene | tracker | s/pass (wall) | Mevals/s | evaluations | x scalar (wall) |"
+          " process CPU s (incl. start-up) | x scalar (CPU) |")
+    print("|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for name, args in scenes:
-            base = None
+            base = base_cpu = None
             for tracker in ["scalar", "simd"]:
-                times, evals, backend = [], 0, ""
+                times, cpus, evals, backend = [], [], 0, ""
                 for _ in range(a.repeats):
-                    t, evals, backend = render(binary, args, tracker, a.size, a.passes, tmp)
+                    t, evals, backend, cpu = render(binary, args, tracker, a.size, a.passes, tmp)
                     times.append(t)
-                t = statistics.median(times)
+                    cpus.append(cpu)
+                t, c = statistics.median(times), statistics.median(cpus)
                 base = base or t
+                base_cpu = base_cpu or c
                 print(f"| {name} | {backend} | {t / a.passes:.4f} | {evals / t / 1e6:.2f} | "
-                      f"{evals} | {base / t:.2f} |")
-            print(f"| {name} | opencl | n/a | n/a | n/a | not wired to the path tracer |")
+                      f"{evals} | {base / t:.2f} | {c:.3f} | {base_cpu / c:.2f} |")
+            print(f"| {name} | opencl | n/a | n/a | n/a | not wired to the path tracer | | |")
     return 0
 
 

@@ -417,7 +417,8 @@ int main(int argc, char **argv) {
     bool max_exact = false;
     float max_ext = r.medium().max_extinction(&max_exact);
     std::ofstream js(stats_file);
-    js << "{\"mode\": \"" << mode_name(rs.mode) << "\", \"passes\": " << r.passes()
+    js << "{\"mode\": \"" << mode_name(rs.mode) << "\", \"tracker\": \"" << r.tracker_backend()
+       << "\", \"passes\": " << r.passes()
        << ", \"spp\": " << rs.spp << ", \"width\": " << r.width() << ", \"height\": " << r.height()
        << ", \"threads\": " << r.thread_count() << ", \"seconds\": " << render_seconds
        << ", \"evaluations\": " << r.total_evaluations() << ", \"exceeded\": " << r.total_exceeded()
