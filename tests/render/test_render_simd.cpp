@@ -118,10 +118,16 @@ TEST(RenderSimd, BitIdenticalForAnyThreadCount) {
   }
 }
 
-TEST(RenderSimd, WeightedDeltaFallsBackToScalarWithAWarning) {
+TEST(RenderSimd, FixedWeightedDeltaFallsBackToScalarWithAWarning) {
   const Scene s = box_scene(8, 6, 0.5f, false);
   RenderSettings rs = Settings(TrackerBackend::Simd, 1);
   rs.free_flight = PNT_FREE_FLIGHT_WEIGHTED_DELTA;
+  {  // progressive: clamped densities, weighted delta is delta: SIMD
+    Renderer p;
+    ASSERT_TRUE(setup(p, s, analytic(5, 3.0f, Rgb(0.9f), 0.3f, s), rs));
+    EXPECT_EQ(p.tracker_backend().rfind("simd-", 0), 0u);
+  }
+  rs.mode = MajorantMode::Oracle;  // fixed majorants: weighted delta differs
   Renderer r;
   ASSERT_TRUE(setup(r, s, analytic(5, 3.0f, Rgb(0.9f), 0.3f, s), rs));
   EXPECT_EQ(r.tracker_backend(), "scalar");

@@ -29,9 +29,12 @@ std::string simd_backend_name() { return std::string("simd-") + pnt_simd_chosen_
 std::unique_ptr<SimdPath> SimdPath::create(const RenderSettings &settings, const pnt_grid *grid,
                                            const Medium &medium, pnt_majorant_mode mode,
                                            pnt_recorder *recorder, std::string *why) {
-  if (settings.free_flight != PNT_FREE_FLIGHT_DELTA) {
-    *why = "weighted-delta free flights run on the scalar tracker (the SIMD tracker has delta "
-           "tracking only)";
+  // Weighted delta differs from delta only where a density exceeds its
+  // majorant unclamped (FIXED mode); with clamping (progressive) the two are
+  // the same algorithm, draw for draw.
+  if (settings.free_flight != PNT_FREE_FLIGHT_DELTA && mode == PNT_MAJORANT_FIXED) {
+    *why = "weighted-delta free flights with fixed majorants run on the scalar tracker (the "
+           "SIMD tracker has delta tracking only)";
     return nullptr;
   }
   std::unique_ptr<SimdPath> p(new SimdPath);

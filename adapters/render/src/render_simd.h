@@ -20,6 +20,7 @@
 // renderer's scalar extinction per lane (traversal and estimators stay
 // vectorised).
 // Not covered (the renderer keeps the scalar path, and says so): weighted
+// delta tracking with fixed (unclamped) majorants, where it differs from
 // delta tracking (the SIMD tracker has delta tracking only).
 #ifndef PNT_RENDER_RENDER_SIMD_H
 #define PNT_RENDER_RENDER_SIMD_H
