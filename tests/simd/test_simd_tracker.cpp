@@ -302,4 +302,29 @@ TEST(SimdErrors, BadInputIsAStatus) {
   pnt_grid_destroy(grid);
 }
 
+// The scalar trackers' work bound holds for the SIMD tracker too: a
+// stationary ray (zero direction) with t_max = +inf inside the box would
+// take forever; it stops with TOO_LARGE, estimate 0 / escaped weight 0,
+// and the other rays of the batch are computed.
+TEST(SimdErrors, WorkBoundStopsEndlessRays) {
+  Medium med(0);                      // constant 2
+  pnt_grid *grid = MakeGrid(4, 2.5f); // bounding: estimates in [0, 1]
+  pnt_simd_tracker tr;
+  pnt_simd_tracker_init(&tr, grid, &med.m);
+  float o[6] = {0.5f, 0.5f, 0.5f, -0.5f, 0.5f, 0.5f}, d[6] = {0, 0, 0, 1, 0, 0};
+  pnt_rng rngs[2];
+  pnt_rng_init(&rngs[0], 1, 0, 0, 0);
+  pnt_rng_init(&rngs[1], 1, 1, 0, 0);
+  pnt_ray_batch rays{o, d, nullptr, nullptr, 2};
+  float out[2] = {-1, -1};
+  EXPECT_EQ(pnt_simd_estimate_transmittance(&tr, PNT_ESTIMATOR_RATIO, &rays, rngs, out),
+            PNT_ERROR_TOO_LARGE);
+  EXPECT_EQ(out[0], 0.0f);
+  EXPECT_GT(out[1], 0.0f);
+  pnt_collision c[2];
+  EXPECT_EQ(pnt_simd_sample_free_flight(&tr, &rays, rngs, c), PNT_ERROR_TOO_LARGE);
+  EXPECT_EQ(c[0].collided == 0 ? c[0].weight : 0.0f, 0.0f);
+  pnt_grid_destroy(grid);
+}
+
 }  // namespace

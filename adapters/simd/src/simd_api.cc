@@ -173,6 +173,15 @@ void AddCounts(pnt_simd_tracker *tr, const Job &job, size_t calls) {
 
 std::string g_compiled;
 
+// The scalar trackers' work-bound error, when a ray of the call passed it.
+pnt_status OverBudget(const Job &job) {
+  if (!job.over_budget) return PNT_OK;
+  return Fail(PNT_ERROR_TOO_LARGE,
+              "a ray needs more than PNT_TRACKER_MAX_EXPECTED_STEPS expected tentative "
+              "steps (zero or tiny direction with an infinite or huge t range, or an "
+              "outlier majorant): stopped, estimate 0 / escaped with weight 0");
+}
+
 }  // namespace
 
 
@@ -282,7 +291,7 @@ pnt_status pnt_simd_estimate_transmittance(pnt_simd_tracker *tracker,
   job.estimates = estimates;
   RunJob(&job);
   AddCounts(tracker, job, rays->count);
-  return st;
+  return st != PNT_OK ? st : OverBudget(job);
 }
 
 pnt_status pnt_simd_sample_free_flight(pnt_simd_tracker *tracker,
@@ -303,7 +312,7 @@ pnt_status pnt_simd_sample_free_flight(pnt_simd_tracker *tracker,
   job.collisions = out;
   RunJob(&job);
   AddCounts(tracker, job, rays->count);
-  return st;
+  return st != PNT_OK ? st : OverBudget(job);
 }
 
 const char *pnt_simd_compiled_targets(void) {

@@ -46,6 +46,7 @@ struct Job {
   pnt_collision *collisions; // kFreeFlight
   const uint8_t *valid; // per ray: 1 = trace it
   pnt_tracker_counts counts; // filled by the kernel
+  int over_budget;           // 1: a ray passed the work bound (TOO_LARGE)
 };
 
 // Scalar set-up of one ray (the same double-precision clip and entry cell as

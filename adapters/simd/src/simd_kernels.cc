@@ -353,6 +353,7 @@ struct alignas(64) LaneState {
   int32_t need_seg[kMaxLanes]; // -1: walk the DDA before the next step
   int32_t dda_done[kMaxLanes]; // -1: the DDA has no more segments
   int32_t pending[kMaxLanes];  // -1: a tentative point waits for its density
+  float work[kMaxLanes];       // sum of m (t1 - t0): the expected step count
 };
 
 struct Runner {
@@ -363,6 +364,7 @@ struct Runner {
   size_t next_ray = 0;
   uint64_t evaluations = 0, exceeded = 0, invalid = 0, segments = 0, clamps = 0;
   uint64_t probes = 0, probe_exceeded = 0;
+  bool over_budget = false; // a ray passed PNT_TRACKER_MAX_EXPECTED_STEPS
 
   // Stores lane i's result and loads the next ray (or idles the lane).
   void Finish(size_t i) {
@@ -425,6 +427,7 @@ struct Runner {
       }
       s.need_seg[i] = -1;
       s.dda_done[i] = 0;
+      s.work[i] = 0.0f;
       return;
     }
   }
@@ -553,6 +556,7 @@ struct Runner {
       if (n_got == 0) continue;
       segments += n_got;
       if (job.probe_probability > 0.0f) Probe(df, got);
+      const MF over_budget_lanes = AddWork(df, got);
       const auto goti = hn::RebindMask(di, got);
       hn::Store(hn::IfThenElseZero(hn::Not(goti), hn::Load(di, s.need_seg)), di, s.need_seg);
       const VF m = hn::Load(df, s.maj), t0 = hn::Load(df, s.seg_t0);
@@ -569,6 +573,33 @@ struct Runner {
         const VF w = hn::Load(df, s.w);
         hn::Store(hn::IfThenElse(got, hn::Mul(w, hn::Exp(df, hn::Neg(hn::Mul(c, len)))), w), df, s.w);
       }
+      if (!hn::AllFalse(df, over_budget_lanes)) StopOverBudget(df, over_budget_lanes);
+    }
+  }
+
+  // The work bound of the scalar trackers (pnt_trackers.h): each lane sums
+  // m (t1 - t0) over its segments; returns the lanes that passed
+  // PNT_TRACKER_MAX_EXPECTED_STEPS with their new segment.
+  HWY_INLINE MF AddWork(DF df, MF got) {
+    const VF len = hn::Sub(hn::Load(df, s.seg_t1), hn::Load(df, s.seg_t0));
+    const VF work = hn::Add(hn::Load(df, s.work), hn::Mul(hn::Load(df, s.maj), len));
+    hn::Store(hn::IfThenElse(got, work, hn::Load(df, s.work)), df, s.work);
+    const MF within = hn::Le(work, hn::Set(df, (float)PNT_TRACKER_MAX_EXPECTED_STEPS));
+    return hn::AndNot(within, got); // NaN/Inf work counts as over
+  }
+
+  // Ends the rays of `over` like the scalar tracker: estimate 0, or escaped
+  // with weight 0; the call then returns TOO_LARGE.
+  void StopOverBudget(DF df, MF over) {
+    const DI di;
+    alignas(64) int32_t flags[kMaxLanes];
+    hn::Store(hn::VecFromMask(di, hn::RebindMask(di, over)), di, flags);
+    for (size_t i = 0; i < lanes; ++i) {
+      if (!flags[i] || s.ray[i] < 0) continue;
+      s.w[i] = 0.0f;
+      if (job.task == kFreeFlight) job.collisions[s.ray[i]].weight = 0.0f;
+      over_budget = true;
+      Finish(i);
     }
   }
 
@@ -773,6 +804,7 @@ void RunJobImpl(Job *job) {
 }
 
 void FinishJob(Job *job, const Runner &runner) {
+  job->over_budget = runner.over_budget ? 1 : 0;
   job->counts.evaluations = runner.evaluations + runner.probes;
   job->counts.probes = runner.probes;
   job->counts.probe_exceeded = runner.probe_exceeded;

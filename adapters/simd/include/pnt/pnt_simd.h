@@ -105,6 +105,9 @@ int pnt_simd_has_nanovdb(void);
  * NaN/Inf; that ray's estimate is 0 and the others are computed; a
  * nanovdb_grid that is not a NanoVDB float grid or misaligned),
  * UNSUPPORTED_VERSION (nanovdb_grid set in a build without NanoVDB),
+ * TOO_LARGE (a ray passed the scalar trackers' work bound,
+ * PNT_TRACKER_MAX_EXPECTED_STEPS: its estimate is 0, or for free flights
+ * "escaped with weight 0"; the other rays are computed),
  * MISMATCH (recorder of another grid). */
 pnt_status pnt_simd_estimate_transmittance(pnt_simd_tracker *tracker,
                                            pnt_transmittance_estimator est,
