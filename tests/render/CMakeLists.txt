@@ -20,6 +20,11 @@ target_link_libraries(pnt_render_convergence_tests PRIVATE pnt::render GTest::gt
 gtest_discover_tests(pnt_render_convergence_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS nosan)
 
+add_executable(pnt_render_bias_tests test_render_bias.cpp)
+target_include_directories(pnt_render_bias_tests PRIVATE ${PNT_RENDER_PRIVATE_INCLUDE_DIR})
+target_link_libraries(pnt_render_bias_tests PRIVATE pnt::render GTest::gtest_main)
+gtest_discover_tests(pnt_render_bias_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS nosan)
+
 add_executable(pnt_render_threaded_tests test_render_threads.cpp)
 target_include_directories(pnt_render_threaded_tests PRIVATE ${PNT_RENDER_PRIVATE_INCLUDE_DIR})
 target_link_libraries(pnt_render_threaded_tests PRIVATE pnt::render GTest::gtest_main)

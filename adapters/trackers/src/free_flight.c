@@ -47,6 +47,7 @@ pnt_status pnt_sample_free_flight(pnt_tracker *tracker,
         /* probability min(1, mu/m), weight unchanged */
         if (u * m < s.mu) {
           collide(out, origin, direction, t, &seg, s, w);
+          pnt_tr_finish(tracker, &walk, t);
           return PNT_OK;
         }
         continue;
@@ -58,6 +59,7 @@ pnt_status pnt_sample_free_flight(pnt_tracker *tracker,
       const float factor = (s.mu + a) / m;
       if (u < q) {
         collide(out, origin, direction, t, &seg, s, w * factor);
+        pnt_tr_finish(tracker, &walk, t);
         if (isfinite(out->weight)) return PNT_OK;
         out->weight = 0.0f;
         return pnt_tr_fail(PNT_ERROR_OUT_OF_RANGE,
@@ -73,6 +75,7 @@ pnt_status pnt_sample_free_flight(pnt_tracker *tracker,
       }
     }
   }
+  pnt_tr_finish(tracker, &walk, INFINITY);
   if (walk.over_budget) return pnt_tr_over_budget(); /* escaped, weight 0 */
   out->weight = w;
   return PNT_OK;
