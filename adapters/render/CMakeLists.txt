@@ -65,7 +65,7 @@ else()
   target_sources(pnt_render_core PRIVATE src/png_stub.cpp)
 endif()
 
-add_executable(pnt-render src/main.cpp)
+add_executable(pnt-render src/main.cpp src/options.cpp)
 target_include_directories(pnt-render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(pnt-render PRIVATE pnt::render)
 target_compile_options(pnt-render PRIVATE ${PNT_WARNINGS})

@@ -27,13 +27,19 @@ static const float *lattice_gradient(const int32_t i[3], int dx, int dy, int dz,
   return pnt_media_gradients[pnt_k_lattice_index(i[0] + dx, i[1] + dy, i[2] + dz, seed)];
 }
 
-/* floor(q) as a lattice index, defined for every float: beyond +-2^30 (or
- * NaN) the index is pinned, so the int conversion is never undefined. Inside
- * the validated range (pnt_medium_validate) this is exactly (int32_t)fl. */
-static int32_t lattice_index(double fl) {
-  if (!(fl > -1073741824.0)) return fl != fl ? 0 : -1073741824;
-  if (!(fl < 1073741824.0)) return 1073741824;
-  return (int32_t)fl;
+/* floor(q) as a lattice index and the fraction q - floor(q) in double (the
+ * cloud's double twin), defined for every input: at |floor(q)| >= 2^30,
+ * +-Inf or NaN the index is pinned (NaN: 0) and the fraction is 0, the same
+ * rule as the float noise's pnt_k_lattice_floor (pnt_kernel.h). */
+static void lattice_cell_d(double q, int32_t *i, double *f) {
+  const double fl = floor(q);
+  if (fabs(fl) < 1073741824.0) {
+    *i = (int32_t)fl;
+    *f = q - fl;
+    return;
+  }
+  *i = fl > 0.0 ? 1073741824 : (fl < 0.0 ? -1073741824 : 0);
+  *f = 0.0;
 }
 
 /* The kernel header's noise (pnt_kernel.h): one definition for the scalar
@@ -270,9 +276,7 @@ static double noise_d(const double q[3], uint32_t seed) {
   int32_t i[3];
   double f[3], u[3];
   for (int k = 0; k < 3; ++k) {
-    double fl = floor(q[k]);
-    i[k] = lattice_index(fl);
-    f[k] = isfinite(q[k]) ? q[k] - fl : 0.0;
+    lattice_cell_d(q[k], &i[k], &f[k]);
     u[k] = fade_d(f[k]);
   }
   double corner[8];

@@ -1,5 +1,6 @@
 // render.cpp — passes, threads, the path tracer and checkpoints of pnt-render.
 #include "render.h"
+#include "text_file.h"
 
 #include <zlib.h>
 
@@ -9,8 +10,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <sstream>
+#include <new>
 #include <thread>
 
 #include "render_simd.h"
@@ -87,6 +88,7 @@ bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> med
   gd.initial_majorant = settings.mode == MajorantMode::Constant ? settings.constant : settings.initial;
   gd.delta_absolute = settings.delta;
   gd.delta_relative = settings.delta_relative;
+  if (settings.mode == MajorantMode::Progressive) gd.max_majorant = settings.max_majorant;
   if (pnt_grid_create(&gd, &grid_) != PNT_OK) {
     *err = std::string("majorant grid: ") + pnt_last_error_message();
     return false;
@@ -140,6 +142,13 @@ bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> med
     workers_.push_back(std::move(w));
   }
   size_t px = size_t(width_) * size_t(height_);
+  const uint64_t film_bytes = uint64_t(px) * kFilmBytesPerPixel;
+  if (film_bytes > settings.max_film_bytes) {
+    *err = "film " + std::to_string(width_) + "x" + std::to_string(height_) + " needs " +
+           std::to_string(film_bytes >> 20) + " MiB of buffers, above the cap of " +
+           std::to_string(settings.max_film_bytes >> 20) + " MiB (--max-film-memory)";
+    return false;
+  }
   const bool progressive = tracker_mode_ == PNT_MAJORANT_PROGRESSIVE;
   if (!(settings.discovery_budget >= 0 && std::isfinite(settings.discovery_budget))) {
     *err = "discovery budget must be finite and >= 0";
@@ -158,13 +167,23 @@ bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> med
   image_passes_ = discovery_evals_ = 0;
   weight_sum_ = 0;
   indicator_.clear();
-  last_initial_.assign(px, 0.0f);
-  sum_.assign(3 * px, 0.0);
-  last_.assign(3 * px, 0.0f);
-  evals_.assign(px, 0);
-  exceeded_.assign(px, 0);
-  last_evals_.assign(px, 0);
-  last_exceeded_.assign(px, 0);
+  try {
+    last_initial_.assign(px, 0.0f);
+    sum_.assign(3 * px, 0.0);
+    last_.assign(3 * px, 0.0f);
+    evals_.assign(px, 0);
+    exceeded_.assign(px, 0);
+    last_evals_.assign(px, 0);
+    last_exceeded_.assign(px, 0);
+    pass_rgb_.assign(3 * px, 0.0f);  // sized here, so a pass never allocates them
+    pass_evals_.assign(px, 0);
+    pass_exceeded_.assign(px, 0);
+    pass_initial_.assign(px, 0.0f);
+  } catch (const std::bad_alloc &) {
+    *err = "film " + std::to_string(width_) + "x" + std::to_string(height_) +
+           ": out of memory for its buffers (" + std::to_string(film_bytes >> 20) + " MiB)";
+    return false;
+  }
   passes_ = total_evals_ = total_exceeded_ = 0;
   return true;
 }
@@ -605,20 +624,14 @@ struct Reader {
 const char kMagic[8] = {'P', 'N', 'T', 'R', 'C', 'K', 'P', '1'};
 }  // namespace
 
+// Every file pnt-render writes goes through the core's atomic writer, so
+// they share the grid files' policies (pnt_io.h): temporary + fsync +
+// rename, symlinks write their target, non-regular targets are refused,
+// temporaries of a killed run are removed by the next write.
 bool write_file_atomic(const std::string &path, const std::string &data, std::string *err) {
-  std::string tmp = path + ".tmp" + std::to_string(getpid());
-  FILE *f = std::fopen(tmp.c_str(), "wb");
-  if (!f) { *err = "cannot write " + tmp; return false; }
-  bool ok = std::fwrite(data.data(), 1, data.size(), f) == data.size();
-  ok = std::fflush(f) == 0 && ok;
-  ok = fsync(fileno(f)) == 0 && ok;
-  ok = std::fclose(f) == 0 && ok;
-  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    *err = "cannot write " + path;
-    return false;
-  }
-  return true;
+  if (pnt_file_write_atomic(path.c_str(), data.data(), data.size()) == PNT_OK) return true;
+  *err = pnt_last_error_message();
+  return false;
 }
 
 bool Renderer::save_checkpoint(const std::string &path, std::string *err) const {
@@ -663,9 +676,13 @@ bool Renderer::save_checkpoint(const std::string &path, std::string *err) const 
 }
 
 bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) { *err = "cannot open checkpoint " + path; return false; }
-  std::string data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  // A checkpoint is read like every user-named input: never a blocking read
+  // of a FIFO or device, never more than a checkpoint can hold.
+  // Bound: this render's film plus the largest grid the core allows.
+  const uint64_t max_bytes = uint64_t(width_) * uint64_t(height_) * kFilmBytesPerPixel +
+                             uint64_t(PNT_MAX_CELLS) * 4u + (uint64_t(1) << 20);
+  std::string data;
+  if (!read_regular_file(path, max_bytes, &data, err)) return false;
   if (data.size() < 16 || std::memcmp(data.data(), kMagic, 8) != 0) {
     *err = path + ": not a pnt-render checkpoint";
     return false;

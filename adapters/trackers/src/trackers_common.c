@@ -73,7 +73,7 @@ pnt_status pnt_tr_begin(pnt_tracker *tracker, pnt_tr_walk *walk,
   walk->path = 0.0;
   walk->initial_path = 0.0;
   walk->have_current = 0;
-  walk->work = 0.0;
+  walk->work = 0.0f;
   walk->over_budget = 0;
   if (tracker->mode == PNT_MAJORANT_PROGRESSIVE && tracker->probe_rate > 0.0f) {
     const double n = (double)pnt_grid_pass_count(tracker->grid);
