@@ -235,6 +235,85 @@ static float *face_table(const pnt_grid *grid, size_t *count) {
   return faces;
 }
 
+/* Host staging of the rays: t ranges (a rejected ray gets [0, 0] and
+ * yields nothing on the device) and rng states. Returns 1 if a ray was
+ * rejected (NaN/Inf origin or direction, bad t range). */
+static int stage_rays(const float *origins, const float *directions, const float *t_min,
+                      const float *t_max, size_t n, const pnt_rng *rngs, float *t_range,
+                      cl_uint *rng_state) {
+  int bad_ray = 0;
+  for (size_t i = 0; i < n; ++i) {
+    float a = t_min ? t_min[i] : 0.0f, b = t_max ? t_max[i] : INFINITY;
+    int ok = isfinite(a) && !isnan(b) && b >= a;
+    for (int k = 0; k < 3; ++k)
+      ok = ok && isfinite(origins[3 * i + k]) && isfinite(directions[3 * i + k]);
+    if (!ok) { /* yields nothing on the device; reported, estimate 0 */
+      bad_ray = 1;
+      a = b = 0.0f;
+    }
+    t_range[2 * i] = a;
+    t_range[2 * i + 1] = b;
+    rng_state[3 * i] = rngs[i].key0;
+    rng_state[3 * i + 1] = rngs[i].key1;
+    rng_state[3 * i + 2] = rngs[i].counter;
+  }
+  return bad_ray;
+}
+
+/* Advanced streams back to the caller; rejected rays' estimates are 0. */
+static void finish_rays(const float *origins, const float *directions, const float *t_min,
+                        size_t n, int bad_ray, const float *t_range, const cl_uint *rng_state,
+                        pnt_rng *rngs, float *estimates) {
+  for (size_t i = 0; i < n; ++i) {
+    rngs[i].counter = rng_state[3 * i + 2];
+    if (t_range[2 * i] == 0.0f && t_range[2 * i + 1] == 0.0f && bad_ray) {
+      /* a rejected ray (or an empty one, whose estimate is 1 anyway) */
+      int ok = 1;
+      for (int k = 0; k < 3; ++k)
+        ok = ok && isfinite(origins[3 * i + k]) && isfinite(directions[3 * i + k]);
+      if (!ok || (t_min && !isfinite(t_min[i]))) estimates[i] = 0.0f;
+    }
+  }
+}
+
+/* The transmittance kernel's arguments (order of pnt_cl_tracker.cl):
+ * rays = origins, directions, t ranges, rng states. */
+static cl_int set_tracker_args(cl_kernel kernel, const cl_mem rays[4], cl_mem b_est,
+                               cl_mem b_faces, cl_uint n32, const pnt_cl_recorder *rec,
+                               const pnt_cl_medium *medium, const pnt_cl_trace_desc *desc) {
+  pnt_grid_desc gd;
+  pnt_grid_get_desc(rec->grid, &gd);
+  const cl_float4 bmin = {{gd.box_min[0], gd.box_min[1], gd.box_min[2], 0.0f}};
+  const cl_float4 bmax = {{gd.box_max[0], gd.box_max[1], gd.box_max[2], 0.0f}};
+  const cl_int4 res = {{(cl_int)gd.resolution[0], (cl_int)gd.resolution[1],
+                        (cl_int)gd.resolution[2], 0}};
+  const cl_uint cells = rec->cell_count;
+  const cl_int est = (cl_int)desc->estimator, mode = (cl_int)desc->mode,
+               walk_on = desc->walk_on ? 1 : 0;
+  const cl_float floor_f = desc->adaptive_floor;
+  cl_uint a = 0;
+  clSetKernelArg(kernel, a++, sizeof(cl_mem), &rays[0]);
+  clSetKernelArg(kernel, a++, sizeof(cl_mem), &rays[1]);
+  clSetKernelArg(kernel, a++, sizeof(cl_mem), &rays[2]);
+  clSetKernelArg(kernel, a++, sizeof n32, &n32);
+  clSetKernelArg(kernel, a++, sizeof(cl_mem), &rays[3]);
+  clSetKernelArg(kernel, a++, sizeof(cl_mem), &b_est);
+  clSetKernelArg(kernel, a++, sizeof est, &est);
+  clSetKernelArg(kernel, a++, sizeof mode, &mode);
+  clSetKernelArg(kernel, a++, sizeof walk_on, &walk_on);
+  clSetKernelArg(kernel, a++, sizeof floor_f, &floor_f);
+  clSetKernelArg(kernel, a++, sizeof(cl_mem), &medium->params);
+  clSetKernelArg(kernel, a++, sizeof(cl_mem), &medium->voxels);
+  clSetKernelArg(kernel, a++, sizeof bmin, &bmin);
+  clSetKernelArg(kernel, a++, sizeof bmax, &bmax);
+  clSetKernelArg(kernel, a++, sizeof res, &res);
+  clSetKernelArg(kernel, a++, sizeof(cl_mem), &rec->majorants);
+  clSetKernelArg(kernel, a++, sizeof cells, &cells);
+  clSetKernelArg(kernel, a++, sizeof(cl_mem), &b_faces);
+  clSetKernelArg(kernel, a++, sizeof(cl_mem), &rec->max_bits);
+  return clSetKernelArg(kernel, a++, sizeof(cl_mem), &rec->group_counts);
+}
+
 pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
                                          const pnt_cl_medium *medium,
                                          const pnt_cl_trace_desc *desc,
@@ -276,22 +355,8 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
     free(faces);
     return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "staging buffers");
   }
-  int bad_ray = 0;
-  for (size_t i = 0; i < n; ++i) {
-    float a = t_min ? t_min[i] : 0.0f, b = t_max ? t_max[i] : INFINITY;
-    int ok = isfinite(a) && !isnan(b) && b >= a;
-    for (int k = 0; k < 3; ++k)
-      ok = ok && isfinite(origins[3 * i + k]) && isfinite(directions[3 * i + k]);
-    if (!ok) { /* yields nothing on the device; reported, estimate 0 */
-      bad_ray = 1;
-      a = b = 0.0f;
-    }
-    t_range[2 * i] = a;
-    t_range[2 * i + 1] = b;
-    rng_state[3 * i] = rngs[i].key0;
-    rng_state[3 * i + 1] = rngs[i].key1;
-    rng_state[3 * i + 2] = rngs[i].counter;
-  }
+  const int bad_ray = stage_rays(origins, directions, t_min, t_max, n, rngs, t_range,
+                                 rng_state);
   cl_int err;
   cl_kernel kernel = clCreateKernel(program, "pnt_cl_transmittance", &err);
   cl_mem b_o = NULL, b_d = NULL, b_t = NULL, b_rng = NULL, b_est = NULL, b_faces = NULL;
@@ -313,37 +378,8 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
     b_faces = clCreateBuffer(ctx->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                              n_faces * 4, faces, &err);
   if (err == CL_SUCCESS) {
-    pnt_grid_desc gd;
-    pnt_grid_get_desc(rec->grid, &gd);
-    const cl_float4 bmin = {{gd.box_min[0], gd.box_min[1], gd.box_min[2], 0.0f}};
-    const cl_float4 bmax = {{gd.box_max[0], gd.box_max[1], gd.box_max[2], 0.0f}};
-    const cl_int4 res = {{(cl_int)gd.resolution[0], (cl_int)gd.resolution[1],
-                          (cl_int)gd.resolution[2], 0}};
-    const cl_uint n32 = (cl_uint)n, cells = rec->cell_count;
-    const cl_int est = (cl_int)desc->estimator, mode = (cl_int)desc->mode,
-                 walk_on = desc->walk_on ? 1 : 0;
-    const cl_float floor_f = desc->adaptive_floor;
-    cl_uint a = 0;
-    clSetKernelArg(kernel, a++, sizeof(cl_mem), &b_o);
-    clSetKernelArg(kernel, a++, sizeof(cl_mem), &b_d);
-    clSetKernelArg(kernel, a++, sizeof(cl_mem), &b_t);
-    clSetKernelArg(kernel, a++, sizeof n32, &n32);
-    clSetKernelArg(kernel, a++, sizeof(cl_mem), &b_rng);
-    clSetKernelArg(kernel, a++, sizeof(cl_mem), &b_est);
-    clSetKernelArg(kernel, a++, sizeof est, &est);
-    clSetKernelArg(kernel, a++, sizeof mode, &mode);
-    clSetKernelArg(kernel, a++, sizeof walk_on, &walk_on);
-    clSetKernelArg(kernel, a++, sizeof floor_f, &floor_f);
-    clSetKernelArg(kernel, a++, sizeof(cl_mem), &medium->params);
-    clSetKernelArg(kernel, a++, sizeof(cl_mem), &medium->voxels);
-    clSetKernelArg(kernel, a++, sizeof bmin, &bmin);
-    clSetKernelArg(kernel, a++, sizeof bmax, &bmax);
-    clSetKernelArg(kernel, a++, sizeof res, &res);
-    clSetKernelArg(kernel, a++, sizeof(cl_mem), &rec->majorants);
-    clSetKernelArg(kernel, a++, sizeof cells, &cells);
-    clSetKernelArg(kernel, a++, sizeof(cl_mem), &b_faces);
-    clSetKernelArg(kernel, a++, sizeof(cl_mem), &rec->max_bits);
-    err = clSetKernelArg(kernel, a++, sizeof(cl_mem), &rec->group_counts);
+    const cl_mem rays[4] = {b_o, b_d, b_t, b_rng};
+    err = set_tracker_args(kernel, rays, b_est, b_faces, (cl_uint)n, rec, medium, desc);
     const size_t global = groups * local;
     if (err == CL_SUCCESS)
       err = clEnqueueNDRangeKernel(ctx->queue, kernel, 1, NULL, &global, &local, 0,
@@ -359,16 +395,7 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
     st = pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "transmittance kernel: %s",
                      pnt_cl_error_string(err));
   } else {
-    for (size_t i = 0; i < n; ++i) {
-      rngs[i].counter = rng_state[3 * i + 2];
-      if (t_range[2 * i] == 0.0f && t_range[2 * i + 1] == 0.0f && bad_ray) {
-        /* a rejected ray (or an empty one, whose estimate is 1 anyway) */
-        int ok = 1;
-        for (int k = 0; k < 3; ++k)
-          ok = ok && isfinite(origins[3 * i + k]) && isfinite(directions[3 * i + k]);
-        if (!ok || (t_min && !isfinite(t_min[i]))) estimates[i] = 0.0f;
-      }
-    }
+    finish_rays(origins, directions, t_min, n, bad_ray, t_range, rng_state, rngs, estimates);
     st = pnt_cl_recorder_collect_counts(rec, groups);
     if (st == PNT_OK && bad_ray)
       st = pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT,
