@@ -1,4 +1,5 @@
-/* Per-thread error message of the OpenCL adapter. */
+/* Errors of the OpenCL adapter: formatted here, stored in the core's
+ * per-thread message (pnt_set_error), the one error channel of pnt. */
 #include <stdarg.h>
 #include <stdio.h>
 

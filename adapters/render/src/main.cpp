@@ -234,10 +234,10 @@ void print_summary(Renderer &r, const CliOptions &o, const LoopResult &res, doub
   pnt_grid_summary gs;
   pnt_grid_summarize(r.grid(), &gs);
   const double total = double(r.total_evaluations());
-  std::printf("pnt-render: %s: %" PRIu64 " passes x %d spp, %dx%d, %d threads, %.2f s, "
+  std::printf("pnt-render: %s: tracker %s, %" PRIu64 " passes x %d spp, %dx%d, %d threads, %.2f s, "
               "%" PRIu64 " density evaluations (%.3g/s; %" PRIu64 " probes), exceeded %.4f%%, "
               "majorant integral %.4g%s\n",
-              mode_name(o.rs.mode), r.passes(), o.rs.spp, r.width(), r.height(), r.thread_count(),
+              mode_name(o.rs.mode), r.tracker_backend().c_str(), r.passes(), o.rs.spp, r.width(), r.height(), r.thread_count(),
               res.render_seconds, r.total_evaluations(),
               res.render_seconds > 0 ? total / res.render_seconds : 0.0, r.total_probes(),
               total > 0 ? 100.0 * double(r.total_exceeded()) / total : 0.0, gs.majorant_integral,
@@ -259,7 +259,8 @@ bool write_stats(Renderer &r, const CliOptions &o, const LoopResult &res, double
   bool max_exact = false;
   float max_ext = r.medium().max_extinction(&max_exact);
   std::ostringstream js;
-  js << "{\"mode\": \"" << mode_name(o.rs.mode) << "\", \"passes\": " << r.passes()
+  js << "{\"mode\": \"" << mode_name(o.rs.mode) << "\", \"tracker\": \"" << r.tracker_backend()
+     << "\", \"passes\": " << r.passes()
      << ", \"spp\": " << o.rs.spp << ", \"width\": " << r.width() << ", \"height\": " << r.height()
      << ", \"threads\": " << r.thread_count() << ", \"seconds\": " << res.render_seconds
      << ", \"evaluations\": " << r.total_evaluations() << ", \"exceeded\": " << r.total_exceeded()

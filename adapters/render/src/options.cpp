@@ -66,6 +66,15 @@ bool parse_free_flight(const char *v, RenderSettings *rs) {
   return true;
 }
 
+bool parse_tracker(const char *v, RenderSettings *rs) {
+  std::string s = v;
+  if (s == "simd") rs->tracker = TrackerBackend::Simd;
+  else if (s == "scalar") rs->tracker = TrackerBackend::Scalar;
+  else if (s == "opencl") rs->tracker = TrackerBackend::OpenCl;
+  else return false;
+  return true;
+}
+
 bool parse_nee(const char *v, RenderSettings *rs) {
   std::string s = v;
   if (s == "ratio") rs->nee = PNT_ESTIMATOR_RATIO;
@@ -133,7 +142,10 @@ const std::vector<Option> kOptions = {
      [](O &o, const char *v) { o.load_grid = v; return true; }},
     {"", "--no-save-grid", "", "do not save the learned grid beside the image",
      [](O &o, const char *) { o.save_grid = false; return true; }},
-    {"trackers", "--free-flight", "F", "delta (default) | weighted-delta",
+    {"trackers", "--tracker", "T", "simd (default: batched through the SIMD tracker) | scalar |\n"
+     "opencl (not wired to the path tracer yet)",
+     [](O &o, const char *v) { return parse_tracker(v, &o.rs); }},
+    {"", "--free-flight", "F", "delta (default) | weighted-delta",
      [](O &o, const char *v) { return parse_free_flight(v, &o.rs); }},
     {"", "--nee", "E", "ratio (default) | adaptive-ratio | track-length | residual-ratio",
      [](O &o, const char *v) { return parse_nee(v, &o.rs); }},

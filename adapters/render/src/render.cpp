@@ -14,6 +14,8 @@
 #include <new>
 #include <thread>
 
+#include "render_simd.h"
+
 #include <unistd.h>
 
 namespace pntr {
@@ -33,6 +35,7 @@ const char *mode_name(MajorantMode m) {
 struct Renderer::Worker {
   pnt_tracker tracker;
   pnt::Recorder recorder;  // bound to grid_, which outlives the workers
+  std::unique_ptr<SimdPath> simd;  // the fast path, when used (freed first)
 };
 
 Renderer::Renderer() = default;
@@ -135,6 +138,7 @@ bool Renderer::setup_workers(std::string *err) {
       *err = std::string("tracker: ") + pnt_last_error_message();
       return false;
     }
+    if (!attach_simd(*w, err)) return false;
     workers_.push_back(std::move(w));
   }
   return true;
@@ -195,6 +199,25 @@ bool Renderer::setup_film(std::string *err) {
   return true;
 }
 
+// The tracker backend of a worker (render_simd.h); the scalar tracker stays
+// set up either way.
+bool Renderer::attach_simd(Worker &w, std::string *err) {
+  backend_ = "scalar";
+  if (settings_.tracker == TrackerBackend::OpenCl) {
+    *err = "--tracker opencl: the OpenCL tracker has no free-flight kernel yet; use simd or scalar";
+    return false;
+  }
+  if (settings_.tracker != TrackerBackend::Simd) return true;
+  std::string why;
+  w.simd = SimdPath::create(settings_, grid_.get(), *medium_, tracker_mode_, w.recorder.get(), &why);
+  if (!w.simd) {
+    if (workers_.empty()) warnings_.push_back("tracker: scalar, since " + why);
+    return true;
+  }
+  backend_ = simd_backend_name();
+  return true;
+}
+
 Rgb Renderer::environment(Vec3 d) const {
   Rgb sum(0.0f);
   for (const Light &l : scene_.lights) {
@@ -214,14 +237,14 @@ Rgb Renderer::environment(Vec3 d) const {
   return sum;
 }
 
-static float hg_phase(float cos_theta, float g) {
+float hg_phase(float cos_theta, float g) {
   float denom = 1 + g * g - 2 * g * cos_theta;
   return (1 - g * g) / (4.0f * 3.14159265f * denom * std::sqrt(std::max(denom, 1e-12f)));
 }
 
 // Samples a direction from Henyey-Greenstein around the propagation
 // direction d (cos = dot(d, d_new)); phase / pdf = 1.
-static Vec3 sample_hg(Vec3 d, float g, float u1, float u2) {
+Vec3 sample_hg(Vec3 d, float g, float u1, float u2) {
   float cos_t;
   if (std::fabs(g) < 1e-3f) {
     cos_t = 1 - 2 * u1;
@@ -299,6 +322,10 @@ void Renderer::camera_ray(int x, int y, float jx, float jy, Vec3 *o, Vec3 *d) co
 
 void Renderer::render_rows(Worker &w, std::atomic<int> &next_row, const std::atomic<bool> *cancel,
                            std::atomic<bool> &cancelled) {
+  if (w.simd) {
+    render_rows_simd(*w.simd, &w.tracker.counts, next_row, cancel, cancelled);
+    return;
+  }
   for (int y; (y = next_row.fetch_add(1)) < height_;) {
     if (cancel && cancel->load(std::memory_order_relaxed)) {
       cancelled = true;
@@ -742,6 +769,7 @@ bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
     workers_[t]->recorder = std::move(fresh[t]);  // the old one is freed here
     workers_[t]->tracker.recorder = workers_[t]->recorder.get();
     workers_[t]->tracker.grid = g.get();
+    if (workers_[t]->simd) workers_[t]->simd->rebind(g.get(), workers_[t]->recorder.get());
   }
   grid_ = std::move(g);
   passes_ = passes; total_evals_ = te; total_exceeded_ = tx; total_probes_ = tp;

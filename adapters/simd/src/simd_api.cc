@@ -10,6 +10,8 @@
 
 #include "simd_internal.h"
 
+#include <pnt/pnt_kernel.h>
+
 #ifdef PNT_SIMD_HAVE_NANOVDB
 #include <nanovdb/NanoVDB.h>
 #endif
@@ -45,17 +47,6 @@ void BuildView(const pnt_grid *grid, GridView *view, FaceTable *table) {
   for (int a = 0; a < 3; ++a) view->faces[a] = view->all_faces + view->face_offset[a];
   view->majorants = pnt_grid_majorants(grid);
   view->cell_count = pnt_grid_cell_count(grid);
-}
-
-// The cloud's gradient table as +1/-1 bit masks per component.
-void GradientMasks(Job *job) {
-  for (int k = 0; k < 3; ++k) {
-    job->grad_pos[k] = job->grad_neg[k] = 0;
-    for (int h = 0; h < 16; ++h) {
-      if (pnt_media_gradients[h][k] > 0.0f) job->grad_pos[k] |= (uint16_t)(1u << h);
-      if (pnt_media_gradients[h][k] < 0.0f) job->grad_neg[k] |= (uint16_t)(1u << h);
-    }
-  }
 }
 
 // pnt_medium_validate scans every voxel value of a VOXELS medium (262k for
@@ -102,11 +93,13 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
                    std::vector<uint8_t> *valid) {
   if (!tr || !rays || !rngs || !out)
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
-  if (!tr->grid || (!tr->medium && !tr->nanovdb_grid))
+  if (!tr->grid || (!tr->density.evaluate && !tr->medium && !tr->nanovdb_grid))
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no grid or density");
   if (rays->count && (!rays->origins || !rays->directions))
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "ray batch without origins/directions");
-  if (tr->nanovdb_grid) {
+  if (tr->density.evaluate) {
+    // the renderer's packet density: nothing to check
+  } else if (tr->nanovdb_grid) {
     pnt_status st = CheckNanoVdb(tr->nanovdb_grid);
     if (st != PNT_OK) return st;
   } else if (!MediumIsValid(tr->medium)) {
@@ -117,6 +110,11 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
   if (!(tr->adaptive_floor > 0.0f && tr->adaptive_floor <= 1.0f))
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
+  if (!(tr->density_scale >= 0.0f && tr->density_scale < INFINITY))
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "density_scale must be finite and >= 0");
+  if (!(tr->probe_rate >= 0.0f && tr->probe_rate < INFINITY) ||
+      !(tr->probe_decay >= 0.0f && tr->probe_decay < INFINITY))
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "probe_rate and probe_decay must be finite, >= 0");
   if (tr->mode == PNT_MAJORANT_PROGRESSIVE) {
     if (!tr->recorder)
       return Fail(PNT_ERROR_INVALID_ARGUMENT, "progressive mode needs the thread's recorder");
@@ -127,10 +125,24 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
   job->mode = tr->mode;
   job->walk_on = tr->walk_on;
   job->adaptive_floor = tr->adaptive_floor;
+  job->density_scale = tr->density_scale;
   job->recorder = tr->recorder;
-  job->medium = tr->nanovdb_grid ? nullptr : tr->medium;
-  job->nanovdb = tr->nanovdb_grid;
-  GradientMasks(job);
+  if (tr->density.evaluate) {
+    job->density = tr->density;
+  } else if (tr->nanovdb_grid) {
+    job->nanovdb = tr->nanovdb_grid; // the kernel builds its packet density
+  } else {
+    job->density = pnt_simd_medium_packet(tr->medium);
+  }
+  if (tr->mode == PNT_MAJORANT_PROGRESSIVE && tr->probe_rate > 0.0f) {
+    // The scalar tracker's probe probability, to the bit (pnt_tr_begin).
+    pnt_grid_desc gd;
+    pnt_grid_get_desc(tr->grid, &gd);
+    const double n = (double)pnt_grid_pass_count(tr->grid);
+    const double p = (double)tr->probe_rate / std::pow(1.0 + n, (double)tr->probe_decay);
+    job->probe_probability = p < 1.0 ? (float)p : 1.0f;
+    job->initial_majorant = gd.initial_majorant;
+  }
   BuildView(tr->grid, &job->grid, table);
   job->rays = rays;
   job->rngs = rngs;
@@ -154,12 +166,24 @@ void AddCounts(pnt_simd_tracker *tr, const Job &job, size_t calls) {
   tr->counts.exceeded += job.counts.exceeded;
   tr->counts.invalid += job.counts.invalid;
   tr->counts.segments += job.counts.segments;
+  tr->counts.probes += job.counts.probes;
+  tr->counts.probe_exceeded += job.counts.probe_exceeded;
   tr->counts.calls += calls;
 }
 
 std::string g_compiled;
 
+// The scalar trackers' work-bound error, when a ray of the call passed it.
+pnt_status OverBudget(const Job &job) {
+  if (!job.over_budget) return PNT_OK;
+  return Fail(PNT_ERROR_TOO_LARGE,
+              "a ray needs more than PNT_TRACKER_MAX_EXPECTED_STEPS expected tentative "
+              "steps (zero or tiny direction with an infinite or huge t range, or an "
+              "outlier majorant): stopped, estimate 0 / escaped with weight 0");
+}
+
 }  // namespace
+
 
 int StartRay(const GridView &g, const float o[3], const float d[3], float t_min,
              float t_max, RayStart *out) {
@@ -213,7 +237,32 @@ void pnt_simd_tracker_init(pnt_simd_tracker *tracker, const pnt_grid *grid,
   tracker->medium = medium;
   tracker->mode = PNT_MAJORANT_FIXED;
   tracker->walk_on = 1;
-  tracker->adaptive_floor = 0.1f;
+  tracker->adaptive_floor = PNT_K_ADAPTIVE_FLOOR;
+  tracker->probe_decay = 1.0f;
+  tracker->density_scale = 1.0f;
+}
+
+void pnt_simd_medium_density(const pnt_density_packet *packet) {
+  if (packet && packet->user && packet->width) MediumDensity(packet);
+}
+
+pnt_packet_density pnt_simd_medium_packet(const pnt_medium *medium) {
+  pnt_packet_density p;
+  p.evaluate = &pnt_simd_medium_density;
+  p.user = const_cast<pnt_medium *>(medium);
+  p.expensive = medium && (medium->kind == PNT_MEDIUM_CLOUD ||
+                           medium->kind == PNT_MEDIUM_GAUSSIANS ||
+                           medium->kind == PNT_MEDIUM_SINE);
+  return p;
+}
+
+void pnt_simd_scalar_density(const pnt_density_packet *packet) {
+  const auto *s = static_cast<const pnt_scalar_density *>(packet->user);
+  for (unsigned i = 0; i < packet->width; ++i) {
+    if (!packet->valid[i]) continue;
+    const float p[3] = {packet->x[i], packet->y[i], packet->z[i]};
+    packet->density[i] = s->density(s->user, p);
+  }
 }
 
 int pnt_simd_has_nanovdb(void) {
@@ -242,7 +291,7 @@ pnt_status pnt_simd_estimate_transmittance(pnt_simd_tracker *tracker,
   job.estimates = estimates;
   RunJob(&job);
   AddCounts(tracker, job, rays->count);
-  return st;
+  return st != PNT_OK ? st : OverBudget(job);
 }
 
 pnt_status pnt_simd_sample_free_flight(pnt_simd_tracker *tracker,
@@ -263,7 +312,7 @@ pnt_status pnt_simd_sample_free_flight(pnt_simd_tracker *tracker,
   job.collisions = out;
   RunJob(&job);
   AddCounts(tracker, job, rays->count);
-  return st;
+  return st != PNT_OK ? st : OverBudget(job);
 }
 
 const char *pnt_simd_compiled_targets(void) {

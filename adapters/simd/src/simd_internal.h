@@ -30,9 +30,15 @@ struct Job {
   int walk_on;
   float adaptive_floor;
   pnt_recorder *recorder; // PROGRESSIVE only
-  const pnt_medium *medium;  // NULL when nanovdb is set
+  // The one density source: the renderer's packet density, or
+  // pnt_simd_medium_density for a pnt_medium. Unset (evaluate NULL) when
+  // nanovdb is set: the kernel then builds the NanoVDB packet density,
+  // which needs one ReadAccessor per lane.
+  pnt_packet_density density;
   const void *nanovdb;       // a nanovdb::NanoGrid<float>, or NULL
-  uint16_t grad_pos[3], grad_neg[3]; // cloud gradients as bit masks
+  float density_scale;     // every density x this (1: untouched)
+  float probe_probability; // PROGRESSIVE probes: 0 = off
+  float initial_majorant;  // the grid's m0 (segments still at it are probed)
   GridView grid;
   const pnt_ray_batch *rays;
   pnt_rng *rngs;
@@ -40,6 +46,7 @@ struct Job {
   pnt_collision *collisions; // kFreeFlight
   const uint8_t *valid; // per ray: 1 = trace it
   pnt_tracker_counts counts; // filled by the kernel
+  int over_budget;           // 1: a ray passed the work bound (TOO_LARGE)
 };
 
 // Scalar set-up of one ray (the same double-precision clip and entry cell as
@@ -55,6 +62,7 @@ int StartRay(const GridView &g, const float o[3], const float d[3], float t_min,
              float t_max, RayStart *out);
 
 void RunJob(Job *job);       // dispatches
+void MediumDensity(const pnt_density_packet *packet); // dispatches
 unsigned ChosenLanes();
 
 } // namespace pnt_simd

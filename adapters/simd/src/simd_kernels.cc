@@ -29,6 +29,8 @@
 
 #include "simd_internal.h"
 
+#include <pnt/pnt_kernel.h>
+
 HWY_BEFORE_NAMESPACE();
 namespace pnt_simd {
 namespace HWY_NAMESPACE {
@@ -45,14 +47,15 @@ using MF = hn::Mask<DF>;
 constexpr size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
 
 // ---- Random numbers: pnt_rng (pnt_trackers.h) lane by lane ---------------
+// pnt_k_hash32 (pnt_kernel.h) lane by lane, from the header's constants.
 HWY_INLINE VU Hash32(DU du, VU x) {
-  x = hn::Xor(x, hn::ShiftRight<17>(x));
-  x = hn::Mul(x, hn::Set(du, 0xed5ad4bbu));
-  x = hn::Xor(x, hn::ShiftRight<11>(x));
-  x = hn::Mul(x, hn::Set(du, 0xac4c1b51u));
-  x = hn::Xor(x, hn::ShiftRight<15>(x));
-  x = hn::Mul(x, hn::Set(du, 0x31848babu));
-  x = hn::Xor(x, hn::ShiftRight<14>(x));
+  x = hn::Xor(x, hn::ShiftRight<PNT_K_HASH_SHIFT1>(x));
+  x = hn::Mul(x, hn::Set(du, PNT_K_HASH_MUL1));
+  x = hn::Xor(x, hn::ShiftRight<PNT_K_HASH_SHIFT2>(x));
+  x = hn::Mul(x, hn::Set(du, PNT_K_HASH_MUL2));
+  x = hn::Xor(x, hn::ShiftRight<PNT_K_HASH_SHIFT3>(x));
+  x = hn::Mul(x, hn::Set(du, PNT_K_HASH_MUL3));
+  x = hn::Xor(x, hn::ShiftRight<PNT_K_HASH_SHIFT4>(x));
   return x;
 }
 
@@ -67,8 +70,8 @@ HWY_INLINE VF NextFloat(DF df, MF m, uint32_t *key0, uint32_t *key1,
   x = Hash32(du, hn::Xor(x, hn::Load(du, key1)));
   const auto mu = hn::RebindMask(du, m);
   hn::Store(hn::IfThenElse(mu, hn::Add(ctr, hn::Set(du, 1u)), ctr), du, counter);
-  const VF f = hn::ConvertTo(df, hn::BitCast(di, hn::ShiftRight<8>(x)));
-  return hn::Mul(f, hn::Set(df, 0x1p-24f));
+  const VF f = hn::ConvertTo(df, hn::BitCast(di, hn::ShiftRight<PNT_K_FLOAT_BITS_SHIFT>(x)));
+  return hn::Mul(f, hn::Set(df, PNT_K_FLOAT_SCALE));
 }
 
 // t + dt, strictly greater than t (pnt_tr_advance): nextafterf(t, +inf).
@@ -103,25 +106,29 @@ HWY_INLINE VF GradComponent(DF df, VU h15, uint16_t pos, uint16_t neg) {
   return hn::ConvertTo(df, hn::Sub(hn::BitCast(di, p), hn::BitCast(di, n)));
 }
 
-HWY_INLINE VF Noise(DF df, const Job &job, VF qx, VF qy, VF qz, uint32_t seed) {
+HWY_INLINE VF Noise(DF df, VF qx, VF qy, VF qz, uint32_t seed) {
   const DI di;
   const DU du;
   const VF flx = hn::Floor(qx), fly = hn::Floor(qy), flz = hn::Floor(qz);
-  const VI ix = hn::ConvertTo(di, flx), iy = hn::ConvertTo(di, fly),
-           iz = hn::ConvertTo(di, flz);
+  // The lattice index clamped to +-2^30 like pnt_k_lattice_floor (huge
+  // frequencies: the same cells as the scalar noise, no overflow).
+  const VF lim = hn::Set(df, 1073741824.0f), nlim = hn::Neg(lim);
+  const VI ix = hn::ConvertTo(di, hn::Min(hn::Max(flx, nlim), lim));
+  const VI iy = hn::ConvertTo(di, hn::Min(hn::Max(fly, nlim), lim));
+  const VI iz = hn::ConvertTo(di, hn::Min(hn::Max(flz, nlim), lim));
   const VF fx = hn::Sub(qx, flx), fy = hn::Sub(qy, fly), fz = hn::Sub(qz, flz);
   const VF ux = Fade(df, fx), uy = Fade(df, fy), uz = Fade(df, fz);
   VF corner[8];
   for (int c = 0; c < 8; ++c) {
     const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
-    const VU hx = hn::Mul(hn::BitCast(du, hn::Add(ix, hn::Set(di, dx))), hn::Set(du, 0x8da6b343u));
-    const VU hy = hn::Mul(hn::BitCast(du, hn::Add(iy, hn::Set(di, dy))), hn::Set(du, 0xd8163841u));
-    const VU hz = hn::Mul(hn::BitCast(du, hn::Add(iz, hn::Set(di, dz))), hn::Set(du, 0xcb1ab31fu));
+    const VU hx = hn::Mul(hn::BitCast(du, hn::Add(ix, hn::Set(di, dx))), hn::Set(du, PNT_K_LATTICE_X));
+    const VU hy = hn::Mul(hn::BitCast(du, hn::Add(iy, hn::Set(di, dy))), hn::Set(du, PNT_K_LATTICE_Y));
+    const VU hz = hn::Mul(hn::BitCast(du, hn::Add(iz, hn::Set(di, dz))), hn::Set(du, PNT_K_LATTICE_Z));
     const VU h = hn::Xor(hn::Xor(hn::Xor(hx, hy), hz), hn::Set(du, seed));
     const VU h15 = hn::And(Hash32(du, h), hn::Set(du, 15u));
-    const VF gx = GradComponent(df, h15, job.grad_pos[0], job.grad_neg[0]);
-    const VF gy = GradComponent(df, h15, job.grad_pos[1], job.grad_neg[1]);
-    const VF gz = GradComponent(df, h15, job.grad_pos[2], job.grad_neg[2]);
+    const VF gx = GradComponent(df, h15, PNT_K_GRAD_POS_X, PNT_K_GRAD_NEG_X);
+    const VF gy = GradComponent(df, h15, PNT_K_GRAD_POS_Y, PNT_K_GRAD_NEG_Y);
+    const VF gz = GradComponent(df, h15, PNT_K_GRAD_POS_Z, PNT_K_GRAD_NEG_Z);
     const VF ax = hn::Sub(fx, hn::Set(df, (float)dx));
     const VF ay = hn::Sub(fy, hn::Set(df, (float)dy));
     const VF az = hn::Sub(fz, hn::Set(df, (float)dz));
@@ -133,8 +140,7 @@ HWY_INLINE VF Noise(DF df, const Job &job, VF qx, VF qy, VF qz, uint32_t seed) {
 }
 
 template <int kKind>
-HWY_INLINE VF Density(DF df, const Job &job, VF px, VF py, VF pz) {
-  const pnt_medium &m = *job.medium;
+HWY_INLINE VF Density(DF df, const pnt_medium &m, VF px, VF py, VF pz) {
   const DI di;
   const VF zero = hn::Zero(df);
   VF v = zero;
@@ -204,7 +210,7 @@ HWY_INLINE VF Density(DF df, const Job &job, VF px, VF py, VF pz) {
     float amplitude = 1.0f;
     const VF two = hn::Set(df, 2.0f);
     for (uint32_t o = 0; o < m.cloud_octaves; ++o) {
-      fbm = hn::Add(fbm, hn::Mul(hn::Set(df, amplitude), Noise(df, job, q[0], q[1], q[2], m.cloud_seed + o)));
+      fbm = hn::Add(fbm, hn::Mul(hn::Set(df, amplitude), Noise(df, q[0], q[1], q[2], m.cloud_seed + o)));
       amplitude *= 0.5f;
       q[0] = hn::Mul(q[0], two);
       q[1] = hn::Mul(q[1], two);
@@ -222,8 +228,40 @@ HWY_INLINE VF Density(DF df, const Job &job, VF px, VF py, VF pz) {
   return hn::IfThenElseZero(inside, v);
 }
 
-// The NanoVDB density: kind number after the pnt_medium kinds.
-constexpr int kNanoVdb = PNT_MEDIUM_CLOUD + 1;
+// pnt_simd_medium_density for this target: the packet in vectors of
+// Lanes(df), the tail through a padded copy.
+template <int kKind>
+HWY_NOINLINE void MediumPacket(DF df, const pnt_medium &m, const pnt_density_packet &p) {
+  const size_t n = hn::Lanes(df), width = p.width;
+  size_t i = 0;
+  for (; i + n <= width; i += n) {
+    const VF v = Density<kKind>(df, m, hn::LoadU(df, p.x + i), hn::LoadU(df, p.y + i),
+                                hn::LoadU(df, p.z + i));
+    hn::StoreU(v, df, p.density + i);
+  }
+  if (i == width) return;
+  alignas(64) float x[kMaxLanes] = {0}, y[kMaxLanes] = {0}, z[kMaxLanes] = {0}, d[kMaxLanes];
+  for (size_t k = i; k < width; ++k) {
+    x[k - i] = p.x[k];
+    y[k - i] = p.y[k];
+    z[k - i] = p.z[k];
+  }
+  hn::Store(Density<kKind>(df, m, hn::Load(df, x), hn::Load(df, y), hn::Load(df, z)), df, d);
+  for (size_t k = i; k < width; ++k) p.density[k] = d[k - i];
+}
+
+void MediumDensityImpl(const pnt_density_packet *packet) {
+  const DF df;
+  const pnt_medium &m = *static_cast<const pnt_medium *>(packet->user);
+  switch (m.kind) {
+    case PNT_MEDIUM_CONSTANT: MediumPacket<PNT_MEDIUM_CONSTANT>(df, m, *packet); break;
+    case PNT_MEDIUM_RAMP: MediumPacket<PNT_MEDIUM_RAMP>(df, m, *packet); break;
+    case PNT_MEDIUM_GAUSSIANS: MediumPacket<PNT_MEDIUM_GAUSSIANS>(df, m, *packet); break;
+    case PNT_MEDIUM_SINE: MediumPacket<PNT_MEDIUM_SINE>(df, m, *packet); break;
+    case PNT_MEDIUM_VOXELS: MediumPacket<PNT_MEDIUM_VOXELS>(df, m, *packet); break;
+    case PNT_MEDIUM_CLOUD: MediumPacket<PNT_MEDIUM_CLOUD>(df, m, *packet); break;
+  }
+}
 
 #ifdef PNT_SIMD_HAVE_NANOVDB
 using NanoAccessor = nanovdb::DefaultReadAccessor<float>;
@@ -277,6 +315,23 @@ HWY_NOINLINE VF NanoDensity(DF df, const nanovdb::NanoGrid<float> &grid, NanoAcc
   const VF d = Lerp(x0, x1, w[0]);
   return hn::IfThenElseZero(hn::Gt(d, hn::Zero(df)), d);
 }
+
+// The NanoVDB grid as a packet density: user is a NanoUser (the grid and
+// one accessor per lane); width is Lanes(df) (only the kernel calls it).
+struct NanoUser {
+  const nanovdb::NanoGrid<float> *grid;
+  NanoAccessor *acc;
+};
+
+void NanoPacket(const pnt_density_packet *p) {
+  const DF df;
+  const DI di;
+  const NanoUser &u = *static_cast<const NanoUser *>(p->user);
+  const MF want = hn::RebindMask(df, hn::Ne(hn::Load(di, p->valid), hn::Zero(di)));
+  const VF d = NanoDensity(df, *u.grid, u.acc, p->width, want, hn::Load(df, p->x),
+                           hn::Load(df, p->y), hn::Load(df, p->z));
+  hn::Store(d, df, p->density);
+}
 #endif
 
 // ---- Lane state ----------------------------------------------------------
@@ -293,21 +348,23 @@ struct alignas(64) LaneState {
   float t[kMaxLanes], w[kMaxLanes], mu_last[kMaxLanes], lambda[kMaxLanes];
   int32_t have_mu[kMaxLanes];
   uint32_t key0[kMaxLanes], key1[kMaxLanes], counter[kMaxLanes];
+  uint32_t probe_key0[kMaxLanes], probe_key1[kMaxLanes], probe_counter[kMaxLanes];
   int32_t ray[kMaxLanes];      // ray index, -1 idle
   int32_t need_seg[kMaxLanes]; // -1: walk the DDA before the next step
   int32_t dda_done[kMaxLanes]; // -1: the DDA has no more segments
   int32_t pending[kMaxLanes];  // -1: a tentative point waits for its density
+  float work[kMaxLanes];       // sum of m (t1 - t0): the expected step count
 };
 
 struct Runner {
   Job &job;
   LaneState &s;
   size_t lanes;
-#ifdef PNT_SIMD_HAVE_NANOVDB
-  NanoAccessor *nano_acc = nullptr; // one per lane
-#endif
+  pnt_packet_density density; // the one density source
   size_t next_ray = 0;
   uint64_t evaluations = 0, exceeded = 0, invalid = 0, segments = 0, clamps = 0;
+  uint64_t probes = 0, probe_exceeded = 0;
+  bool over_budget = false; // a ray passed PNT_TRACKER_MAX_EXPECTED_STEPS
 
   // Stores lane i's result and loads the next ray (or idles the lane).
   void Finish(size_t i) {
@@ -361,8 +418,16 @@ struct Runner {
       s.key0[i] = job.rngs[r].key0;
       s.key1[i] = job.rngs[r].key1;
       s.counter[i] = job.rngs[r].counter;
+      if (job.probe_probability > 0.0f) {
+        pnt_rng probe;
+        pnt_tracker_probe_rng(&job.rngs[r], &probe);
+        s.probe_key0[i] = probe.key0;
+        s.probe_key1[i] = probe.key1;
+        s.probe_counter[i] = probe.counter;
+      }
       s.need_seg[i] = -1;
       s.dda_done[i] = 0;
+      s.work[i] = 0.0f;
       return;
     }
   }
@@ -430,6 +495,49 @@ struct Runner {
     return emitted;
   }
 
+  // Discovery probes (pnt_tr_probe lane by lane) for the lanes of `got`
+  // whose new segment is still at the initial majorant: the same probe
+  // streams, points and records as the scalar tracker; the densities of all
+  // probing lanes in one packet call.
+  void Probe(DF df, MF got) {
+    const MF initial = hn::And(got, hn::Eq(hn::Load(df, s.maj), hn::Set(df, job.initial_majorant)));
+    if (hn::AllFalse(df, initial)) return;
+    const DI di;
+    alignas(64) int32_t want[kMaxLanes], valid[kMaxLanes];
+    alignas(64) float x[kMaxLanes], y[kMaxLanes], z[kMaxLanes], d[kMaxLanes];
+    hn::Store(hn::VecFromMask(di, hn::RebindMask(di, initial)), di, want);
+    bool any = false;
+    for (size_t i = 0; i < lanes; ++i) {
+      valid[i] = 0;
+      x[i] = y[i] = z[i] = d[i] = 0.0f;
+      if (!want[i]) continue;
+      pnt_rng pr{s.probe_key0[i], s.probe_key1[i], s.probe_counter[i]};
+      const bool draw = !(job.probe_probability < 1.0f) ||
+                        pnt_rng_next_float(&pr) < job.probe_probability;
+      if (draw) {
+        float t = s.seg_t0[i] + pnt_rng_next_float(&pr) * (s.seg_t1[i] - s.seg_t0[i]);
+        if (!(t < s.seg_t1[i])) t = s.seg_t0[i];
+        x[i] = s.ox[i] + t * s.dx[i];
+        y[i] = s.oy[i] + t * s.dy[i];
+        z[i] = s.oz[i] + t * s.dz[i];
+        valid[i] = -1;
+        any = true;
+      }
+      s.probe_counter[i] = pr.counter;
+    }
+    if (!any) return;
+    const pnt_density_packet packet = {(unsigned)lanes, valid, x, y, z, d, density.user};
+    density.evaluate(&packet);
+    for (size_t i = 0; i < lanes; ++i) {
+      if (!valid[i]) continue;
+      const float raw = job.density_scale != 1.0f ? job.density_scale * d[i] : d[i];
+      ++probes;
+      if (!(raw >= 0.0f) || raw == INFINITY) ++invalid;
+      else if (raw > s.maj[i]) ++probe_exceeded;
+      pnt_recorder_record(job.recorder, (uint32_t)s.seg_cell[i], raw);
+    }
+  }
+
   // Gives every active lane a segment (or finishes its ray).
   void EnsureSegments(DF df) {
     const DI di;
@@ -447,6 +555,8 @@ struct Runner {
       const size_t n_got = hn::CountTrue(df, got);
       if (n_got == 0) continue;
       segments += n_got;
+      if (job.probe_probability > 0.0f) Probe(df, got);
+      const MF over_budget_lanes = AddWork(df, got);
       const auto goti = hn::RebindMask(di, got);
       hn::Store(hn::IfThenElseZero(hn::Not(goti), hn::Load(di, s.need_seg)), di, s.need_seg);
       const VF m = hn::Load(df, s.maj), t0 = hn::Load(df, s.seg_t0);
@@ -458,17 +568,62 @@ struct Runner {
         const VF lambda = hn::IfThenElse(have, adapted, m);
         hn::Store(hn::IfThenElse(got, lambda, hn::Load(df, s.lambda)), df, s.lambda);
       } else if (job.estimator == PNT_ESTIMATOR_RESIDUAL_RATIO && job.task == kTransmittance) {
-        const VF c = hn::Mul(hn::Set(df, 0.5f), m);
+        const VF c = hn::Mul(hn::Set(df, PNT_K_RESIDUAL_CONTROL), m);
         const VF len = hn::Sub(hn::Load(df, s.seg_t1), t0);
         const VF w = hn::Load(df, s.w);
         hn::Store(hn::IfThenElse(got, hn::Mul(w, hn::Exp(df, hn::Neg(hn::Mul(c, len)))), w), df, s.w);
       }
+      if (!hn::AllFalse(df, over_budget_lanes)) StopOverBudget(df, over_budget_lanes);
     }
+  }
+
+  // The work bound of the scalar trackers (pnt_trackers.h): each lane sums
+  // m (t1 - t0) over its segments; returns the lanes that passed
+  // PNT_TRACKER_MAX_EXPECTED_STEPS with their new segment.
+  HWY_INLINE MF AddWork(DF df, MF got) {
+    const VF len = hn::Sub(hn::Load(df, s.seg_t1), hn::Load(df, s.seg_t0));
+    const VF work = hn::Add(hn::Load(df, s.work), hn::Mul(hn::Load(df, s.maj), len));
+    hn::Store(hn::IfThenElse(got, work, hn::Load(df, s.work)), df, s.work);
+    const MF within = hn::Le(work, hn::Set(df, (float)PNT_TRACKER_MAX_EXPECTED_STEPS));
+    return hn::AndNot(within, got); // NaN/Inf work counts as over
+  }
+
+  // Ends the rays of `over` like the scalar tracker: estimate 0, or escaped
+  // with weight 0; the call then returns TOO_LARGE.
+  void StopOverBudget(DF df, MF over) {
+    const DI di;
+    alignas(64) int32_t flags[kMaxLanes];
+    hn::Store(hn::VecFromMask(di, hn::RebindMask(di, over)), di, flags);
+    for (size_t i = 0; i < lanes; ++i) {
+      if (!flags[i] || s.ray[i] < 0) continue;
+      s.w[i] = 0.0f;
+      if (job.task == kFreeFlight) job.collisions[s.ray[i]].weight = 0.0f;
+      over_budget = true;
+      Finish(i);
+    }
+  }
+
+  // One call of the density source for the lanes of `hit` (the others
+  // read back as 0).
+  HWY_INLINE VF PacketDensity(DF df, MF hit, VF px, VF py, VF pz) {
+    const DI di;
+    alignas(64) float x[kMaxLanes], y[kMaxLanes], z[kMaxLanes], d[kMaxLanes];
+    alignas(64) int32_t valid[kMaxLanes];
+    hn::Store(px, df, x);
+    hn::Store(py, df, y);
+    hn::Store(pz, df, z);
+    hn::Store(hn::Zero(df), df, d);
+    const auto hit_i = hn::RebindMask(di, hit);
+    hn::Store(hn::VecFromMask(di, hit_i), di, valid);
+    const pnt_density_packet packet = {(unsigned)lanes, valid, x, y, z, d, density.user};
+    density.evaluate(&packet);
+    VF v = hn::Load(df, d);
+    if (job.density_scale != 1.0f) v = hn::Mul(hn::Set(df, job.density_scale), v);
+    return hn::IfThenElseZero(hit, v);
   }
 
   // The density at the tentative points s.t of the lanes in `hit`: clamp,
   // record, update the estimator; lanes whose ray is settled finish.
-  template <int kKind>
   HWY_INLINE void Evaluate(DF df, MF hit) {
     const DI di;
     const pnt_transmittance_estimator est = job.estimator;
@@ -481,17 +636,7 @@ struct Runner {
     const VF px = hn::Add(hn::Load(df, s.ox), hn::Mul(next, hn::Load(df, s.dx)));
     const VF py = hn::Add(hn::Load(df, s.oy), hn::Mul(next, hn::Load(df, s.dy)));
     const VF pz = hn::Add(hn::Load(df, s.oz), hn::Mul(next, hn::Load(df, s.dz)));
-    VF raw;
-    if constexpr (kKind == kNanoVdb) {
-#ifdef PNT_SIMD_HAVE_NANOVDB
-      raw = NanoDensity(df, *static_cast<const nanovdb::NanoGrid<float> *>(job.nanovdb),
-                        nano_acc, lanes, hit, px, py, pz);
-#else
-      raw = hn::Zero(df);
-#endif
-    } else {
-      raw = Density<kKind>(df, job, px, py, pz);
-    }
+    const VF raw = PacketDensity(df, hit, px, py, pz);
     // Sanitise like pnt_tr_density: NaN/negative -> 0, +Inf -> majorant.
     const MF nonneg = hn::Ge(raw, hn::Zero(df)); // false for NaN
     const MF is_inf = hn::Eq(raw, hn::Set(df, INFINITY));
@@ -555,7 +700,7 @@ struct Runner {
     } else if (est == PNT_ESTIMATOR_RATIO) {
       w = hn::IfThenElse(hit, hn::Mul(w, hn::Sub(hn::Set(df, 1.0f), hn::Div(mu, m))), w);
     } else if (est == PNT_ESTIMATOR_RESIDUAL_RATIO) {
-      const VF c = hn::Mul(hn::Set(df, 0.5f), m);
+      const VF c = hn::Mul(hn::Set(df, PNT_K_RESIDUAL_CONTROL), m);
       const VF r = hn::Max(hn::Sub(m, c), c);
       w = hn::IfThenElse(hit, hn::Mul(w, hn::Sub(hn::Set(df, 1.0f), hn::Div(hn::Sub(mu, c), r))), w);
     } else { // adaptive ratio
@@ -582,34 +727,32 @@ struct Runner {
   // lane with a point, so a lane does useful work in every iteration.
   // Expensive ones (noise, exp, sin) wait (pending) until 3/4 of the active
   // lanes have a point, so they run on nearly full vectors.
-  template <int kKind>
   void Run() {
     const DF df;
     const DI di;
     for (size_t i = 0; i < lanes; ++i) Load(i);
     const pnt_transmittance_estimator est = job.estimator;
     const bool free_flight = job.task == kFreeFlight;
-    constexpr bool kExpensive = kKind == PNT_MEDIUM_CLOUD || kKind == PNT_MEDIUM_GAUSSIANS ||
-                                kKind == PNT_MEDIUM_SINE;
+    const bool expensive = density.expensive != 0;
     for (;;) {
       EnsureSegments(df);
       const MF active = hn::RebindMask(df, hn::Gt(hn::Load(di, s.ray), hn::Set(di, -1)));
       if (hn::AllFalse(df, active)) break;
       MF stepping = active;
-      if constexpr (kExpensive) {
+      if (expensive) {
         const MF pend = hn::RebindMask(df, hn::Ne(hn::Load(di, s.pending), hn::Zero(di)));
         stepping = hn::AndNot(pend, active);
         const size_t n_active = hn::CountTrue(df, active), n_pend = hn::CountTrue(df, pend);
         if (n_pend > 0 && (4 * n_pend >= 3 * n_active || hn::AllFalse(df, stepping))) {
           hn::Store(hn::Zero(di), di, s.pending);
-          Evaluate<kKind>(df, pend);
+          Evaluate(df, pend);
           continue;
         }
       }
       const VF m = hn::Load(df, s.maj);
       VF rate = m;
       if (!free_flight && est == PNT_ESTIMATOR_ADAPTIVE_RATIO) rate = hn::Load(df, s.lambda);
-      if (!free_flight && est == PNT_ESTIMATOR_RESIDUAL_RATIO) rate = hn::Mul(hn::Set(df, 0.5f), m);
+      if (!free_flight && est == PNT_ESTIMATOR_RESIDUAL_RATIO) rate = hn::Mul(hn::Set(df, PNT_K_RESIDUAL_CONTROL), m);
       const VF u = NextFloat(df, stepping, s.key0, s.key1, s.counter);
       const VF dt = hn::Div(hn::Neg(hn::Log(df, hn::Sub(hn::Set(df, 1.0f), u))), rate);
       const VF t = hn::Load(df, s.t);
@@ -626,10 +769,10 @@ struct Runner {
       // Lanes that left their segment walk the DDA next.
       hn::Store(hn::Or(hn::Load(di, s.need_seg), hn::VecFromMask(di, hn::RebindMask(di, leave))), di, s.need_seg);
       hn::Store(hn::IfThenElse(hit, next, t), df, s.t);
-      if constexpr (kExpensive) {
+      if (expensive) {
         hn::Store(hn::Or(hn::Load(di, s.pending), hn::VecFromMask(di, hn::RebindMask(di, hit))), di, s.pending);
       } else {
-        if (!hn::AllFalse(df, hit)) Evaluate<kKind>(df, hit);
+        if (!hn::AllFalse(df, hit)) Evaluate(df, hit);
       }
     }
   }
@@ -641,30 +784,30 @@ void RunJobImpl(Job *job) {
   const DF df;
   LaneState state;
   std::memset(&state, 0, sizeof state);
-  Runner runner{*job, state, hn::Lanes(df)};
+  Runner runner{*job, state, hn::Lanes(df), job->density};
+  // pnt's medium density: this target's code directly (no second dispatch).
+  if (runner.density.evaluate == &pnt_simd_medium_density)
+    runner.density.evaluate = &MediumDensityImpl;
 #ifdef PNT_SIMD_HAVE_NANOVDB
   if (job->nanovdb) {
     const auto *grid = static_cast<const nanovdb::NanoGrid<float> *>(job->nanovdb);
     std::vector<NanoAccessor> acc(runner.lanes, grid->getAccessor());
-    runner.nano_acc = acc.data();
-    runner.Run<kNanoVdb>();
+    NanoUser user{grid, acc.data()};
+    runner.density = {&NanoPacket, &user, 1};
+    runner.Run();
     FinishJob(job, runner);
     return;
   }
 #endif
-  switch (job->medium->kind) {
-    case PNT_MEDIUM_CONSTANT: runner.Run<PNT_MEDIUM_CONSTANT>(); break;
-    case PNT_MEDIUM_RAMP: runner.Run<PNT_MEDIUM_RAMP>(); break;
-    case PNT_MEDIUM_GAUSSIANS: runner.Run<PNT_MEDIUM_GAUSSIANS>(); break;
-    case PNT_MEDIUM_SINE: runner.Run<PNT_MEDIUM_SINE>(); break;
-    case PNT_MEDIUM_VOXELS: runner.Run<PNT_MEDIUM_VOXELS>(); break;
-    case PNT_MEDIUM_CLOUD: runner.Run<PNT_MEDIUM_CLOUD>(); break;
-  }
+  runner.Run();
   FinishJob(job, runner);
 }
 
 void FinishJob(Job *job, const Runner &runner) {
-  job->counts.evaluations = runner.evaluations;
+  job->over_budget = runner.over_budget ? 1 : 0;
+  job->counts.evaluations = runner.evaluations + runner.probes;
+  job->counts.probes = runner.probes;
+  job->counts.probe_exceeded = runner.probe_exceeded;
   job->counts.exceeded = runner.exceeded;
   job->counts.invalid = runner.invalid;
   job->counts.segments = runner.segments;
@@ -682,8 +825,12 @@ HWY_AFTER_NAMESPACE();
 namespace pnt_simd {
 HWY_EXPORT(RunJobImpl);
 HWY_EXPORT(LanesImpl);
+HWY_EXPORT(MediumDensityImpl);
 
 void RunJob(Job *job) { HWY_DYNAMIC_DISPATCH(RunJobImpl)(job); }
 unsigned ChosenLanes() { return (unsigned)HWY_DYNAMIC_DISPATCH(LanesImpl)(); }
+void MediumDensity(const pnt_density_packet *packet) {
+  HWY_DYNAMIC_DISPATCH(MediumDensityImpl)(packet);
+}
 }  // namespace pnt_simd
 #endif
