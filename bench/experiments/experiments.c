@@ -437,12 +437,12 @@ typedef struct medium_data {
   ray *rays;
   float *cell_max;
   float global_max;
-  pnt_media_accuracy how;
+  pnt_medium_accuracy how;
 } medium_data;
 
 static void prepare_medium(const config *cfg, medium_data *d) {
-  d->voxels = malloc(sizeof(float) * PNT_MEDIA_STANDARD_VOXEL_COUNT);
-  pnt_media_standard(d->index, &d->m, d->voxels);
+  d->voxels = malloc(sizeof(float) * PNT_MEDIUM_STANDARD_VOXEL_COUNT);
+  pnt_medium_standard(d->index, &d->m, d->voxels);
   d->rays = malloc(sizeof(ray) * (size_t)cfg->rays);
   make_rays(&d->m, d->rays, cfg->rays, 1234 + d->index);
   /* true per-cell maxima (the cloud: dense-sampled estimate) */
@@ -450,7 +450,7 @@ static void prepare_medium(const config *cfg, medium_data *d) {
   const uint32_t n_cells = pnt_grid_cell_count(g);
   d->cell_max = malloc(sizeof(float) * n_cells);
   d->global_max = 0.0f;
-  d->how = PNT_MEDIA_EXACT;
+  d->how = PNT_MEDIUM_EXACT;
   for (uint32_t c = 0; c < n_cells; ++c) {
     float lo[3], hi[3];
     pnt_grid_cell_bounds(g, c, lo, hi);
@@ -611,9 +611,9 @@ int main(int argc, char **argv) {
          cfg.rays, cfg.passes, cfg.res, g_delta_absolute, g_delta_relative,
          (double)cfg.probe_rate, (double)cfg.probe_decay);
 
-  static curve curves[PNT_MEDIA_STANDARD_COUNT][M_COUNT];
-  static float voxels[PNT_MEDIA_STANDARD_VOXEL_COUNT]; /* for the tables' names */
-  enum { N_MEDIA = PNT_MEDIA_STANDARD_COUNT };
+  static curve curves[PNT_MEDIUM_STANDARD_COUNT][M_COUNT];
+  static float voxels[PNT_MEDIUM_STANDARD_VOXEL_COUNT]; /* for the tables' names */
+  enum { N_MEDIA = PNT_MEDIUM_STANDARD_COUNT };
   static medium_data media[N_MEDIA];
   static run_job jobs[N_MEDIA][M_RUN_COUNT];
   static run_job *order[N_MEDIA * M_RUN_COUNT];
@@ -651,7 +651,7 @@ int main(int argc, char **argv) {
       seconds += j->seconds;
     }
     fprintf(stderr, "  %s: %.1f s of runs%s\n", pnt_medium_kind_name(media[mi].m.kind), seconds,
-            media[mi].how == PNT_MEDIA_ESTIMATE
+            media[mi].how == PNT_MEDIUM_ESTIMATE
                 ? " (oracle = sampled maxima, not a proven bound)"
                 : "");
     free_medium(&media[mi]);
@@ -673,9 +673,9 @@ int main(int argc, char **argv) {
   for (int r = 0; r < n_ratios; ++r)
     if (cfg.run[ratio_of[r]] && cfg.run[M_ORACLE]) printf(" %8s", ratio_name[r]);
   printf("\n");
-  for (uint32_t mi = 0; mi < PNT_MEDIA_STANDARD_COUNT; ++mi) {
+  for (uint32_t mi = 0; mi < PNT_MEDIUM_STANDARD_COUNT; ++mi) {
     pnt_medium m;
-    pnt_media_standard(mi, &m, voxels);
+    pnt_medium_standard(mi, &m, voxels);
     for (int b = 0; b < N_BUDGETS; ++b) {
       int any = 0; /* rows only the fixed non-oracle grids reach are left out */
       for (int k = 0; k < M_COUNT; ++k)
@@ -707,9 +707,9 @@ int main(int argc, char **argv) {
   for (int k = 0; k < M_RUN_COUNT; ++k)
     if (cfg.run[k] && uses_probes(k)) printf(" %11.11s", "probe share");
   printf("\n");
-  for (uint32_t mi = 0; mi < PNT_MEDIA_STANDARD_COUNT; ++mi) {
+  for (uint32_t mi = 0; mi < PNT_MEDIUM_STANDARD_COUNT; ++mi) {
     pnt_medium m;
-    pnt_media_standard(mi, &m, voxels);
+    pnt_medium_standard(mi, &m, voxels);
     printf("%-10s", pnt_medium_kind_name(m.kind));
     for (int k = 0; k < M_RUN_COUNT; ++k) {
       if (!cfg.run[k]) continue;
@@ -726,9 +726,9 @@ int main(int argc, char **argv) {
   printf("%-10s %-16s", "medium", "method");
   for (int k = 0; (1 << k) <= cfg.passes; k += 2) printf(" %20d", 1 << k);
   printf(" %6s\n", "last");
-  for (uint32_t mi = 0; mi < PNT_MEDIA_STANDARD_COUNT; ++mi) {
+  for (uint32_t mi = 0; mi < PNT_MEDIUM_STANDARD_COUNT; ++mi) {
     pnt_medium m;
-    pnt_media_standard(mi, &m, voxels);
+    pnt_medium_standard(mi, &m, voxels);
     for (int method = M_PROG; method < M_COUNT; ++method) {
       if (!cfg.run[method] || method == M_PROG_ADAPT || method == M_PROG_ADAPT_PROBE ||
           method == M_PROBE_SKIP1)
@@ -746,9 +746,9 @@ int main(int argc, char **argv) {
   printf("%-10s %-16s", "medium", "method");
   for (int k = 0; (1 << k) <= cfg.passes; k += 2) printf(" %20d", 1 << k);
   printf("\n");
-  for (uint32_t mi = 0; mi < PNT_MEDIA_STANDARD_COUNT; ++mi) {
+  for (uint32_t mi = 0; mi < PNT_MEDIUM_STANDARD_COUNT; ++mi) {
     pnt_medium m;
-    pnt_media_standard(mi, &m, voxels);
+    pnt_medium_standard(mi, &m, voxels);
     for (int method = M_PROG; method < M_COUNT; ++method) {
       if (!cfg.run[method] || (method != M_PROG && method != M_PROG_PROBE && method != M_DEFAULT))
         continue;
@@ -765,9 +765,9 @@ int main(int argc, char **argv) {
   printf("%-10s %-16s %-6s", "medium", "method", "");
   for (int k = 0; (1 << k) <= cfg.passes; k += 2) printf(" %10d", 1 << k);
   printf("\n");
-  for (uint32_t mi = 0; mi < PNT_MEDIA_STANDARD_COUNT; ++mi) {
+  for (uint32_t mi = 0; mi < PNT_MEDIUM_STANDARD_COUNT; ++mi) {
     pnt_medium m;
-    pnt_media_standard(mi, &m, voxels);
+    pnt_medium_standard(mi, &m, voxels);
     for (int method = M_PROG; method < M_COUNT; ++method) {
       if (!cfg.run[method] || (method != M_PROG && method != M_PROG_PROBE && method != M_DEFAULT))
         continue;

@@ -16,7 +16,7 @@ int main(void) {
   for (int k = 0; k < 3; ++k) d.resolution[k] = 32;
   d.initial_majorant = 2.0f;
   pnt_grid *g; if (pnt_grid_create(&d, &g) != PNT_OK) return 1;
-  pnt_medium m; pnt_media_standard(5, &m, NULL);
+  pnt_medium m; pnt_medium_standard(5, &m, NULL);
   pnt_tracker tr; pnt_tracker_init(&tr, g, pnt_medium_density_fn, &m);
   double sum = 0; uint64_t s = 12345;
   for (int i = 0; i < 20000; ++i) {

@@ -99,7 +99,7 @@ int main(int argc, char **argv) {
   // "all" (default).
   const std::string which = argc > 3 ? argv[3] : "all";
   pnt_medium cloud;
-  pnt_media_standard(5, &cloud, nullptr);
+  pnt_medium_standard(5, &cloud, nullptr);
   const uint32_t vr = 64;
   std::vector<float> voxels((size_t)vr * vr * vr);
   for (uint32_t z = 0; z < vr; ++z)

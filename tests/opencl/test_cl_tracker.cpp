@@ -25,10 +25,10 @@ const auto *g_env = ::testing::AddGlobalTestEnvironment(new ClEnv);
 
 struct Medium {
   pnt_medium m;
-  std::vector<float> voxels = std::vector<float>(PNT_MEDIA_STANDARD_VOXEL_COUNT);
+  std::vector<float> voxels = std::vector<float>(PNT_MEDIUM_STANDARD_VOXEL_COUNT);
   pnt_cl_medium *dev = nullptr;
   explicit Medium(uint32_t index) {
-    EXPECT_EQ(pnt_media_standard(index, &m, voxels.data()), PNT_OK);
+    EXPECT_EQ(pnt_medium_standard(index, &m, voxels.data()), PNT_OK);
     EXPECT_EQ(pnt_cl_medium_create(g_ctx, &m, &dev), PNT_OK) << pnt_last_error_message();
   }
   ~Medium() { pnt_cl_medium_destroy(dev); }
@@ -95,7 +95,7 @@ TEST_P(ClUnbiased, ClampedMatchesExactTransmittance) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllMediaAndEstimators, ClUnbiased,
-                         ::testing::Combine(::testing::Range(0, PNT_MEDIA_STANDARD_COUNT),
+                         ::testing::Combine(::testing::Range(0, PNT_MEDIUM_STANDARD_COUNT),
                                             ::testing::Range(0, PNT_ESTIMATOR_COUNT)));
 
 // Same streams as the scalar tracker; the device recorder's merge equals the

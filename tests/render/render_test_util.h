@@ -46,9 +46,9 @@ inline pntr::Scene box_scene(int w, int h, float env, bool sun) {
 // density * k.
 inline std::unique_ptr<pntr::Medium> analytic(uint32_t index, float k, pntr::Rgb albedo, float g,
                                               const pntr::Scene &s, pnt_medium *pm_out = nullptr) {
-  static std::vector<float> voxels(PNT_MEDIA_STANDARD_VOXEL_COUNT);
+  static std::vector<float> voxels(PNT_MEDIUM_STANDARD_VOXEL_COUNT);
   pnt_medium pm;
-  EXPECT_EQ(pnt_media_standard(index, &pm, voxels.data()), PNT_OK);
+  EXPECT_EQ(pnt_medium_standard(index, &pm, voxels.data()), PNT_OK);
   if (pm_out) *pm_out = pm;
   std::unique_ptr<pntr::Medium> m;
   std::string err;

@@ -17,9 +17,9 @@ namespace {
 
 struct Medium {
   pnt_medium m;
-  std::vector<float> voxels = std::vector<float>(PNT_MEDIA_STANDARD_VOXEL_COUNT);
+  std::vector<float> voxels = std::vector<float>(PNT_MEDIUM_STANDARD_VOXEL_COUNT);
   explicit Medium(uint32_t index) {
-    EXPECT_EQ(pnt_media_standard(index, &m, voxels.data()), PNT_OK);
+    EXPECT_EQ(pnt_medium_standard(index, &m, voxels.data()), PNT_OK);
   }
 };
 
@@ -101,7 +101,7 @@ TEST_P(SimdUnbiased, ClampedMatchesExactTransmittance) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllMediaAndEstimators, SimdUnbiased,
-                         ::testing::Combine(::testing::Range(0, PNT_MEDIA_STANDARD_COUNT),
+                         ::testing::Combine(::testing::Range(0, PNT_MEDIUM_STANDARD_COUNT),
                                             ::testing::Range(0, PNT_ESTIMATOR_COUNT)));
 
 // FIXED mode with oracle majorants (exact maxima): unbiased for the medium.

@@ -20,8 +20,8 @@ namespace {
 
 struct HardMedium {
   pnt_medium m{};
-  std::vector<float> voxels = std::vector<float>(PNT_MEDIA_HARD_VOXEL_COUNT);
-  explicit HardMedium(uint32_t index) { pnt_media_hard(index, &m, voxels.data()); }
+  std::vector<float> voxels = std::vector<float>(PNT_MEDIUM_HARD_VOXEL_COUNT);
+  explicit HardMedium(uint32_t index) { pnt_medium_hard(index, &m, voxels.data()); }
 };
 
 // Half the rays random, half aimed through the medium's features.
@@ -34,7 +34,7 @@ std::vector<TestRay> hard_rays(const HardMedium &h, uint32_t index, int n, uint6
     float a[3], b[3];
     for (int k = 0; k < 3; ++k) a[k] = float(-0.1 + 1.2 * rng.uniform());
     if (i % 2) {
-      pnt_media_hard_feature(index, uint32_t(i), b);
+      pnt_medium_hard_feature(index, uint32_t(i), b);
       for (int k = 0; k < 3; ++k) b[k] += float(0.02 * (rng.uniform() - 0.5));
     } else {
       for (int k = 0; k < 3; ++k) b[k] = float(-0.1 + 1.2 * rng.uniform());
@@ -167,7 +167,7 @@ TEST_P(HardMediaBias, DefaultsAreWithin3SEAt64_256_1024PassesThePapersMethodIsNo
                                table ? std::vector<uint64_t>{64, 256, 1024} : std::vector<uint64_t>{64});
   std::printf("%s %s: discovery %llu rounds, %.0f evaluations (%.2f passes' worth), warm-up "
               "%llu passes\n",
-              pnt_media_hard_name(c.medium), estimator_label(c.estimator).c_str(),
+              pnt_medium_hard_name(c.medium), estimator_label(c.estimator).c_str(),
               (unsigned long long)def.rounds, def.discovery_evals,
               def.discovery_evals / def.evals_per_pass, (unsigned long long)def.warmup);
   std::printf("  indicator (rounds, then passes):");
@@ -187,13 +187,13 @@ TEST_P(HardMediaBias, DefaultsAreWithin3SEAt64_256_1024PassesThePapersMethodIsNo
 
 std::vector<Case> all_cases() {
   std::vector<Case> v;
-  for (uint32_t m = 0; m < PNT_MEDIA_HARD_COUNT; ++m)
+  for (uint32_t m = 0; m < PNT_MEDIUM_HARD_COUNT; ++m)
     for (int e = 0; e < kEstimators; ++e) v.push_back({m, e});
   return v;
 }
 
 std::string case_name(const ::testing::TestParamInfo<Case> &info) {
-  std::string s = std::string(pnt_media_hard_name(info.param.medium)) + "_" +
+  std::string s = std::string(pnt_medium_hard_name(info.param.medium)) + "_" +
                   estimator_label(info.param.estimator);
   for (char &ch : s)
     if (ch == '-') ch = '_';

@@ -96,27 +96,27 @@ TEST(TrackerDiscover, BadArgumentsReturnAStatusAndAMessage) {
 }
 
 TEST(HardMedia, ExactDepthsAndTheirFeatures) {
-  std::vector<float> v(PNT_MEDIA_HARD_VOXEL_COUNT);
-  for (uint32_t i = 0; i < PNT_MEDIA_HARD_COUNT; ++i) {
+  std::vector<float> v(PNT_MEDIUM_HARD_VOXEL_COUNT);
+  for (uint32_t i = 0; i < PNT_MEDIUM_HARD_COUNT; ++i) {
     pnt_medium m;
-    ASSERT_EQ(pnt_media_hard(i, &m, v.data()), PNT_OK);
-    ASSERT_EQ(pnt_medium_validate(&m), PNT_OK) << pnt_media_hard_name(i);
+    ASSERT_EQ(pnt_medium_hard(i, &m, v.data()), PNT_OK);
+    ASSERT_EQ(pnt_medium_validate(&m), PNT_OK) << pnt_medium_hard_name(i);
     float f[3];
-    pnt_media_hard_feature(i, 1, f);
-    EXPECT_GT(pnt_medium_density(&m, f), 10.0f) << pnt_media_hard_name(i);
+    pnt_medium_hard_feature(i, 1, f);
+    EXPECT_GT(pnt_medium_density(&m, f), 10.0f) << pnt_medium_hard_name(i);
     const float o[3] = {f[0] - 0.5f, f[1], f[2]}, d[3] = {1, 0, 0};
     double tau;
-    pnt_media_accuracy how;
+    pnt_medium_accuracy how;
     ASSERT_EQ(pnt_medium_optical_depth(&m, o, d, 0, 1, &tau, &how), PNT_OK);
-    EXPECT_EQ(how, PNT_MEDIA_EXACT) << pnt_media_hard_name(i);
+    EXPECT_EQ(how, PNT_MEDIUM_EXACT) << pnt_medium_hard_name(i);
     EXPECT_GT(tau, 0.3);
   }
   pnt_medium m;
-  EXPECT_EQ(pnt_media_hard(0, &m, nullptr), PNT_ERROR_INVALID_ARGUMENT);
-  EXPECT_EQ(pnt_media_hard(1, &m, nullptr), PNT_OK);  // peaks need no storage
-  EXPECT_EQ(pnt_media_hard(3, &m, v.data()), PNT_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(pnt_medium_hard(0, &m, nullptr), PNT_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(pnt_medium_hard(1, &m, nullptr), PNT_OK);  // peaks need no storage
+  EXPECT_EQ(pnt_medium_hard(3, &m, v.data()), PNT_ERROR_INVALID_ARGUMENT);
   const float far[3] = {0.05f, 0.05f, 0.05f};
-  ASSERT_EQ(pnt_media_hard(2, &m, v.data()), PNT_OK);
+  ASSERT_EQ(pnt_medium_hard(2, &m, v.data()), PNT_OK);
   EXPECT_EQ(pnt_medium_density(&m, far), 0.0f);  // the core medium is empty elsewhere
 }
 

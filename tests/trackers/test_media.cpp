@@ -92,14 +92,14 @@ TEST_P(EveryMedium, OpticalDepthMatchesQuadrature) {
   auto rays = make_rays(med.m, 24, 1000 + GetParam());
   for (const auto &r : rays) {
     double tau;
-    pnt_media_accuracy how;
+    pnt_medium_accuracy how;
     ASSERT_EQ(pnt_medium_optical_depth(&med.m, r.o, r.d, r.t0, r.t1, &tau, &how), PNT_OK);
     const double ref = brute_depth(med.m, r, -1.0);
     EXPECT_NEAR(tau, ref, 2e-5 * ref + 1e-6) << pnt_medium_kind_name(med.m.kind);
     if (med.m.kind == PNT_MEDIUM_CLOUD && ref > 0.0) {
-      EXPECT_EQ(how, PNT_MEDIA_QUADRATURE);
+      EXPECT_EQ(how, PNT_MEDIUM_QUADRATURE);
     } else if (med.m.kind != PNT_MEDIUM_CLOUD) {
-      EXPECT_EQ(how, PNT_MEDIA_EXACT);
+      EXPECT_EQ(how, PNT_MEDIUM_EXACT);
     }
   }
 }
@@ -132,7 +132,7 @@ TEST_P(EveryMedium, BoxMaxBoundsAndMatchesDenseSampling) {
       hi[k] = float(lo[k] + size);
     }
     float mx;
-    pnt_media_accuracy how;
+    pnt_medium_accuracy how;
     ASSERT_EQ(pnt_medium_box_max(&med.m, lo, hi, &mx, &how), PNT_OK);
     const int n = 17;
     double sampled = 0.0;
@@ -144,7 +144,7 @@ TEST_P(EveryMedium, BoxMaxBoundsAndMatchesDenseSampling) {
           for (int k = 0; k < 3; ++k) p[k] = lo[k] + (hi[k] - lo[k]) * float(i[k]) / (n - 1);
           sampled = std::max(sampled, double(pnt_medium_density(&med.m, p)));
         }
-    if (how == PNT_MEDIA_ESTIMATE) {
+    if (how == PNT_MEDIUM_ESTIMATE) {
       EXPECT_EQ(med.m.kind, PNT_MEDIUM_CLOUD);
       continue;  // nobody knows the cloud's maximum
     }
@@ -157,7 +157,7 @@ TEST_P(EveryMedium, BoxMaxBoundsAndMatchesDenseSampling) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Standard, EveryMedium, ::testing::Range(0, PNT_MEDIA_STANDARD_COUNT));
+INSTANTIATE_TEST_SUITE_P(Standard, EveryMedium, ::testing::Range(0, PNT_MEDIUM_STANDARD_COUNT));
 
 TEST(Media, SingleGaussianMaxIsExactAtTheClosestPoint) {
   pnt_medium m{};
@@ -167,9 +167,9 @@ TEST(Media, SingleGaussianMaxIsExactAtTheClosestPoint) {
   m.gaussians[0] = {{0.2f, 0.5f, 0.5f}, 0.1f, 3.0f};
   const float lo[3] = {0.5f, 0.4f, 0.4f}, hi[3] = {0.6f, 0.6f, 0.6f};
   float mx;
-  pnt_media_accuracy how;
+  pnt_medium_accuracy how;
   ASSERT_EQ(pnt_medium_box_max(&m, lo, hi, &mx, &how), PNT_OK);
-  EXPECT_EQ(how, PNT_MEDIA_EXACT);
+  EXPECT_EQ(how, PNT_MEDIUM_EXACT);
   const float p[3] = {0.5f, 0.5f, 0.5f};
   EXPECT_NEAR(mx, pnt_medium_density(&m, p), 1e-6);
 }
@@ -190,12 +190,12 @@ TEST(Media, VoxelMaxInsideOneLatticeCellIsAtTheBoxCorners) {
 }
 
 TEST(Media, OracleGridBoundsEveryCell) {
-  for (int i = 0; i < PNT_MEDIA_STANDARD_COUNT - 1; ++i) {
+  for (int i = 0; i < PNT_MEDIUM_STANDARD_COUNT - 1; ++i) {
     Medium med(i);
     Grid g = unit_grid(8, 0.01f);
-    pnt_media_accuracy how;
+    pnt_medium_accuracy how;
     ASSERT_EQ(pnt_medium_fill_oracle_grid(&med.m, g.get(), 1e-5f, 1e-3f, &how), PNT_OK);
-    EXPECT_NE(how, PNT_MEDIA_ESTIMATE);
+    EXPECT_NE(how, PNT_MEDIUM_ESTIMATE);
     InputRng rng(77 + i);
     for (int s = 0; s < 20000; ++s) {
       const float p[3] = {float(rng.uniform()), float(rng.uniform()), float(rng.uniform())};
@@ -244,13 +244,13 @@ TEST(Media, BadInputIsRejectedWithAMessage) {
   EXPECT_EQ(pnt_medium_optical_depth(&ok.m, o2, d, 1, 0, &tau, nullptr), PNT_ERROR_INVALID_ARGUMENT);
   EXPECT_EQ(pnt_medium_clamped_depth(&ok.m, o2, d, 0, 1, -1.0, &tau, nullptr),
             PNT_ERROR_INVALID_ARGUMENT);
-  EXPECT_EQ(pnt_media_standard(PNT_MEDIA_STANDARD_COUNT, &ok.m, nullptr), PNT_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(pnt_medium_standard(PNT_MEDIUM_STANDARD_COUNT, &ok.m, nullptr), PNT_ERROR_INVALID_ARGUMENT);
   pnt_medium v{};
-  EXPECT_EQ(pnt_media_standard(4, &v, nullptr), PNT_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(pnt_medium_standard(4, &v, nullptr), PNT_ERROR_INVALID_ARGUMENT);
 }
 
 TEST(Media, DensityIsZeroOutsideTheBoxAndNonNegative) {
-  for (int i = 0; i < PNT_MEDIA_STANDARD_COUNT; ++i) {
+  for (int i = 0; i < PNT_MEDIUM_STANDARD_COUNT; ++i) {
     Medium med(i);
     const float out[3] = {1.01f, 0.5f, 0.5f};
     EXPECT_EQ(pnt_medium_density(&med.m, out), 0.0f);
@@ -280,7 +280,7 @@ TEST(Media, CloudFrequencyBoundAndNoiseForHugeInputs) {
   const float huge[] = {3e9f, -3e9f, 1e30f, -FLT_MAX, INFINITY, -INFINITY, NAN};
   for (float h : huge) {
     const float q[3] = {h, 0.5f, -h};
-    EXPECT_TRUE(std::isfinite(pnt_media_noise(q, 3))) << h;
+    EXPECT_TRUE(std::isfinite(pnt_medium_noise(q, 3))) << h;
   }
   cloud.m.cloud_frequency = 1e30f;  // evaluating anyway is defined too
   const float p[3] = {0.3f, 0.4f, 0.5f};

@@ -164,7 +164,7 @@ std::string medium_name(const ::testing::TestParamInfo<int> &info) {
   return pnt_medium_kind_name(m.m.kind);
 }
 
-INSTANTIATE_TEST_SUITE_P(Standard, Progressive, ::testing::Range(0, PNT_MEDIA_STANDARD_COUNT),
+INSTANTIATE_TEST_SUITE_P(Standard, Progressive, ::testing::Range(0, PNT_MEDIUM_STANDARD_COUNT),
                          medium_name);
 
 // Discovery probes in the regime where discovery is slow: few rays per pass
@@ -235,7 +235,7 @@ TEST_P(ProgressiveProbes, KeepEveryPassExactAndRemoveTheBiasOfLaterPasses) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Standard, ProgressiveProbes,
-                         ::testing::Range(0, PNT_MEDIA_STANDARD_COUNT), medium_name);
+                         ::testing::Range(0, PNT_MEDIUM_STANDARD_COUNT), medium_name);
 
 // Adaptive ratio tracking: unbiased (test_unbiased.cpp) and, on smooth
 // media, cheaper: evaluations per estimate x variance below ratio

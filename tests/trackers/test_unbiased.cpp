@@ -162,7 +162,7 @@ std::string medium_name(const ::testing::TestParamInfo<int> &info) {
   return pnt_medium_kind_name(m.m.kind);
 }
 
-INSTANTIATE_TEST_SUITE_P(Standard, PerMedium, ::testing::Range(0, PNT_MEDIA_STANDARD_COUNT),
+INSTANTIATE_TEST_SUITE_P(Standard, PerMedium, ::testing::Range(0, PNT_MEDIUM_STANDARD_COUNT),
                          medium_name);
 
 }  // namespace

@@ -46,8 +46,8 @@ inline Recorder recorder_of(const pnt_grid *g) {
 // One standard medium with its own voxel storage.
 struct Medium {
   pnt_medium m{};
-  std::vector<float> voxels = std::vector<float>(PNT_MEDIA_STANDARD_VOXEL_COUNT);
-  explicit Medium(uint32_t index) { pnt_media_standard(index, &m, voxels.data()); }
+  std::vector<float> voxels = std::vector<float>(PNT_MEDIUM_STANDARD_VOXEL_COUNT);
+  explicit Medium(uint32_t index) { pnt_medium_standard(index, &m, voxels.data()); }
   Medium(const Medium &) = delete;
   Medium &operator=(const Medium &) = delete;
 };

@@ -7,24 +7,24 @@
 #include <math.h>
 #include <string.h>
 
-pnt_status pnt_media_fail(pnt_status status, const char *message) {
+pnt_status pnt_medium_fail(pnt_status status, const char *message) {
   return pnt_set_error(status, "%s", message);
 }
 
 /* The 12 edge directions of a cube, the first four repeated (Perlin 2002),
  * so h & 15 picks one without a modulo. */
-const float pnt_media_gradients[16][3] = {
+const float pnt_medium_gradients[16][3] = {
     {1, 1, 0},  {-1, 1, 0}, {1, -1, 0}, {-1, -1, 0}, {1, 0, 1},  {-1, 0, 1},
     {1, 0, -1}, {-1, 0, -1}, {0, 1, 1}, {0, -1, 1},  {0, 1, -1}, {0, -1, -1},
     {1, 1, 0},  {-1, 1, 0}, {0, -1, 1}, {0, -1, -1}};
 
-uint32_t pnt_media_hash32(uint32_t x) { return pnt_k_hash32(x); }
+uint32_t pnt_medium_hash32(uint32_t x) { return pnt_k_hash32(x); }
 
 /* The gradient at lattice corner i + (dx, dy, dz): shared by the float
  * cloud and its double-precision twin, so both see the same lattice. */
 static const float *lattice_gradient(const int32_t i[3], int dx, int dy, int dz,
                                      uint32_t seed) {
-  return pnt_media_gradients[pnt_k_lattice_index(i[0] + dx, i[1] + dy, i[2] + dz, seed)];
+  return pnt_medium_gradients[pnt_k_lattice_index(i[0] + dx, i[1] + dy, i[2] + dz, seed)];
 }
 
 /* floor(q) as a lattice index and the fraction q - floor(q) in double (the
@@ -44,7 +44,7 @@ static void lattice_cell_d(double q, int32_t *i, double *f) {
 
 /* The kernel header's noise (pnt_kernel.h): one definition for the scalar
  * code, the SIMD lanes and the OpenCL kernels. */
-float pnt_media_noise(const float q[3], uint32_t seed) {
+float pnt_medium_noise(const float q[3], uint32_t seed) {
   return pnt_k_noise(q[0], q[1], q[2], seed);
 }
 
@@ -59,7 +59,7 @@ static float cloud_density(const pnt_medium *m, const float p[3]) {
   }
   float fbm = 0.0f, amplitude = 1.0f;
   for (uint32_t o = 0; o < m->cloud_octaves; ++o) {
-    fbm += amplitude * pnt_media_noise(q, m->cloud_seed + o);
+    fbm += amplitude * pnt_medium_noise(q, m->cloud_seed + o);
     amplitude *= 0.5f;
     q[0] *= 2.0f;
     q[1] *= 2.0f;
@@ -135,7 +135,7 @@ float pnt_medium_density_fn(void *user, const float p[3]) {
   return pnt_medium_density((const pnt_medium *)user, p);
 }
 
-double pnt_media_voxel_at(const pnt_medium *m, double gx, double gy, double gz) {
+double pnt_medium_voxel_at(const pnt_medium *m, double gx, double gy, double gz) {
   const uint32_t *n = m->voxel_res;
   const double g[3] = {gx, gy, gz};
   uint32_t i[3];
@@ -166,20 +166,20 @@ static int finite3(const float v[3]) {
 static pnt_status validate_cloud_lattice(const pnt_medium *m);
 
 pnt_status pnt_medium_validate(const pnt_medium *m) {
-  if (!m) return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "medium is NULL");
+  if (!m) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "medium is NULL");
   if (!finite3(m->box_min) || !finite3(m->box_max))
-    return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "medium box is not finite");
+    return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "medium box is not finite");
   for (int k = 0; k < 3; ++k)
     if (!(m->box_min[k] < m->box_max[k]))
-      return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "medium box is empty");
+      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "medium box is empty");
   switch (m->kind) {
   case PNT_MEDIUM_CONSTANT:
     if (!(m->constant >= 0.0f && isfinite(m->constant)))
-      return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "constant must be finite and >= 0");
+      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "constant must be finite and >= 0");
     return PNT_OK;
   case PNT_MEDIUM_RAMP: {
     if (!isfinite(m->ramp_base) || !finite3(m->ramp_gradient))
-      return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "ramp is not finite");
+      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "ramp is not finite");
     /* minimum over the box is at the corner picking the low side of every
      * positive gradient component */
     double lowest = m->ramp_base;
@@ -187,53 +187,53 @@ pnt_status pnt_medium_validate(const pnt_medium *m) {
       if (m->ramp_gradient[k] < 0.0f)
         lowest += (double)m->ramp_gradient[k] * (m->box_max[k] - m->box_min[k]);
     if (lowest < 0.0)
-      return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "ramp is negative somewhere in its box");
+      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "ramp is negative somewhere in its box");
     return PNT_OK;
   }
   case PNT_MEDIUM_GAUSSIANS:
-    if (m->gaussian_count > PNT_MEDIA_MAX_GAUSSIANS)
-      return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "too many gaussians");
+    if (m->gaussian_count > PNT_MEDIUM_MAX_GAUSSIANS)
+      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "too many gaussians");
     for (uint32_t j = 0; j < m->gaussian_count; ++j) {
       const pnt_gaussian *g = &m->gaussians[j];
       if (!finite3(g->center) || !(g->sigma > 0.0f && isfinite(g->sigma)) ||
           !(g->amplitude >= 0.0f && isfinite(g->amplitude)))
-        return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT,
+        return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT,
                               "gaussian needs finite center, sigma > 0, amplitude >= 0");
     }
     return PNT_OK;
   case PNT_MEDIUM_SINE:
     if (!isfinite(m->sine_mean) || !isfinite(m->sine_amplitude) ||
         !finite3(m->sine_wavevector) || !isfinite(m->sine_phase))
-      return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "sine is not finite");
+      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "sine is not finite");
     if (m->sine_mean < fabsf(m->sine_amplitude))
-      return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "sine needs mean >= |amplitude|");
+      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "sine needs mean >= |amplitude|");
     return PNT_OK;
   case PNT_MEDIUM_VOXELS: {
-    if (!m->voxels) return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "voxels is NULL");
+    if (!m->voxels) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "voxels is NULL");
     uint64_t count = 1;
     for (int k = 0; k < 3; ++k) {
       if (m->voxel_res[k] < 2u || m->voxel_res[k] > 4096u)
-        return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "voxel_res must be in 2..4096");
+        return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "voxel_res must be in 2..4096");
       count *= m->voxel_res[k];
     }
     if (count > (1ull << 30))
-      return pnt_media_fail(PNT_ERROR_TOO_LARGE, "too many voxels");
+      return pnt_medium_fail(PNT_ERROR_TOO_LARGE, "too many voxels");
     for (uint64_t i = 0; i < count; ++i)
       if (!(m->voxels[i] >= 0.0f && isfinite(m->voxels[i])))
-        return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "voxel values must be finite and >= 0");
+        return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "voxel values must be finite and >= 0");
     return PNT_OK;
   }
   case PNT_MEDIUM_CLOUD:
     if (!(m->cloud_scale >= 0.0f && isfinite(m->cloud_scale)) ||
         !(m->cloud_frequency > 0.0f && isfinite(m->cloud_frequency)) ||
         !isfinite(m->cloud_threshold) || !isfinite(m->cloud_noise_amplitude))
-      return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT,
+      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT,
                             "cloud needs scale >= 0, frequency > 0, finite parameters");
     if (m->cloud_octaves < 1u || m->cloud_octaves > 12u)
-      return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "cloud octaves must be 1..12");
+      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "cloud octaves must be 1..12");
     return validate_cloud_lattice(m);
   }
-  return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown medium kind");
+  return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown medium kind");
 }
 
 /* The finest octave's lattice coordinate must stay below 2^22 inside the
@@ -248,7 +248,7 @@ static pnt_status validate_cloud_lattice(const pnt_medium *m) {
   const double finest = (double)m->cloud_frequency * extent *
                         ldexp(1.0, (int)m->cloud_octaves - 1);
   if (!(finest <= 4194304.0))
-    return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT,
+    return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT,
                           "cloud frequency too large for its box: frequency x box size x "
                           "2^(octaves-1) must be <= 2^22 (float noise has no detail beyond)");
   return PNT_OK;
@@ -293,7 +293,7 @@ static double noise_d(const double q[3], uint32_t seed) {
   return y0 + u[2] * (y1 - y0);
 }
 
-double pnt_media_cloud_at(const pnt_medium *m, const double p[3]) {
+double pnt_medium_cloud_at(const pnt_medium *m, const double p[3]) {
   double q[3], e = 1.0;
   for (int k = 0; k < 3; ++k) {
     if (!(p[k] >= m->box_min[k] && p[k] <= m->box_max[k])) return 0.0;

@@ -179,7 +179,7 @@ typedef struct voxel_ray {
 } voxel_ray;
 
 static double voxel_value(const voxel_ray *v, double t) {
-  return pnt_media_voxel_at(v->m, v->g0[0] + t * v->gd[0], v->g0[1] + t * v->gd[1],
+  return pnt_medium_voxel_at(v->m, v->g0[0] + t * v->gd[0], v->g0[1] + t * v->gd[1],
                             v->g0[2] + t * v->gd[2]);
 }
 
@@ -192,7 +192,7 @@ static double voxel_clamped_integrand(void *user, double t) {
  * density is a cubic in t: 2-point Gauss-Legendre is exact (cap < 0), or
  * the clamped integrand is integrated by Gauss-Kronrod (cap >= 0). */
 static double voxels_depth(const pnt_medium *m, const ray_d *r, double t0,
-                           double t1, double cap, pnt_media_accuracy *how) {
+                           double t1, double cap, pnt_medium_accuracy *how) {
   voxel_ray v;
   v.m = m;
   v.cap = cap;
@@ -222,9 +222,9 @@ static double voxels_depth(const pnt_medium *m, const ray_d *r, double t0,
         const double c = 0.5 * (a + b), h = b - a;
         total += 0.5 * h * (voxel_value(&v, c - gl * h) + voxel_value(&v, c + gl * h));
       } else {
-        total += pnt_media_integrate(voxel_clamped_integrand, &v, a, b, REL_TOL_DOUBLE,
+        total += pnt_medium_integrate(voxel_clamped_integrand, &v, a, b, REL_TOL_DOUBLE,
                                      1e-14 * (b - a));
-        *how = PNT_MEDIA_QUADRATURE;
+        *how = PNT_MEDIUM_QUADRATURE;
       }
     }
     a = b;
@@ -254,7 +254,7 @@ static double cloud_integrand(void *user, double t) {
   const quad_ray *q = (const quad_ray *)user;
   double p[3];
   at(q->r, t, p);
-  const double v = pnt_media_cloud_at(q->m, p);
+  const double v = pnt_medium_cloud_at(q->m, p);
   return q->cap < 0.0 ? v : fmin(v, q->cap);
 }
 
@@ -263,25 +263,25 @@ static double cloud_integrand(void *user, double t) {
 /* cap < 0: the plain optical depth. */
 static pnt_status depth(const pnt_medium *m, const float origin[3],
                         const float direction[3], double t0, double t1,
-                        double cap, double *tau, pnt_media_accuracy *how_out) {
-  if (!tau) return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "tau is NULL");
+                        double cap, double *tau, pnt_medium_accuracy *how_out) {
+  if (!tau) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "tau is NULL");
   *tau = 0.0;
   pnt_status st = pnt_medium_validate(m);
   if (st != PNT_OK) return st;
   if (!origin || !direction)
-    return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL origin or direction");
+    return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL origin or direction");
   ray_d r;
   for (int k = 0; k < 3; ++k) {
     if (!isfinite(origin[k]) || !isfinite(direction[k]))
-      return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "ray is not finite");
+      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "ray is not finite");
     r.o[k] = origin[k];
     r.d[k] = direction[k];
   }
   if (isnan(t0) || isnan(t1) || t1 < t0 || t0 == INFINITY)
-    return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "bad t range");
-  pnt_media_accuracy how = PNT_MEDIA_EXACT;
+    return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "bad t range");
+  pnt_medium_accuracy how = PNT_MEDIUM_EXACT;
   if (how_out) *how_out = how;
-  if (!pnt_media_clip(m->box_min, m->box_max, r.o, r.d, &t0, &t1)) return PNT_OK;
+  if (!pnt_medium_clip(m->box_min, m->box_max, r.o, r.d, &t0, &t1)) return PNT_OK;
   const double len = t1 - t0;
   const int clamp = cap >= 0.0;
   quad_ray q = {m, &r, cap};
@@ -302,9 +302,9 @@ static pnt_status depth(const pnt_medium *m, const float origin[3],
   }
   case PNT_MEDIUM_GAUSSIANS:
     if (clamp) {
-      result = pnt_media_integrate(gaussian_integrand, &q, t0, t1, REL_TOL_DOUBLE,
+      result = pnt_medium_integrate(gaussian_integrand, &q, t0, t1, REL_TOL_DOUBLE,
                                    1e-14 * len);
-      how = PNT_MEDIA_QUADRATURE;
+      how = PNT_MEDIUM_QUADRATURE;
     } else {
       result = gaussians_depth(m, &r, t0, t1);
     }
@@ -316,8 +316,8 @@ static pnt_status depth(const pnt_medium *m, const float origin[3],
     result = voxels_depth(m, &r, t0, t1, cap, &how);
     break;
   case PNT_MEDIUM_CLOUD:
-    result = pnt_media_integrate(cloud_integrand, &q, t0, t1, REL_TOL_CLOUD, 1e-12 * len);
-    how = PNT_MEDIA_QUADRATURE;
+    result = pnt_medium_integrate(cloud_integrand, &q, t0, t1, REL_TOL_CLOUD, 1e-12 * len);
+    how = PNT_MEDIUM_QUADRATURE;
     break;
   }
   *tau = result;
@@ -327,16 +327,16 @@ static pnt_status depth(const pnt_medium *m, const float origin[3],
 
 pnt_status pnt_medium_optical_depth(const pnt_medium *m, const float origin[3],
                                     const float direction[3], double t0, double t1,
-                                    double *tau, pnt_media_accuracy *how) {
+                                    double *tau, pnt_medium_accuracy *how) {
   return depth(m, origin, direction, t0, t1, -1.0, tau, how);
 }
 
 pnt_status pnt_medium_clamped_depth(const pnt_medium *m, const float origin[3],
                                     const float direction[3], double t0, double t1,
-                                    double cap, double *tau, pnt_media_accuracy *how) {
+                                    double cap, double *tau, pnt_medium_accuracy *how) {
   if (!(cap >= 0.0) || isinf(cap)) {
     if (tau) *tau = 0.0;
-    return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "cap must be finite and >= 0");
+    return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "cap must be finite and >= 0");
   }
   return depth(m, origin, direction, t0, t1, cap, tau, how);
 }
@@ -344,20 +344,20 @@ pnt_status pnt_medium_clamped_depth(const pnt_medium *m, const float origin[3],
 pnt_status pnt_medium_grid_clamped_depth(const pnt_medium *m, const pnt_grid *grid,
                                          const float origin[3], const float direction[3],
                                          float t_min, float t_max, double *tau,
-                                         pnt_media_accuracy *how) {
-  if (!tau) return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "tau is NULL");
+                                         pnt_medium_accuracy *how) {
+  if (!tau) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "tau is NULL");
   *tau = 0.0;
-  if (how) *how = PNT_MEDIA_EXACT;
-  if (!grid) return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "grid is NULL");
+  if (how) *how = PNT_MEDIUM_EXACT;
+  if (!grid) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "grid is NULL");
   pnt_segment_iterator it;
   pnt_status st = pnt_segment_iterator_init(&it, grid, origin, direction, t_min, t_max);
-  if (st != PNT_OK) return pnt_media_fail(st, "invalid ray for the grid");
+  if (st != PNT_OK) return pnt_medium_fail(st, "invalid ray for the grid");
   pnt_segment s;
   double sum = 0.0;
-  pnt_media_accuracy worst = PNT_MEDIA_EXACT;
+  pnt_medium_accuracy worst = PNT_MEDIUM_EXACT;
   while (pnt_segment_iterator_next(&it, &s)) {
     double part;
-    pnt_media_accuracy a;
+    pnt_medium_accuracy a;
     st = pnt_medium_clamped_depth(m, origin, direction, s.t0, s.t1, s.majorant, &part, &a);
     if (st != PNT_OK) return st;
     sum += part;

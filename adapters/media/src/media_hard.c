@@ -12,7 +12,7 @@
  * |p - (0.5, 0.5, 0.5)| = 0.3 hold 40, all others 0; trilinear
  * interpolation makes it a shell about two spacings (1/32) thick. */
 static void fill_shell(float *v) {
-  const uint32_t n = PNT_MEDIA_HARD_SHELL_RES;
+  const uint32_t n = PNT_MEDIUM_HARD_SHELL_RES;
   const float h = 1.0f / (float)(n - 1u);
   for (uint32_t z = 0; z < n; ++z)
     for (uint32_t y = 0; y < n; ++y)
@@ -28,7 +28,7 @@ static void fill_shell(float *v) {
  * cube [0.5, 0.625] x [0.375, 0.5] x [0.4375, 0.5625] (side 1/8; it straddles
  * the 8^3 cells' z = 0.5 face). */
 static void fill_core(float *v) {
-  const uint32_t n = PNT_MEDIA_HARD_CORE_RES;
+  const uint32_t n = PNT_MEDIUM_HARD_CORE_RES;
   for (uint32_t i = 0; i < n * n * n; ++i) v[i] = 0.0f;
   for (uint32_t z = 15; z <= 17; ++z)
     for (uint32_t y = 13; y <= 15; ++y)
@@ -46,22 +46,22 @@ static const pnt_gaussian hard_peaks[6] = {
     {{0.250f, 0.34375f, 0.71875f}, 0.008f, 400.0f}/* face x = 0.25         */
 };
 
-pnt_status pnt_media_hard(uint32_t index, pnt_medium *out, float *voxel_storage) {
-  if (!out) return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
+pnt_status pnt_medium_hard(uint32_t index, pnt_medium *out, float *voxel_storage) {
+  if (!out) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
   memset(out, 0, sizeof *out);
   for (int k = 0; k < 3; ++k) {
     out->box_min[k] = 0.0f;
     out->box_max[k] = 1.0f;
   }
-  if (index != 1 && index < PNT_MEDIA_HARD_COUNT && !voxel_storage)
-    return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT,
-                          "the shell and core media need PNT_MEDIA_HARD_VOXEL_COUNT floats");
+  if (index != 1 && index < PNT_MEDIUM_HARD_COUNT && !voxel_storage)
+    return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT,
+                          "the shell and core media need PNT_MEDIUM_HARD_VOXEL_COUNT floats");
   switch (index) {
   case 0:
     fill_shell(voxel_storage);
     out->kind = PNT_MEDIUM_VOXELS;
     out->voxels = voxel_storage;
-    out->voxel_res[0] = out->voxel_res[1] = out->voxel_res[2] = PNT_MEDIA_HARD_SHELL_RES;
+    out->voxel_res[0] = out->voxel_res[1] = out->voxel_res[2] = PNT_MEDIUM_HARD_SHELL_RES;
     return PNT_OK;
   case 1:
     out->kind = PNT_MEDIUM_GAUSSIANS;
@@ -72,13 +72,13 @@ pnt_status pnt_media_hard(uint32_t index, pnt_medium *out, float *voxel_storage)
     fill_core(voxel_storage);
     out->kind = PNT_MEDIUM_VOXELS;
     out->voxels = voxel_storage;
-    out->voxel_res[0] = out->voxel_res[1] = out->voxel_res[2] = PNT_MEDIA_HARD_CORE_RES;
+    out->voxel_res[0] = out->voxel_res[1] = out->voxel_res[2] = PNT_MEDIUM_HARD_CORE_RES;
     return PNT_OK;
   }
-  return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "hard medium index out of range");
+  return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "hard medium index out of range");
 }
 
-const char *pnt_media_hard_name(uint32_t index) {
+const char *pnt_medium_hard_name(uint32_t index) {
   switch (index) {
   case 0: return "shell";
   case 1: return "peaks";
@@ -87,10 +87,10 @@ const char *pnt_media_hard_name(uint32_t index) {
   return "unknown";
 }
 
-void pnt_media_hard_feature(uint32_t index, uint32_t k, float point[3]) {
+void pnt_medium_hard_feature(uint32_t index, uint32_t k, float point[3]) {
   static const float core[3] = {18.0f / 32.0f, 14.0f / 32.0f, 16.0f / 32.0f};
-  const uint32_t h = pnt_media_hash32(k * 0x9e3779b9u + index);
-  const float u = (float)(h >> 8) * 0x1p-24f, w = (float)(pnt_media_hash32(h) >> 8) * 0x1p-24f;
+  const uint32_t h = pnt_medium_hash32(k * 0x9e3779b9u + index);
+  const float u = (float)(h >> 8) * 0x1p-24f, w = (float)(pnt_medium_hash32(h) >> 8) * 0x1p-24f;
   switch (index) {
   case 0: { /* a point of the shell sphere */
     const float z = 1.0f - 2.0f * u, s = sqrtf(fmaxf(0.0f, 1.0f - z * z)), a = 6.2831853f * w;

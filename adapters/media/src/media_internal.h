@@ -5,24 +5,24 @@
 #include <pnt/pnt_media.h>
 
 /* Records the thread's message and returns status. */
-pnt_status pnt_media_fail(pnt_status status, const char *message);
+pnt_status pnt_medium_fail(pnt_status status, const char *message);
 
 /* Clips [*t0, *t1] of origin + t direction to the closed box; 0 if the
  * overlap is empty (or a single point). */
-int pnt_media_clip(const float lo[3], const float hi[3], const double o[3],
+int pnt_medium_clip(const float lo[3], const float hi[3], const double o[3],
                    const double d[3], double *t0, double *t1);
 
 /* Adaptive Gauss-Kronrod 7/15 of f over [a, b]. */
-typedef double (*pnt_media_integrand)(void *user, double t);
-double pnt_media_integrate(pnt_media_integrand f, void *user, double a,
+typedef double (*pnt_medium_integrand)(void *user, double t);
+double pnt_medium_integrate(pnt_medium_integrand f, void *user, double a,
                            double b, double rel_tol, double abs_tol);
 
 /* Trilinear interpolation of the voxel nodes at lattice coordinates
  * (gx, gy, gz) in [0, n-1] (double, for the exact integrals and maxima). */
-double pnt_media_voxel_at(const pnt_medium *m, double gx, double gy,
+double pnt_medium_voxel_at(const pnt_medium *m, double gx, double gy,
                           double gz);
 
 /* The cloud density in double precision (same formula and hashing). */
-double pnt_media_cloud_at(const pnt_medium *m, const double p[3]);
+double pnt_medium_cloud_at(const pnt_medium *m, const double p[3]);
 
 #endif /* PNT_MEDIA_INTERNAL_H */

@@ -197,7 +197,7 @@ static double voxel_max(const pnt_medium *m, const double lo[3], const double hi
   for (int z = 0; z < count[2]; ++z)
     for (int y = 0; y < count[1]; ++y)
       for (int x = 0; x < count[0]; ++x)
-        result = fmax(result, pnt_media_voxel_at(m, cand[0][x], cand[1][y], cand[2][z]));
+        result = fmax(result, pnt_medium_voxel_at(m, cand[0][x], cand[1][y], cand[2][z]));
   for (int k = 0; k < 3; ++k) free(cand[k]);
   return result;
 }
@@ -220,23 +220,23 @@ static double sampled_max(const pnt_medium *m, const double lo[3], const double 
 
 pnt_status pnt_medium_box_max(const pnt_medium *m, const float lo_in[3],
                               const float hi_in[3], float *max,
-                              pnt_media_accuracy *how) {
-  if (!max) return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "max is NULL");
+                              pnt_medium_accuracy *how) {
+  if (!max) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "max is NULL");
   *max = 0.0f;
-  if (how) *how = PNT_MEDIA_EXACT;
+  if (how) *how = PNT_MEDIUM_EXACT;
   pnt_status st = pnt_medium_validate(m);
   if (st != PNT_OK) return st;
-  if (!lo_in || !hi_in) return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL box");
+  if (!lo_in || !hi_in) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL box");
   double lo[3], hi[3];
   for (int k = 0; k < 3; ++k) {
     if (!isfinite(lo_in[k]) || !isfinite(hi_in[k]) || lo_in[k] > hi_in[k])
-      return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "box must be finite with lo <= hi");
+      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "box must be finite with lo <= hi");
     lo[k] = fmax((double)lo_in[k], (double)m->box_min[k]);
     hi[k] = fmin((double)hi_in[k], (double)m->box_max[k]);
     if (lo[k] > hi[k]) return PNT_OK; /* no overlap with the support */
   }
   double v = 0.0;
-  pnt_media_accuracy a = PNT_MEDIA_EXACT;
+  pnt_medium_accuracy a = PNT_MEDIUM_EXACT;
   switch (m->kind) {
   case PNT_MEDIUM_CONSTANT:
     v = m->constant;
@@ -249,18 +249,18 @@ pnt_status pnt_medium_box_max(const pnt_medium *m, const float lo_in[3],
     break;
   case PNT_MEDIUM_GAUSSIANS:
     v = gaussian_max(m, lo, hi);
-    a = m->gaussian_count > 1 ? PNT_MEDIA_BOUND : PNT_MEDIA_EXACT;
+    a = m->gaussian_count > 1 ? PNT_MEDIUM_BOUND : PNT_MEDIUM_EXACT;
     break;
   case PNT_MEDIUM_SINE:
     v = sine_max(m, lo, hi);
     break;
   case PNT_MEDIUM_VOXELS:
     v = voxel_max(m, lo, hi);
-    if (v < 0.0) return pnt_media_fail(PNT_ERROR_OUT_OF_MEMORY, "out of memory");
+    if (v < 0.0) return pnt_medium_fail(PNT_ERROR_OUT_OF_MEMORY, "out of memory");
     break;
   case PNT_MEDIUM_CLOUD:
     v = sampled_max(m, lo, hi);
-    a = PNT_MEDIA_ESTIMATE;
+    a = PNT_MEDIUM_ESTIMATE;
     break;
   }
   /* round up so the float is still >= the double maximum */
@@ -273,22 +273,22 @@ pnt_status pnt_medium_box_max(const pnt_medium *m, const float lo_in[3],
 
 pnt_status pnt_medium_fill_oracle_grid(const pnt_medium *m, pnt_grid *grid,
                                        float relative_margin, float floor_value,
-                                       pnt_media_accuracy *how) {
-  if (how) *how = PNT_MEDIA_EXACT;
-  if (!grid) return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "grid is NULL");
+                                       pnt_medium_accuracy *how) {
+  if (how) *how = PNT_MEDIUM_EXACT;
+  if (!grid) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "grid is NULL");
   if (!(relative_margin >= 0.0f && isfinite(relative_margin)) ||
       !(floor_value > 0.0f && isfinite(floor_value)))
-    return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT,
+    return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT,
                           "need a finite margin >= 0 and a finite floor > 0");
   pnt_status st = pnt_medium_validate(m);
   if (st != PNT_OK) return st;
   const uint32_t n = pnt_grid_cell_count(grid);
   float *values = (float *)malloc(sizeof(float) * (size_t)n);
-  if (!values) return pnt_media_fail(PNT_ERROR_OUT_OF_MEMORY, "out of memory");
-  pnt_media_accuracy worst = PNT_MEDIA_EXACT;
+  if (!values) return pnt_medium_fail(PNT_ERROR_OUT_OF_MEMORY, "out of memory");
+  pnt_medium_accuracy worst = PNT_MEDIUM_EXACT;
   for (uint32_t c = 0; c < n; ++c) {
     float lo[3], hi[3], v;
-    pnt_media_accuracy a;
+    pnt_medium_accuracy a;
     st = pnt_grid_cell_bounds(grid, c, lo, hi);
     if (st == PNT_OK) st = pnt_medium_box_max(m, lo, hi, &v, &a);
     if (st != PNT_OK) {
@@ -301,7 +301,7 @@ pnt_status pnt_medium_fill_oracle_grid(const pnt_medium *m, pnt_grid *grid,
   }
   st = pnt_grid_set_majorants(grid, values, n);
   free(values);
-  if (st != PNT_OK) return pnt_media_fail(st, "pnt_grid_set_majorants failed");
+  if (st != PNT_OK) return pnt_medium_fail(st, "pnt_grid_set_majorants failed");
   if (how) *how = worst;
   return PNT_OK;
 }

@@ -4,7 +4,7 @@
 
 #include <math.h>
 
-int pnt_media_clip(const float lo[3], const float hi[3], const double o[3],
+int pnt_medium_clip(const float lo[3], const float hi[3], const double o[3],
                    const double d[3], double *t0, double *t1) {
   double a = *t0, b = *t1;
   for (int k = 0; k < 3; ++k) {
@@ -43,7 +43,7 @@ static const double wg[4] = {
     0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
     0.381830050505118944950369775488975, 0.417959183673469387755102040816327};
 
-static double gk15(pnt_media_integrand f, void *user, double a, double b,
+static double gk15(pnt_medium_integrand f, void *user, double a, double b,
                    double *err) {
   const double c = 0.5 * (a + b), h = 0.5 * (b - a);
   const double fc = f(user, c);
@@ -61,7 +61,7 @@ static double gk15(pnt_media_integrand f, void *user, double a, double b,
 /* Recursive bisection; `budget` caps the number of rule applications so a
  * non-smooth or noisy integrand cannot run away (the cap is far above what
  * the test media need: they converge in at most a few thousand). */
-static double adapt(pnt_media_integrand f, void *user, double a, double b,
+static double adapt(pnt_medium_integrand f, void *user, double a, double b,
                     double tol_per_length, int depth, int min_depth,
                     long *budget) {
   double err;
@@ -75,7 +75,7 @@ static double adapt(pnt_media_integrand f, void *user, double a, double b,
          adapt(f, user, m, b, tol_per_length, depth + 1, min_depth, budget);
 }
 
-double pnt_media_integrate(pnt_media_integrand f, void *user, double a,
+double pnt_medium_integrate(pnt_medium_integrand f, void *user, double a,
                            double b, double rel_tol, double abs_tol) {
   if (!(b > a)) return 0.0;
   double err;

@@ -8,7 +8,7 @@
 /* Voxel node values: a smooth bump times hashed per-node roughness, so the
  * medium has sharp trilinear structure (unlike the other smooth media). */
 static void fill_standard_voxels(float *v) {
-  const uint32_t n = PNT_MEDIA_STANDARD_VOXEL_RES;
+  const uint32_t n = PNT_MEDIUM_STANDARD_VOXEL_RES;
   for (uint32_t z = 0; z < n; ++z)
     for (uint32_t y = 0; y < n; ++y)
       for (uint32_t x = 0; x < n; ++x) {
@@ -17,14 +17,14 @@ static void fill_standard_voxels(float *v) {
         const float pz = (float)z / (float)(n - 1u) - 0.5f;
         float bump = 1.0f - 3.0f * (px * px + py * py + pz * pz);
         if (bump < 0.0f) bump = 0.0f;
-        const uint32_t h = pnt_media_hash32(x + n * (y + n * z) + 0x5eed1234u);
+        const uint32_t h = pnt_medium_hash32(x + n * (y + n * z) + 0x5eed1234u);
         const float rough = (float)(h >> 8) * 0x1p-24f; /* [0, 1) */
         v[x + n * (y + n * z)] = 6.0f * bump * rough;
       }
 }
 
-pnt_status pnt_media_standard(uint32_t index, pnt_medium *out, float *voxel_storage) {
-  if (!out) return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
+pnt_status pnt_medium_standard(uint32_t index, pnt_medium *out, float *voxel_storage) {
+  if (!out) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
   memset(out, 0, sizeof *out);
   for (int k = 0; k < 3; ++k) {
     out->box_min[k] = 0.0f;
@@ -64,12 +64,12 @@ pnt_status pnt_media_standard(uint32_t index, pnt_medium *out, float *voxel_stor
     return PNT_OK;
   case 4:
     if (!voxel_storage)
-      return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT,
-                            "the voxel medium needs PNT_MEDIA_STANDARD_VOXEL_COUNT floats");
+      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT,
+                            "the voxel medium needs PNT_MEDIUM_STANDARD_VOXEL_COUNT floats");
     fill_standard_voxels(voxel_storage);
     out->kind = PNT_MEDIUM_VOXELS;
     out->voxels = voxel_storage;
-    out->voxel_res[0] = out->voxel_res[1] = out->voxel_res[2] = PNT_MEDIA_STANDARD_VOXEL_RES;
+    out->voxel_res[0] = out->voxel_res[1] = out->voxel_res[2] = PNT_MEDIUM_STANDARD_VOXEL_RES;
     return PNT_OK;
   case 5:
     out->kind = PNT_MEDIUM_CLOUD;
@@ -81,5 +81,5 @@ pnt_status pnt_media_standard(uint32_t index, pnt_medium *out, float *voxel_stor
     out->cloud_seed = 7;
     return PNT_OK;
   }
-  return pnt_media_fail(PNT_ERROR_INVALID_ARGUMENT, "standard medium index out of range");
+  return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "standard medium index out of range");
 }

@@ -45,14 +45,14 @@ static void pack_medium(const pnt_medium *m, cl_uint pm[PM_COUNT]) {
     pm[PM_SINE_K + k] = float_bits(m->sine_wavevector[k]);
     pm[PM_VOXEL_RES + k] = m->voxel_res[k];
     for (int h = 0; h < 16; ++h) {
-      if (pnt_media_gradients[h][k] > 0.0f) pm[PM_GRAD_POS + k] |= 1u << h;
-      if (pnt_media_gradients[h][k] < 0.0f) pm[PM_GRAD_NEG + k] |= 1u << h;
+      if (pnt_medium_gradients[h][k] > 0.0f) pm[PM_GRAD_POS + k] |= 1u << h;
+      if (pnt_medium_gradients[h][k] < 0.0f) pm[PM_GRAD_NEG + k] |= 1u << h;
     }
   }
   pm[PM_CONSTANT] = float_bits(m->constant);
   pm[PM_RAMP_BASE] = float_bits(m->ramp_base);
   pm[PM_GAUSS_COUNT] = m->gaussian_count;
-  for (uint32_t j = 0; j < m->gaussian_count && j < PNT_MEDIA_MAX_GAUSSIANS; ++j) {
+  for (uint32_t j = 0; j < m->gaussian_count && j < PNT_MEDIUM_MAX_GAUSSIANS; ++j) {
     const pnt_gaussian *g = &m->gaussians[j];
     for (int k = 0; k < 3; ++k) pm[PM_GAUSS + 5 * j + k] = float_bits(g->center[k]);
     pm[PM_GAUSS + 5 * j + 3] = float_bits(g->sigma);

@@ -216,9 +216,9 @@ bool Medium::oracle(const uint32_t res[3], std::vector<float> *out, bool *exact,
       }
       float m = 0;
       if (analytic_ || type_ == MediumType::Cloud) {
-        pnt_media_accuracy how = PNT_MEDIA_EXACT;
+        pnt_medium_accuracy how = PNT_MEDIUM_EXACT;
         if (pnt_medium_box_max(&pm_, a, b, &m, &how) != PNT_OK) m = 0;
-        if (how == PNT_MEDIA_ESTIMATE) all_exact = false;
+        if (how == PNT_MEDIUM_ESTIMATE) all_exact = false;
       } else {  // uniformgrid: samples that a point in the cell can read
         int i0[3], i1[3];
         bool empty = false;
@@ -256,9 +256,9 @@ float Medium::max_extinction(bool *exact) const {
     return k_ * m;
   }
   float m = 0;
-  pnt_media_accuracy how = PNT_MEDIA_EXACT;
+  pnt_medium_accuracy how = PNT_MEDIUM_EXACT;
   if (pnt_medium_box_max(&pm_, lo_, hi_, &m, &how) != PNT_OK) m = 0;
-  *exact = how != PNT_MEDIA_ESTIMATE;
+  *exact = how != PNT_MEDIUM_ESTIMATE;
   return k_ * m;
 }
 

@@ -590,7 +590,7 @@ struct Runner {
 
   // Ends the rays of `over` like the scalar tracker: estimate 0, or escaped
   // with weight 0; the call then returns TOO_LARGE.
-  void StopOverBudget(DF df, MF over) {
+  void StopOverBudget(DF, MF over) {
     const DI di;
     alignas(64) int32_t flags[kMaxLanes];
     hn::Store(hn::VecFromMask(di, hn::RebindMask(di, over)), di, flags);
