@@ -47,11 +47,10 @@ TEST(Vdb, GeneratedVolumesAreSmall) {
 
 TEST(Vdb, VdbAndNanoVdbAgreeAndOracleBounds) {
   if (!pnt_vdb_has_openvdb()) GTEST_SKIP() << "no OpenVDB in this build";
-  char err[512];
   for (const char *base : {"fog_sphere", "fog_torus"}) {
     pnt_vdb_volume *a = nullptr, *b = nullptr;
-    ASSERT_EQ(pnt_vdb_load(vol((std::string(base) + ".vdb").c_str()).c_str(), "density", &a, err, sizeof err), 0) << err;
-    ASSERT_EQ(pnt_vdb_load(vol((std::string(base) + ".nvdb").c_str()).c_str(), "density", &b, err, sizeof err), 0) << err;
+    ASSERT_EQ(pnt_vdb_load(vol((std::string(base) + ".vdb").c_str()).c_str(), "density", &a), PNT_OK) << pnt_last_error_message();
+    ASSERT_EQ(pnt_vdb_load(vol((std::string(base) + ".nvdb").c_str()).c_str(), "density", &b), PNT_OK) << pnt_last_error_message();
     float lo[3], hi[3], lo2[3], hi2[3];
     pnt_vdb_bounds(a, lo, hi);
     pnt_vdb_bounds(b, lo2, hi2);
@@ -63,7 +62,7 @@ TEST(Vdb, VdbAndNanoVdbAgreeAndOracleBounds) {
     EXPECT_EQ(pnt_vdb_max_value(a), pnt_vdb_max_value(b));
     const uint32_t res[3] = {8, 8, 8};
     std::vector<float> cells(512);
-    ASSERT_EQ(pnt_vdb_cell_maxima(b, lo, hi, res, cells.data(), err, sizeof err), 0) << err;
+    ASSERT_EQ(pnt_vdb_cell_maxima(b, lo, hi, res, cells.data()), PNT_OK) << pnt_last_error_message();
     std::mt19937 rng(3);
     std::uniform_real_distribution<float> u(0, 1);
     int nonzero = 0;
@@ -87,10 +86,10 @@ TEST(Vdb, VdbAndNanoVdbAgreeAndOracleBounds) {
     pnt_vdb_destroy(b);
   }
   pnt_vdb_volume *v = nullptr;
-  EXPECT_NE(pnt_vdb_load(vol("fog_sphere.nvdb").c_str(), "nope", &v, err, sizeof err), 0);
-  EXPECT_NE(std::string(err).find("nope"), std::string::npos);
-  EXPECT_NE(pnt_vdb_load("/nonexistent.nvdb", "", &v, err, sizeof err), 0);
-  EXPECT_NE(pnt_vdb_load("x.txt", "", &v, err, sizeof err), 0);
+  EXPECT_NE(pnt_vdb_load(vol("fog_sphere.nvdb").c_str(), "nope", &v), PNT_OK);
+  EXPECT_NE(std::string(pnt_last_error_message()).find("nope"), std::string::npos);
+  EXPECT_EQ(pnt_vdb_load("/nonexistent.nvdb", "", &v), PNT_ERROR_IO);
+  EXPECT_NE(pnt_vdb_load("x.txt", "", &v), PNT_OK);
 }
 
 TEST(RenderCli, DefaultSceneWritesExrPngGridAndWarmStarts) {
@@ -158,9 +157,8 @@ TEST(Vdb, CorruptNanoVdbIsRejected) {
   auto load = [&](const std::string &bytes, std::string *msg) {
     std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
     pnt_vdb_volume *v = nullptr;
-    char err[512] = "";
-    int rc = pnt_vdb_load(path.c_str(), "density", &v, err, sizeof err);
-    *msg = err;
+    int rc = pnt_vdb_load(path.c_str(), "density", &v) == PNT_OK ? 0 : 1;
+    *msg = pnt_last_error_message();
     pnt_vdb_destroy(v);
     return rc;
   };
@@ -178,7 +176,7 @@ TEST(Vdb, CorruptNanoVdbIsRejected) {
   unlink(fifo.c_str());
   ASSERT_EQ(0, mkfifo(fifo.c_str(), 0644));
   pnt_vdb_volume *v = nullptr;
-  char err[512] = "";
-  EXPECT_EQ(1, pnt_vdb_load(fifo.c_str(), "density", &v, err, sizeof err));
-  EXPECT_NE(std::string(err).find("not a regular file"), std::string::npos) << err;
+  EXPECT_EQ(PNT_ERROR_IO, pnt_vdb_load(fifo.c_str(), "density", &v));
+  const std::string err = pnt_last_error_message();
+  EXPECT_NE(err.find("not a regular file"), std::string::npos) << err;
 }

@@ -45,8 +45,7 @@ struct NanoVdbSphere {
     grid = handle.grid<float>();
     const std::string path = "/tmp/pnt_nanovdb_sphere_" + std::to_string(getpid()) + ".nvdb";
     nanovdb::io::writeGrid(path, handle);
-    char err[256] = "";
-    if (pnt_vdb_load(path.c_str(), nullptr, &volume, err, sizeof err) != 0) error = err;
+    if (pnt_vdb_load(path.c_str(), nullptr, &volume) != PNT_OK) error = pnt_last_error_message();
     std::remove(path.c_str());
     if (volume) pnt_vdb_bounds(volume, lo, hi);
   }
@@ -71,9 +70,7 @@ struct NanoVdbSphere {
     if (pnt_grid_create(&d, &g) != PNT_OK) return nullptr;
     if (oracle) {
       std::vector<float> m((size_t)res * res * res);
-      char err[256];
-      if (pnt_vdb_cell_maxima(volume, lo, hi, d.resolution, m.data(), err, sizeof err) != 0)
-        return g;
+      if (pnt_vdb_cell_maxima(volume, lo, hi, d.resolution, m.data()) != PNT_OK) return g;
       for (float &v : m) v = std::max(0.01f, v * (1.0f + 1e-5f));
       pnt_grid_set_majorants(g, m.data(), m.size());
     }

@@ -46,12 +46,11 @@ void make_parent_dirs(const std::string &path) {
 bool volume_scene(const std::string &file, const std::string &grid, float density_scale,
                   float albedo, float g, Scene *s, std::string *err) {
   pnt_vdb_volume *v = nullptr;
-  char msg[512];
-  if (pnt_vdb_load(file.c_str(), grid.c_str(), &v, msg, sizeof msg)) {
+  if (pnt_vdb_load(file.c_str(), grid.c_str(), &v) != PNT_OK) {
+    const std::string first_error = pnt_last_error_message();
     // the default name "density" may be absent: fall back to the first grid
-    if (grid == "density" && pnt_vdb_load(file.c_str(), "", &v, msg, sizeof msg) == 0) {
-    } else {
-      *err = msg;
+    if (grid != "density" || pnt_vdb_load(file.c_str(), "", &v) != PNT_OK) {
+      *err = first_error;
       return false;
     }
   }

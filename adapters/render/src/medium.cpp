@@ -86,9 +86,8 @@ bool Medium::create(const MediumDesc &d, const Boundary &boundary, std::unique_p
       break;
     }
     case MediumType::Vdb: {
-      char msg[512];
-      if (pnt_vdb_load(d.filename.c_str(), d.gridname.c_str(), &m->vdb_, msg, sizeof msg)) {
-        *err = d.where + msg;
+      if (pnt_vdb_load(d.filename.c_str(), d.gridname.c_str(), &m->vdb_) != PNT_OK) {
+        *err = d.where + pnt_last_error_message();
         return false;
       }
       pnt_vdb_bounds(m->vdb_, slo, shi);
@@ -187,9 +186,8 @@ bool Medium::oracle(const uint32_t res[3], std::vector<float> *out, bool *exact,
   out->assign(cells, 0.0f);
   *exact = true;
   if (type_ == MediumType::Vdb && !analytic_) {
-    char msg[256];
-    if (pnt_vdb_cell_maxima(vdb_, lo_, hi_, res, out->data(), msg, sizeof msg)) {
-      *err = msg;
+    if (pnt_vdb_cell_maxima(vdb_, lo_, hi_, res, out->data()) != PNT_OK) {
+      *err = pnt_last_error_message();
       return false;
     }
     for (float &v : *out) v *= k_;

@@ -30,8 +30,9 @@ struct pnt_vdb_volume {
 
 namespace {
 
-void set_err(char *err, size_t size, const std::string &msg) {
-  if (err && size) std::snprintf(err, size, "%s", msg.c_str());
+// Reports through pnt's one per-thread error channel.
+pnt_status fail(pnt_status status, const std::string &msg) {
+  return pnt_set_error(status, "%s", msg.c_str());
 }
 
 bool ends_with(const std::string &s, const char *suffix) {
@@ -136,14 +137,11 @@ float largest_value(const nanovdb::NanoGrid<float> &grid) {
 
 }  // namespace
 
-extern "C" int pnt_vdb_load(const char *path, const char *grid_name,
-                            pnt_vdb_volume **out, char *err, size_t err_size) {
-  if (!out) return 1;
+extern "C" pnt_status pnt_vdb_load(const char *path, const char *grid_name,
+                                   pnt_vdb_volume **out) {
+  if (!out) return fail(PNT_ERROR_INVALID_ARGUMENT, "pnt_vdb_load: NULL output");
   *out = nullptr;
-  if (!path) {
-    set_err(err, err_size, "pnt_vdb_load: NULL path");
-    return 1;
-  }
+  if (!path) return fail(PNT_ERROR_INVALID_ARGUMENT, "pnt_vdb_load: NULL path");
   std::string p(path), name(grid_name ? grid_name : ""), msg;
   nanovdb::GridHandle<nanovdb::HostBuffer> handle;
   bool ok;
@@ -155,35 +153,20 @@ extern "C" int pnt_vdb_load(const char *path, const char *grid_name,
     msg = p + ": unknown volume format (expected .vdb or .nvdb)";
     ok = false;
   }
-  if (!ok) {
-    set_err(err, err_size, msg);
-    return 1;
-  }
+  if (!ok) return fail(PNT_ERROR_IO, msg);
   const nanovdb::NanoGrid<float> *grid = handle.grid<float>();
-  if (!grid) {
-    set_err(err, err_size, p + ": the grid is not a float grid");
-    return 1;
-  }
-  if (!validate_grid(handle, *grid, &msg)) {
-    set_err(err, err_size, p + ": " + msg);
-    return 1;
-  }
-  if (grid->isLevelSet()) {
-    set_err(err, err_size, p + ": the grid is a level set, not a fog volume");
-    return 1;
-  }
+  if (!grid) return fail(PNT_ERROR_CORRUPT_DATA, p + ": the grid is not a float grid");
+  if (!validate_grid(handle, *grid, &msg)) return fail(PNT_ERROR_CORRUPT_DATA, p + ": " + msg);
+  if (grid->isLevelSet())
+    return fail(PNT_ERROR_INVALID_ARGUMENT, p + ": the grid is a level set, not a fog volume");
   pnt_vdb_volume *v = new (std::nothrow) pnt_vdb_volume;
-  if (!v) {
-    set_err(err, err_size, "out of memory");
-    return 1;
-  }
+  if (!v) return fail(PNT_ERROR_OUT_OF_MEMORY, p + ": out of memory");
   v->handle = std::move(handle);
   v->grid = v->handle.grid<float>();
   const nanovdb::CoordBBox &ib = v->grid->indexBBox();
   if (ib.empty() || v->grid->activeVoxelCount() == 0) {
-    set_err(err, err_size, p + ": the grid has no active voxels");
     delete v;
-    return 1;
+    return fail(PNT_ERROR_INVALID_ARGUMENT, p + ": the grid has no active voxels");
   }
   // A trilinear sample at index x reads voxels floor(x) and floor(x)+1, so a
   // voxel at i contributes on (i-1, i+1): pad the active box by one voxel.
@@ -194,14 +177,13 @@ extern "C" int pnt_vdb_load(const char *path, const char *grid_name,
   index_box_to_world(v->grid, a, b, v->lo, v->hi);
   const float mx = largest_value(*v->grid);
   if (!std::isfinite(mx)) {
-    set_err(err, err_size, p + ": the grid holds non-finite values (maximum " +
-                               std::to_string(mx) + ")");
     delete v;
-    return 1;
+    return fail(PNT_ERROR_CORRUPT_DATA, p + ": the grid holds non-finite values (maximum " +
+                                            std::to_string(mx) + ")");
   }
   v->max_value = std::max(0.0f, mx);
   *out = v;
-  return 0;
+  return PNT_OK;
 }
 
 extern "C" void pnt_vdb_destroy(pnt_vdb_volume *volume) { delete volume; }
@@ -213,14 +195,6 @@ extern "C" void pnt_vdb_bounds(const pnt_vdb_volume *v, float lo[3],
 
 extern "C" float pnt_vdb_max_value(const pnt_vdb_volume *v) {
   return v->max_value;
-}
-
-extern "C" uint64_t pnt_vdb_voxel_count(const pnt_vdb_volume *v) {
-  return v->grid->indexBBox().volume();
-}
-
-extern "C" float pnt_vdb_voxel_size(const pnt_vdb_volume *v) {
-  return float(v->grid->voxelSize()[0]);
 }
 
 extern "C" const void *pnt_vdb_nanovdb_grid(const pnt_vdb_volume *v) {
@@ -236,18 +210,14 @@ extern "C" float pnt_vdb_density(const pnt_vdb_volume *v, const float p[3]) {
   return d > 0.0f ? d : 0.0f;  // fog volumes are non-negative
 }
 
-extern "C" int pnt_vdb_cell_maxima(const pnt_vdb_volume *v, const float lo[3],
-                                   const float hi[3], const uint32_t res[3],
-                                   float *out, char *err, size_t err_size) {
-  if (!v || !lo || !hi || !res || !out) {
-    set_err(err, err_size, "pnt_vdb_cell_maxima: NULL argument");
-    return 1;
-  }
+extern "C" pnt_status pnt_vdb_cell_maxima(const pnt_vdb_volume *v, const float lo[3],
+                                          const float hi[3], const uint32_t res[3],
+                                          float *out) {
+  if (!v || !lo || !hi || !res || !out)
+    return fail(PNT_ERROR_INVALID_ARGUMENT, "pnt_vdb_cell_maxima: NULL argument");
   for (int k = 0; k < 3; ++k)
-    if (!(hi[k] > lo[k]) || res[k] == 0) {
-      set_err(err, err_size, "pnt_vdb_cell_maxima: empty box or resolution");
-      return 1;
-    }
+    if (!(hi[k] > lo[k]) || res[k] == 0)
+      return fail(PNT_ERROR_INVALID_ARGUMENT, "pnt_vdb_cell_maxima: empty box or resolution");
   auto acc = v->grid->getAccessor();
   const nanovdb::CoordBBox &ib = v->grid->indexBBox();
   for (uint32_t z = 0; z < res[2]; ++z)
@@ -290,5 +260,5 @@ extern "C" int pnt_vdb_cell_maxima(const pnt_vdb_volume *v, const float lo[3],
                 m = std::max(m, acc.getValue(nanovdb::Coord(i, j, k)));
         out[x + res[0] * (y + res[1] * size_t(z))] = m;
       }
-  return 0;
+  return PNT_OK;
 }

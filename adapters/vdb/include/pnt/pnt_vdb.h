@@ -10,11 +10,14 @@
  *
  * Threading: after loading, a volume is read-only; any number of threads may
  * call pnt_vdb_density() at once.
- * Errors: functions that can fail return 0 on success and a non-zero value on
- * failure, with a message copied into the caller's `err` buffer.
+ * Errors: functions that can fail return a pnt_status (PNT_OK on success)
+ * and leave the message in pnt's per-thread channel,
+ * pnt_last_error_message().
  */
 #ifndef PNT_VDB_H
 #define PNT_VDB_H
+
+#include <pnt/pnt_common.h>
 
 #include <stddef.h>
 #include <stdint.h>
@@ -30,8 +33,8 @@ int pnt_vdb_has_openvdb(void);
 
 /* Loads the float grid `grid_name` (NULL or "": the first float grid) from a
  * .vdb or .nvdb file (chosen by the extension). *out owns the volume. */
-int pnt_vdb_load(const char *path, const char *grid_name,
-                 pnt_vdb_volume **out, char *err, size_t err_size);
+pnt_status pnt_vdb_load(const char *path, const char *grid_name,
+                        pnt_vdb_volume **out);
 
 /* Frees a volume; NULL is a no-op. */
 void pnt_vdb_destroy(pnt_vdb_volume *volume);
@@ -49,9 +52,6 @@ float pnt_vdb_max_value(const pnt_vdb_volume *volume);
  * pnt_simd_tracker.nanovdb_grid. Owned by the volume; NULL for NULL. */
 const void *pnt_vdb_nanovdb_grid(const pnt_vdb_volume *volume);
 
-/* Number of voxels in the grid's index bounding box, and its voxel size. */
-uint64_t pnt_vdb_voxel_count(const pnt_vdb_volume *volume);
-float pnt_vdb_voxel_size(const pnt_vdb_volume *volume);
 
 /* Trilinearly interpolated density at a world-space point (0 outside). */
 float pnt_vdb_density(const pnt_vdb_volume *volume, const float p[3]);
@@ -60,9 +60,9 @@ float pnt_vdb_density(const pnt_vdb_volume *volume, const float p[3]);
  * over the box [lo, hi] (x fastest), the largest voxel value that can enter
  * a trilinear sample inside the cell. out has res[0]*res[1]*res[2] floats;
  * cells with no density get 0. */
-int pnt_vdb_cell_maxima(const pnt_vdb_volume *volume, const float lo[3],
-                        const float hi[3], const uint32_t res[3], float *out,
-                        char *err, size_t err_size);
+pnt_status pnt_vdb_cell_maxima(const pnt_vdb_volume *volume, const float lo[3],
+                               const float hi[3], const uint32_t res[3],
+                               float *out);
 
 #ifdef __cplusplus
 }
