@@ -591,7 +591,8 @@ std::string Renderer::fingerprint() const {
     << int(r.nee) << " walk" << r.walk_on << " probe" << r.probe_rate << "/" << r.probe_decay
     << " skip1" << r.skip_first_pass << " disc" << r.discovery << "/" << r.discovery_budget
     << " warmup" << r.warmup << " depth" << max_depth_ << " jitter" << r.jitter
-    << " fov" << scene_.fov << " warm[" << r.warm_start << "]";
+    << " fov" << scene_.fov << " warm[" << r.warm_start << "] max" << r.max_majorant
+    << " tracker " << backend_;  // the SIMD path is not bit-identical to scalar
   // The scene's content, hashed: camera, lights, medium box and response.
   uint64_t h = 1469598103934665603ull;
   auto mix = [&](const void *p, size_t n) {
