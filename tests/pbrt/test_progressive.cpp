@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <limits>
 
 using namespace pnt_test;
 
@@ -94,6 +95,30 @@ TEST(PbrtRegistry, ReportListsPassesAndSaveAllWritesBesideTheImage) {
   EXPECT_EQ(pnt::Registry::Beside("dir/x.exr", "g.pntgrid"), "dir/g.pntgrid");
   EXPECT_EQ(pnt::Registry::Beside("x.exr", "g.pntgrid"), "g.pntgrid");
   EXPECT_EQ(pnt::Registry::Beside("dir/x.exr", "/abs/g"), "/abs/g");
+}
+
+// The outlier guard rail: a 1e30 density raises its cell only to
+// "majorantmax" (default 1e6), and --stats says that a cell reached it.
+TEST(PbrtSettings, OutlierDensityIsCappedAndReported) {
+  Params p;
+  p.bools["progressive"] = true;
+  p.ints["majorantres"] = {2};
+  pnt::Settings s;
+  ASSERT_EQ(pnt::ReadSettings(p, 16, &s), "");
+  EXPECT_FLOAT_EQ(s.max_majorant, 1e6f);
+  pnt::Registry registry;
+  pnt::pbrt::MediumMajorants mm;
+  ASSERT_EQ(mm.Attach(p, "shader", Bounds{{0, 0, 0}, {1, 1, 1}}, 16, registry), "");
+  pnt_clamp(mm.get()->LocalRecorder(), 3, 1e30f);
+  ASSERT_EQ(registry.EndPassAll(), PNT_OK);
+  EXPECT_FLOAT_EQ(mm.get()->grid().majorant(3), 1e6f);
+  const std::string report = registry.Report();
+  EXPECT_NE(report.find("WARNING: 1 cells reached \"majorantmax\""), std::string::npos)
+      << report;
+  p.floats["majorantmax"] = 0.001f;  // below the initial majorant
+  EXPECT_NE(pnt::ReadSettings(p, 16, &s), "");
+  p.floats["majorantmax"] = std::numeric_limits<float>::infinity();
+  EXPECT_NE(pnt::ReadSettings(p, 16, &s), "");
 }
 
 TEST(PbrtRegistry, WarmStartLoadsLearnedMajorants) {

@@ -32,13 +32,23 @@
 
 namespace pnt {
 
-// Per-medium settings. Defaults are the paper code's (0.01, delta 0.2).
+// The default cap of a learned majorant (Settings::max_majorant).
+constexpr float kDefaultMaxMajorant = 1e6f;
+
+// Per-medium settings. Defaults are the core's (PNT_DEFAULT_*: the paper
+// code's 0.01 and delta 0.2).
 struct Settings {
   bool progressive = false;       // "bool progressive"
-  float initial_majorant = 0.01f; // "float initialmajorant"
+  float initial_majorant = PNT_DEFAULT_INITIAL_MAJORANT; // "float initialmajorant"
   uint32_t resolution[3] = {16, 16, 16}; // "integer majorantres" (1 or 3)
-  float delta_absolute = 0.2f;    // "float majorantdelta"
-  float delta_relative = 0.f;     // "float majorantdeltarelative"
+  float delta_absolute = PNT_DEFAULT_DELTA_ABSOLUTE;     // "float majorantdelta"
+  float delta_relative = PNT_DEFAULT_DELTA_RELATIVE;     // "float majorantdeltarelative"
+  // "float majorantmax": the outlier guard rail. One absurd density (a shader
+  // bug returning 1e30) would otherwise become its cell's majorant for good
+  // and make every later ray through it take ~majorant x length steps. 1e6
+  // density units is far above any physical medium (pnt-render's default
+  // --max-majorant too); a cell that reaches it is reported by --stats.
+  float max_majorant = kDefaultMaxMajorant;
   std::string save_path;          // "string majorantfile": save at the end
                                   // (relative: beside the image)
   std::string load_path;          // "string loadmajorants": warm start
@@ -58,11 +68,14 @@ std::string ReadSettings(const Params &params, int default_resolution,
                          Settings *out) {
   Settings s;
   s.progressive = params.GetOneBool("progressive", false);
-  s.initial_majorant =
-      static_cast<float>(params.GetOneFloat("initialmajorant", 0.01f));
-  s.delta_absolute = static_cast<float>(params.GetOneFloat("majorantdelta", 0.2f));
-  s.delta_relative =
-      static_cast<float>(params.GetOneFloat("majorantdeltarelative", 0.f));
+  s.initial_majorant = static_cast<float>(
+      params.GetOneFloat("initialmajorant", PNT_DEFAULT_INITIAL_MAJORANT));
+  s.delta_absolute = static_cast<float>(
+      params.GetOneFloat("majorantdelta", PNT_DEFAULT_DELTA_ABSOLUTE));
+  s.delta_relative = static_cast<float>(
+      params.GetOneFloat("majorantdeltarelative", PNT_DEFAULT_DELTA_RELATIVE));
+  s.max_majorant =
+      static_cast<float>(params.GetOneFloat("majorantmax", kDefaultMaxMajorant));
   s.save_path = params.GetOneString("majorantfile", "");
   s.load_path = params.GetOneString("loadmajorants", "");
   s.probe_rate =
@@ -70,6 +83,8 @@ std::string ReadSettings(const Params &params, int default_resolution,
   s.probe_decay =
       static_cast<float>(params.GetOneFloat("majorantprobedecay", 1.f));
   s.learning = params.GetOneBool("majorantlearning", true);
+  if (!(s.max_majorant >= s.initial_majorant) || !std::isfinite(s.max_majorant))
+    return "\"majorantmax\" must be finite and >= \"initialmajorant\"";
   if (!(s.probe_rate >= 0.f) || !std::isfinite(s.probe_rate))
     return "\"majorantproberate\" must be finite and >= 0";
   if (!(s.probe_decay >= 0.f) || !std::isfinite(s.probe_decay))
@@ -117,6 +132,7 @@ class ProgressiveMajorants {
     desc.initial_majorant = settings.initial_majorant;
     desc.delta_absolute = settings.delta_absolute;
     desc.delta_relative = settings.delta_relative;
+    desc.max_majorant = settings.max_majorant;
     Grid grid;
     pnt_status status = Grid::Create(desc, &grid);
     if (status == PNT_OK && !settings.load_path.empty())
@@ -281,6 +297,23 @@ class Registry {
     return out;
   }
 
+  // The outlier guard rail made visible: cells whose majorant reached
+  // "majorantmax" (an outlier density, or a medium denser than the cap).
+  static std::string CapWarning(const ProgressiveMajorants &m) {
+    const pnt_grid_desc d = m.grid().desc();
+    const float *maj = m.grid().majorants();
+    uint32_t at_cap = 0;
+    for (uint32_t c = 0; c < m.grid().cell_count(); ++c) at_cap += maj[c] >= d.max_majorant;
+    if (at_cap == 0) return "";
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "  WARNING: %u cells reached \"majorantmax\" %g: an outlier density "
+                  "(NaN-free but absurd) or a medium denser than the cap; the clamp "
+                  "biases those cells until the cap is raised\n",
+                  at_cap, double(d.max_majorant));
+    return line;
+  }
+
   // One medium's part of Report().
   static std::string ReportMedium(size_t i, const ProgressiveMajorants &m) {
     std::string out;
@@ -326,6 +359,7 @@ class Registry {
                     " clamps, %" PRIu64 " invalid, %" PRIu64 " dropped\n",
                     h.size(), evaluations, clamps, invalid, dropped);
       out += line;
+      out += CapWarning(m);
       if (m.settings().probe_rate > 0.f || probes > 0) {
         std::snprintf(line, sizeof line,
                       "  probes: rate %g, decay %g: %" PRIu64
