@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 cmake_minimum_required(VERSION 3.20)
 project(pnt VERSION 0.2.0 DESCRIPTION "progressive null-tracking" LANGUAGES C CXX)
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Adapters depend on the core, never the reverse. Listed in dependency order;
 # each folder owns its CMakeLists.txt and finds its optional dependencies.
 foreach(part cpp media trackers simd opencl vdb render pbrt)

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pnt core micro-benchmark: prints ns per clamp query (not exceeded and
  * exceeded), ns per traversed segment, and the pass-boundary merge time for
  * 10^3..10^6 exceeded cells recorded by 1 and 2 threads. Each figure is the

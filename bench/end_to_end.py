@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """pnt end-to-end benchmark, one run, one table per part:
 
 1. traversal: pnt-bench-traversal (the segment iterator vs a plain float

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # pnt-experiments: the paper's central comparison (relMSE vs evaluations,
 # majorant discovery, bias of the progressive average) on the test media,
 # with the discovery-probe variants of the scalar trackers.

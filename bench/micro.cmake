@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # pnt-guard-cost: fixed-input tracker hot-path run for callgrind comparisons
 # of two builds (bench/micro/guard_cost.c).
 if(TARGET pnt::trackers AND TARGET pnt::media)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # pnt-bench-trackers: scalar vs SIMD (every dispatched target) vs OpenCL
 # trackers, density evaluations/s and rays/s as ratios against scalar.
 if(TARGET pnt_simd AND TARGET pnt_trackers)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # PntInstall.cmake — `cmake --install` rules for pnt, included last by the
 # top-level CMakeLists.txt (after lib/, adapters/, tests/).
 #

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # libpnt: the C11 core. Static and shared builds of the same sources; the
 # shared one exports only pnt_* symbols and carries the ABI version in its
 # SONAME.

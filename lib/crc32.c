@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* CRC-32 (IEEE 802.3, reflected 0xEDB88320), the checksum of saved grids.
  * Table-free nibble version: saving is rare and I/O-bound. */
 #include "pnt_internal.h"

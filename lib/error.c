@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* Status strings and the per-thread last-error message. */
 #include <stdarg.h>
 #include <stdio.h>

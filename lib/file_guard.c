@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* file_guard.c — what the grid files must never do to the file system:
  * block on a FIFO or device when loading, replace something that is not a
  * regular file when saving, or leave the temporary files of a killed save

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* The majorant grid: descriptor validation, creation, cell queries. */
 #include <float.h>
 #include <math.h>

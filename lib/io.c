@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* Save/load of learned majorants: a versioned, checksummed binary format,
  * written atomically (temporary file in the target's directory + rename). */
 #define _POSIX_C_SOURCE 200809L

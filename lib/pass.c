@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* The pass boundary: merge recorders' maxima and raise exceeded cells. */
 #include <float.h>
 #include <math.h>

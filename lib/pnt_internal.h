@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* Private to libpnt: the layouts behind the opaque handles. */
 #ifndef PNT_INTERNAL_H
 #define PNT_INTERNAL_H

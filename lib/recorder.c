@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* Recorders: the clamp query and the sparse per-thread max-density map. */
 #include <float.h>
 #include <math.h>

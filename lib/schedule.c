@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* schedule.c — discovery rounds, the warm-up rule and pass weights
  * (pnt_schedule.h). */
 #include "pnt_internal.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* 3D-DDA through the majorant grid: set-up (clip, entry cell, first
  * crossings) here, in double precision; the per-segment step is inline in
  * pnt_traversal.h.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* Run-time version query, so a program can detect a mismatched library. */
 #include "pnt_internal.h"
 

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The house rules a machine can check (docs/architecture.md):
 #   - no function in lib/ or adapters/ longer than 100 lines (lizard, from
 #     the pinned virtual environment of scripts/setup-python.sh);
 #   - no adapter keeps an error channel of its own (one channel: the core's
 #     pnt_set_error / pnt_last_error_message);
-#   - every public header lives under a pnt/ include folder.
+#   - every public header lives under a pnt/ include folder;
+#   - every source file carries an SPDX-License-Identifier line (LICENSE).
 # (That every public header compiles alone is the tests/headers target.)
 # Usage: scripts/check-house.sh
 set -euo pipefail
@@ -30,6 +32,16 @@ stray=$(git ls-files 'adapters/*/include/*.h' 'adapters/*/include/*.hpp' |
 if [ -n "$stray" ]; then
   echo "check-house: public headers outside an include/pnt/ folder:" >&2
   echo "$stray" >&2
+  fail=1
+fi
+
+unlicensed=$(git ls-files '*.c' '*.h' '*.cc' '*.cpp' '*.hpp' '*.cl' '*.py' '*.sh' \
+               '*.cmake' 'CMakeLists.txt' '*/CMakeLists.txt' |
+             grep -v -e '/corpus/' -e '/regressions/' |
+             xargs grep -L 'SPDX-License-Identifier' || true)
+if [ -n "$unlicensed" ]; then
+  echo "check-house: source files without an SPDX-License-Identifier line:" >&2
+  echo "$unlicensed" >&2
   fail=1
 fi
 

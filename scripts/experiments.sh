@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Runs the paper's core experiment on the test media and writes tables and
 # plots to out/experiments/ (a few minutes on 2 cores).
 #   scripts/experiments.sh [pnt-experiments options, e.g. --rays 4096 --passes 128]

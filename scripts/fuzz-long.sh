@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The long fuzz run (issue 6): every target for SECONDS each (default 3600,
 # i.e. 1 hour per target), one after the other, in build/fuzz-long, keeping
 # the grown corpus there between runs. Prints executions and libFuzzer

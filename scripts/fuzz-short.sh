@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Short bounded libFuzzer runs of every pnt fuzz target (tests/fuzz), for the
 # test command. Builds the targets with clang -fsanitize=fuzzer,address,
 # undefined in a separate build folder, seeds each from its committed corpus

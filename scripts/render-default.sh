@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Builds pnt-render (Release) and renders the built-in default scene (a
 # procedural cloud under a sky and a sun; no input file) into out/:
 #   out/default.exr      float RGB (OpenEXR)

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Installs what the Python bindings and the Mitsuba 3 integrator need:
 #   - Debian's libllvm19 (Dr.Jit's llvm_* variants; Debian 12's default
 #     libLLVM-15 aborts in Dr.Jit's code generation, 14 is refused as too old)

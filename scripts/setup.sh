@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Installs every Debian package pnt needs (non-interactive, idempotent).
 # Usage: sudo scripts/setup.sh   (root on a fresh Debian 12 machine)
 set -euo pipefail

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The test command: installs dependencies, then builds and runs every test
 #   house     the machine-checkable house rules (scripts/check-house.sh)
 #   release   release build (RelWithDebInfo), all tests

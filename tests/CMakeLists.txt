@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Tests. Labels used by scripts/test.sh:
 #   threaded  - also run under ThreadSanitizer
 #   nosan     - skipped in sanitizer builds (too slow there, or nothing to find)

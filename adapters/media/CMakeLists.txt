@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # pnt_media: test media with exact answers (density, optical depth, clamped
 # depth, per-box maximum), reused by every tracker adapter and test.
 add_library(pnt_media STATIC

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # pnt_opencl: the trackers as OpenCL C 1.2 kernels (PoCL here, any GPU
 # driver elsewhere), host in C11. Skipped when OpenCL is not found.
 find_package(OpenCL QUIET)

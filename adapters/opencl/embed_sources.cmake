@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Writes OUTPUT: one `const char NAME[]` per INPUT file (NUL-terminated), so
 # the kernels travel inside the library and need no file at run time.
 # Usage: cmake -DOUTPUT=x.c -DNAMES="a;b" -DINPUTS="fa;fb" -P embed_sources.cmake

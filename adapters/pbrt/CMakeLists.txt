@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # pnt_pbrt: the header-only C++17 adapter for pbrt-v4-style renderers.
 # It has no pbrt-v4 dependency of its own; pbrt_patch/ wires it into pbrt-v4.
 find_package(Threads REQUIRED)

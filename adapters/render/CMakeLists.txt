@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # adapters/render: pnt-render, a progressive volumetric path tracer on pnt.
 #   PNT_WITH_OPENEXR (ON when OpenEXR's CMake config is found): EXR output.
 #   PNT_WITH_PNG     (ON when libpng is found): the PNG preview.

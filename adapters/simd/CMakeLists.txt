@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # pnt_simd: the SIMD CPU tracker (Google Highway, run-time dispatch across
 # AVX-512 / AVX2 / SSE4 / SSSE3 / scalar). Needs the scalar trackers' and
 # media's headers (same formulas, same random streams).

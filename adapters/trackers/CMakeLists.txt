@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # pnt_trackers: the reference scalar C11 trackers (ratio, track-length,
 # residual ratio, adaptive ratio; delta and weighted delta free flights) over
 # a black-box density, on pnt's segment traversal and clamp queries.

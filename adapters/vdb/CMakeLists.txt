@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # adapters/vdb: density sources from OpenVDB (.vdb) and NanoVDB (.nvdb) files,
 # and the test-volume generator pnt-make-volumes.
 #   PNT_WITH_NANOVDB  (ON when nanovdb/NanoVDB.h is found) builds pnt_vdb.

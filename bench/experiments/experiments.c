@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /*
  * pnt-experiments — the paper's central comparison on the standard test
  * media (adapters/media) with the scalar trackers (adapters/trackers).

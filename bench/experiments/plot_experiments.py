@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Plots of pnt-experiments' CSV output (Debian's matplotlib, /usr/bin/python3).
 
 usage: plot_experiments.py DIR    reads DIR/{relmse,discovery,bias}.csv and

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* guard_cost.c — fixed-input micro-benchmark of the issue-12 guards on the
  * scalar tracker hot path: 20000 rays x ratio tracking, FIXED mode, the
  * standard cloud, 32^3 grid at majorant 2 (traversal-heavy: ~26 segments,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // pnt-bench-trackers — one table: density evaluations/s and rays/s of the
 // scalar, SIMD (each dispatched Highway target) and OpenCL trackers, on the
 // dense trilinear grid and the procedural cloud, PROGRESSIVE ratio tracking

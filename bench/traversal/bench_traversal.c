@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pnt-bench-traversal: pnt's segment iterator against a plain float 3D-DDA
  * (the textbook Amanatides-Woo walk: float slab clip, float tMax += tDelta,
  * no exactness guarantees) over the same grid and the same rays, side by

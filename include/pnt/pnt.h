@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /*
  * pnt.h — progressive null-tracking (Misso et al., SIGGRAPH 2023).
  *

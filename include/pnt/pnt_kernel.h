@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /*
  * pnt_kernel.h — the per-sample maths every pnt tracker shares, in a C
  * subset that C11, C++17, OpenCL C 1.2 and CUDA all compile: the random

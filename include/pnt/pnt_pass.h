@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /*
  * pnt_pass.h — the pass boundary: merge what recorders saw, raise majorants.
  *

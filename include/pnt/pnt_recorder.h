@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /*
  * pnt_recorder.h — clamp queries and per-thread max-excess recording.
  *

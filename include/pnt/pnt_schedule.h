@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /*
  * pnt_schedule.h — which passes enter the image: discovery before the first
  * image pass, and the warm-up rule that keeps the learning phase out.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /*
  * pnt_traversal.h — majorant segments along a ray (3D-DDA).
  *

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
 # Writes the generated scene data beside this script (not committed):
 # uniformgrid-medium*.pbrt (32^3 densities) and density.nvdb (64^3 fog volume).
 # usage: generate.sh <path to pnt_pbrt_volume>

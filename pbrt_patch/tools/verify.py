@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """verify.py - the outside-CI checks of pbrt_patch (stock vs patched pbrt-v4).
 
 Renders the scenes of ../scenes with a stock and a patched pbrt-v4 build,

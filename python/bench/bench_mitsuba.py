@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Equal-RMSE benchmark: pnt_volpath (progressive pnt grid) vs Mitsuba's own
 volpath (one global majorant: the medium's maximum), same scene, same image.
 

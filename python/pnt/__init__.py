@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """pnt: progressive null-tracking majorant grids for Python.
 
 A ctypes layer over the C core (libpnt.so, built and shipped by this

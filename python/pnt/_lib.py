@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Loads libpnt.so and declares the C functions the package calls (ctypes).
 
 The shared library is the one this package's build installed into

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """ctypes mirrors of pnt's public structs, one layout per ABI version.
 
 The fields follow the C headers member by member; python/tests/test_abi.py

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """pnt status codes as Python exceptions.
 
 Every failing C call raises a subclass of :class:`PntError` whose message is

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The majorant grid: create/describe, NumPy view, dense pass merge, I/O.
 
 Threading: like the C grid, a Grid is read-only during a pass (any thread

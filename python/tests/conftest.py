@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Shared fixtures: the Mitsuba variant (llvm_ad_rgb unless PNT_MI_VARIANT
 names another, e.g. cuda_ad_rgb) with pnt_volpath registered, and per-tile
 statistics for image comparisons."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The ctypes struct mirrors match the C headers the library was built from:
 the repository's layout printer (tests/packaging/abi/abi_layout.c) is
 compiled against include/ and every mirrored field's offset and size, and

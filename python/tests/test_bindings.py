@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The ctypes bindings: errors as exceptions, zero-copy majorants, the dense
 merge and its statistics, save/load."""
 import ctypes

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """pnt_volpath in Mitsuba 3 (llvm_ad_rgb by default; PNT_MI_VARIANT=cuda_ad_rgb
 runs the same tests on a GPU).
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Unit tests of the pnt core C API.
 add_executable(pnt_core_tests
   test_version_errors.cpp

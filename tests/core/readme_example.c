@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* readme_example.c — the "Using the core" snippet of README.md, verbatim
  * between the markers, built and run in CI so the README cannot rot. One
  * thread here (NT = 1); a renderer runs the loop body on every thread. */

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Grid files against what is not a plain file: FIFOs and devices are never
 // opened for a blocking read, saves never replace a non-regular file, save
 // through a symlink writes its target, and temporaries of killed saves are

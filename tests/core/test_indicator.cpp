@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The public error setter and the bias indicator's plumbing: recorders sum
 // the path lengths trackers report, the merge (sparse and dense) adds them
 // up, and the fraction says how much of the path lay in never-raised cells.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Save/load: round trip, atomic replace, and rejection of damaged files.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pass-boundary merge: raise rule, order independence, dense merge, errors.
 #include <gtest/gtest.h>
 

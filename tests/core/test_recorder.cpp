@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Clamp and record semantics, including invalid densities.
 #include <gtest/gtest.h>
 

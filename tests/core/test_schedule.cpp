@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // pnt_schedule: discovery rounds (doubling points, budget, stop when nothing
 // new is found), the warm-up rule (a prefix, decided from earlier passes only,
 // capped), pass weights by samples, and argument checks.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Recorders used from 1, 2 and 8 threads at once, then merged: the raised
 // majorants are identical whatever the thread count (run under TSan too).
 #include <gtest/gtest.h>

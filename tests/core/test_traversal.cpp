@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Segment traversal against brute-force point sampling and a reference
 // slab clip, over many random rays and the awkward special cases.
 #include <gtest/gtest.h>

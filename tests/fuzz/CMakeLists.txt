@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Fuzz targets of pnt (issue 6). Two ways in:
 #
 # 1. Inside the pnt build (tests/CMakeLists.txt adds this folder): every

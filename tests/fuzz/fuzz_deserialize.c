@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* fuzz_deserialize.c — libFuzzer target: the majorant-file loader.
  *
  * Each input is tried twice: as is, and with its last 4 bytes replaced by

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* fuzz_grid_api.c — libFuzzer target: the pnt C API driven by input bytes.
  *
  * The input is a small program: a grid descriptor (any floats, any

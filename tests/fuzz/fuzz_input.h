@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* fuzz_input.h — turns fuzzer bytes into the values the targets need.
  *
  * Reads past the end give zeros, so every input is a complete program.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // fuzz_pbrt_parser.cc — libFuzzer target: pnt-render's pbrt-v4 subset scene
 // parser (adapters/render/src/scene_parser.cpp). Each input is parsed twice:
 // with Include/Import disabled, and with Include confined to a scratch

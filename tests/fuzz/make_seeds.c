@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* make_seeds.c — writes the seed corpora of the fuzz targets with pnt's own
  * saver (no hand-made binaries):
  *   OUT/deserialize/  grid files of a few shapes, policies and pass counts;

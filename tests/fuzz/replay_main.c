@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* replay_main.c — runs a libFuzzer target over files without libFuzzer, for
  * the CTest replay of the seed corpora and the regression inputs (each crash
  * the fuzzers ever found is kept as a file in regressions/<target>/).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Every public header compiles alone: each C header (*.h) as strict C11 and
 # as C++17, each C++ header (*.hpp) as C++17, in a translation unit that
 # includes nothing else. A header that leans on an include of its user's

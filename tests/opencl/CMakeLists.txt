@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Tests of the OpenCL tracker on PoCL (or whatever OpenCL device is found).
 if(NOT TARGET pnt_opencl)
   return()

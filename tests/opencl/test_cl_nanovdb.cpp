@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The OpenCL tracker on a NanoVDB grid (PNanoVDB.h on the device): unbiased
 // against the exact optical depth of the interpolated fog sphere, the same
 // streams, results and recorded maxima as the scalar tracker on

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The device clamp + record + merge gives exactly what CPU recorders give.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The OpenCL tracker: unbiased on the exact media, the same random streams
 // and results as the scalar tracker, progressive discovery on the device.
 #include <gtest/gtest.h>

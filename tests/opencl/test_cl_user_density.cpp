@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A renderer-owned density in OpenCL C (tests/opencl/user_ramp.cl) through
 // the OpenCL tracker: every estimator gives the scalar tracker's estimates
 // with the same density (tests/simd/user_density.c), is unbiased against

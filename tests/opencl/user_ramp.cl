@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* A renderer-owned density in OpenCL C: the tilted ramp of
  * tests/simd/user_density.c, sigma(p) = base + slope (x + y + z) on the unit
  * box, 0 outside. params = {base, slope} as float bits; data unused. No

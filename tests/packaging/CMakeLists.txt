@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Packaging and ABI tests (issue 6).
 #   packaging_install_consumers: cmake --install into a scratch prefix, then
 #     external consumers via find_package(pnt CONFIG) and via pkg-config.

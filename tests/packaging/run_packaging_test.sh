@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Installs the built tree into a scratch prefix and builds two external
 # consumers against the INSTALLED files only:
 #   1. a CMake project using find_package(pnt CONFIG), linked shared

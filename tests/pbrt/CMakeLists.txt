@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Unit tests of the pbrt-v4 adapter (adapters/pbrt); no pbrt-v4 needed.
 if(NOT TARGET pnt_pbrt)
   return()

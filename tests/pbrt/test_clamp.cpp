@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ClampScattering: scales sigma_a and sigma_s together, keeps the albedo,
 // bounds every wavelength, records the density for the pass boundary.
 #include "test_support.hpp"

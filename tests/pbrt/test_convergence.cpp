@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Statistical end-to-end check of the adapter's pieces as pbrt's SampleT_maj
 // uses them (segments + ClampScattering + pass boundaries), with ratio
 // tracking of a known transmittance from a far-too-low start (0.01).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // RAII handles: creation errors are statuses, save/load passes through.
 #include "test_support.hpp"
 

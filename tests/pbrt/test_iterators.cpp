@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // SegmentIterator and ProgressiveIterator: pbrt-shaped segments, stock
 // passthrough when not progressive, the cell remembered for the clamp.
 #include "test_support.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The learning phase of the pbrt adapter (learning.hpp, Registry::BeginWave):
 // a stand-in for pbrt-v4's ImageTileIntegrator wave loop, with the patch's
 // calls in the same places, over a ratio-tracking "SampleT_maj" through a

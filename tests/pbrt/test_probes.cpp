@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Discovery probes of ProgressiveIterator (medium.hpp, "majorantproberate"):
 // only segments still at the initial majorant, recorded but never counted as
 // estimator evaluations or used in the estimate, counted as probes, and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Settings from pbrt-style parameters, the registry's report and saving.
 #include "test_support.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // test_support.hpp — small stand-ins for pbrt-v4's value types (the adapter
 // is duck-typed over them) and helpers shared by the adapter's tests.
 #ifndef PNT_TESTS_PBRT_SUPPORT_HPP

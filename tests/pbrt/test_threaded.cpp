@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ThreadRecorders under several threads (run under TSan by the test script):
 // each thread gets its own recorder without managing it, a persistent pool
 // (like pbrt's ParallelFor workers) reuses them across passes, and the merged

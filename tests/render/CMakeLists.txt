@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # pnt-render tests: parser, image-level renderer checks (analytic pnt_media
 # media), thread-count independence (threaded), VDB sources and the CLI.
 if(NOT TARGET pnt_render_core)

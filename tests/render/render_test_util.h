@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // render_test_util.h — tiny scenes over pnt_media's analytic media.
 #ifndef PNT_RENDER_TEST_UTIL_H
 #define PNT_RENDER_TEST_UTIL_H

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What a new (or hostile) user feeds pnt-render: every case is an error with
 // file:line (or a clear message) and a non-zero exit, in bounded time and
 // memory — never an uncaught exception, a hang or a silently ruined render.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The pbrt-v4 subset parser: good files, every supported directive, skipped
 // input with file:line warnings, and malformed input as file:line errors.
 #include <pnt/pnt_render.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Image-level checks of pnt-render that would catch a wrong renderer.
 #include "image_io.h"
 #include "render_test_util.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // pnt-render with its defaults (discovery before pass 1, the warm-up rule,
 // probes 0.1) on a dense-grid scene is within 3 standard errors of its own
 // oracle-mode render (independent seeds) at 64 and 1024 passes, over the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Progressive majorants from 0.01 converge to the oracle render: per-tile
 // means within their standard errors (a slow statistical test: nosan).
 #include "render_test_util.h"

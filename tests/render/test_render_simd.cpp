@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // pnt-render's SIMD fast path (render_simd.cpp) against the scalar path:
 // the same random streams, so most pixels of every pass agree to float
 // rounding (progressive and oracle mode), and with fixed (oracle) majorants

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Thread-count independence: bit-identical images and grids for 1, 2 and 3
 // threads (one recorder per thread, merge at the pass boundary), with and
 // without discovery probes.

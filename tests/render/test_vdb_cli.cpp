@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The OpenVDB/NanoVDB density sources on the generated test volumes, and
 // pnt-render end to end on the command line (outputs, warm start, resume).
 #include "image_io.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // Shared by the SIMD and OpenCL tracker tests: batches of rays with their
 // random streams, and the "same estimates as the scalar tracker" count.
 #pragma once

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Tests of the SIMD tracker against the exact media and the scalar tracker.
 if(NOT TARGET pnt_simd)
   return()

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // A NanoVDB fog-volume sphere made in the test, its scalar density
 // (pnt_vdb_density, read back through adapters/vdb's loader), an oracle
 // majorant grid and the exact optical depth along a ray. Shared by the SIMD

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // Mean and standard error of a sample, shared by the SIMD tests.
 #pragma once
 #include <algorithm>

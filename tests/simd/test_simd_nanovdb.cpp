@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The SIMD tracker on a NanoVDB grid: unbiased against the exact optical
 // depth of the interpolated fog sphere, the same streams and results as the
 // scalar tracker on pnt_vdb_density (adapters/vdb) on every target, bad

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The SIMD tracker: unbiased on the exact media, the same semantics and
 // random streams as the scalar tracker, every dispatched target, progressive
 // discovery, recorder bookkeeping.

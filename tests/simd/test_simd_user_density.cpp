@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A renderer-owned packet density (tests/simd/user_density.c, plain C, no
 // Highway) through the SIMD tracker: every estimator and delta-tracking free
 // flights give the same estimates as the scalar tracker with the same

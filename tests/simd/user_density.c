@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* A renderer-owned density in plain C (no Highway, no pnt vector code): the
  * scalar function and the packet function share one expression, so both
  * trackers see bit-identical densities. */

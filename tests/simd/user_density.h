@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // A renderer-owned density for the SIMD tests, defined in plain C
 // (user_density.c, compiled without Highway): a tilted ramp on the unit box,
 // sigma(p) = base + slope (x + y + z), 0 outside. Linear, so the optical

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Tracker and test-media tests: media formulas, the RNG, and the statistical
 # properties of every estimator (unbiasedness, variance law, clamped media,
 # progressive convergence, adaptive ratio tracking's cost x variance).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Right at every pass count: on the hard media (thin dense shell, narrow
 // tall peaks on cell corners/edges/faces, an empty medium with a small dense
 // core) the image average of every estimator, with the renderer defaults

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Property test: the trackers on degenerate rays and extreme densities.
 // Every call returns within the documented work bound, and either PNT_OK
 // with a finite result or an error status with estimate 0 / weight 0 — never

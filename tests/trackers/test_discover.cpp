@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The bias indicator's path accounting of the trackers and the probe-only
 // discovery walk (pnt_tracker_discover).
 #include "tracker_test_util.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Unit tests of the test media: closed-form optical depths and clamped
 // depths against an independent composite Gauss-Legendre quadrature of the
 // float density, box maxima against dense sampling, and input checks.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Discovery probes (pnt_tracker.probe_rate; beyond the paper): they never
 // change an estimate or the ray's random stream, they record excess in
 // cells still at the initial majorant, they follow the documented

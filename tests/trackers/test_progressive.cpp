@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Statistical tests of the variance law of ratio tracking under a
 // non-bounding majorant, of progressive null tracking from 0.01 (discovery
 // in finitely many passes, consistent running average), and of adaptive

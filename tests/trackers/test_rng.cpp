@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The counter-based generator: determinism, uniformity, independent streams.
 #include <pnt/pnt_trackers.h>
 

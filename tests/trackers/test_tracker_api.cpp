@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The tracker API: input checks, invalid densities, edge rays, counters,
 // determinism, walk-on vs stop, collision records. Light enough for the
 // sanitizer builds.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Statistical tests: every estimator is unbiased with a bounding majorant
 // (|mean - T| < 4 standard errors, over many rays and every standard
 // medium), the clamped modes estimate exactly the clamped medium, and the

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // Shared helpers of the tracker tests: grids, the standard media, fixed test
 // rays with reference transmittances, and running statistics.
 #pragma once

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* media_density.c — the density formulas of every test medium (the ones the
  * SIMD and OpenCL trackers reimplement), the cloud noise, validation. */
 #include "media_internal.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* media_depth.c — optical depths int mu dt and clamped depths
  * int min(mu, cap) dt along a ray: closed forms where they exist,
  * Gauss-Kronrod otherwise. Double precision throughout. */

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* media_hard.c — the hard test set: features far smaller than a majorant
  * cell and far denser than pnt's initial majorant, where a grid learned
  * from few tentative points stays far from bounding for many passes. Built

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* media_internal.h — what the media source files share. */
 #ifndef PNT_MEDIA_INTERNAL_H
 #define PNT_MEDIA_INTERNAL_H

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* media_max.c — the maximum of a medium over a box (the oracle majorant of
  * a grid cell): exact for the simple kinds, branch and bound for sums of
  * Gaussians, a dense-sampling estimate for the cloud. */

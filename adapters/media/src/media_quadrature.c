@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* media_quadrature.c — ray clipping and adaptive Gauss-Kronrod 7/15, the
  * deterministic reference for integrals without a closed form. */
 #include "media_internal.h"

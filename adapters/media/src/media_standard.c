@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* media_standard.c — the standard test set: six media on the unit box whose
  * optical depths along a unit path are of order 1-4 and whose maxima are
  * far above pnt's default initial majorant 0.01. */

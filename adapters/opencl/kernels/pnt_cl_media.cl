@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pnt_cl_media.cl: the densities of pnt_media.h (adapters/media) on a
  * device, with the same formulas and operation order as pnt_medium_density.
  * Like a renderer's own density (pnt_cl_medium_create_source), it defines

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pnt_cl_pnanovdb_prelude.cl: what NanoVDB's PNanoVDB.h needs to compile as
  * OpenCL C 1.2. It is prepended to the header at build time
  * (embed_sources.cmake), which also drops the header's `#include

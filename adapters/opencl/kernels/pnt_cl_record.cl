@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /*
  * pnt_cl_record.cl: the clamp query and max-density recording on a device,
  * with exactly pnt_clamp()'s semantics (include/pnt/pnt_recorder.h):

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* pnt_cl_tracker.cl: the transmittance estimators of pnt_trackers.h, one
  * ray per work-item: the same 3D-DDA stepping, exponential steps restarting
  * at every segment boundary, the same random stream per ray, and clamping +

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* OpenCL context: device selection and the per-context program cache. */
 #include <stdio.h>
 #include <stdlib.h>

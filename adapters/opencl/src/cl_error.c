@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* Errors of the OpenCL adapter: formatted here, stored in the core's
  * per-thread message (pnt_set_error), the one error channel of pnt. */
 #include <stdarg.h>

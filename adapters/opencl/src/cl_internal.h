@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* Private to the OpenCL adapter: handle layouts, program cache, errors. */
 #ifndef PNT_CL_INTERNAL_H
 #define PNT_CL_INTERNAL_H

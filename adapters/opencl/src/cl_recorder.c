@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* Device recorder: majorant upload, per-cell max-density buffer, merge. */
 #include <stdlib.h>
 #include <string.h>

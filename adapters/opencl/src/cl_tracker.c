@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* The OpenCL tracker: media upload and the transmittance launch. */
 #include <math.h>
 #include <stdlib.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // pnt_pbrt_volume — writes the test volumes of pbrt_patch/scenes: our own
 // smooth two-blob density with a ripple, on [0,1]^3, as
 //   uniformgrid <res> <out.pbrt> [extra params...]

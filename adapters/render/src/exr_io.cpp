@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // exr_io.cpp — OpenEXR output (float RGB + AOV channels) and input (tests).
 #include "image_io.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // exr_stub.cpp — used when OpenEXR is not found: EXR output is skipped.
 #include "image_io.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // image_io.h — pnt-render's image files: OpenEXR (float RGB + named AOV
 // channels) and a tone-mapped 8-bit sRGB PNG preview. Both are encoded in
 // memory and written by write_file_atomic (the core's pnt_file_write_atomic).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // main.cpp — pnt-render: the command line, the pass loop with its stop
 // conditions, the progress bar, checkpoints/resume and the output files.
 // `pnt-render --help` lists everything; docs/render.md has examples.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // math.h — the little linear algebra pnt-render needs: 3-vectors, RGB and
 // 4x4 affine transforms (row-major, points as columns, like pbrt's).
 #ifndef PNT_RENDER_MATH_H

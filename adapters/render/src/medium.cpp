@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // medium.cpp — the renderer's media: pnt_media's procedural cloud (for the
 // scene type "cloud"), OpenVDB/NanoVDB files (through pnt_vdb), pbrt-v4's
 // "uniformgrid" (trilinear, samples at cell centres, as pbrt's SampledGrid),

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // medium.h — one heterogeneous medium as the renderer sees it: a black-box
 // extinction in medium space (what the trackers call), its albedo and phase,
 // the box the majorant grid covers, and the oracle (per-cell maxima).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // options.cpp — the option table of pnt-render (see options.h).
 #include "options.h"
 

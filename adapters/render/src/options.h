@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // options.h — pnt-render's command line: one table of options (name, value
 // name, help, what it sets), from which both the parser and --help come.
 // Defaults live in RenderSettings / pnt_grid_desc_init and CliOptions below;

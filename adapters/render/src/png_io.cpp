@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // png_io.cpp — the tone-mapped PNG preview: exposure, clamp to [0,1], sRGB
 // encoding, 8 bits; libpng writes it.
 #include "image_io.h"

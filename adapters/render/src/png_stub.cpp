@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // png_stub.cpp — used when libpng is not found: the PNG preview is skipped.
 #include "image_io.h"
 

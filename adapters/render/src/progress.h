@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // progress.h — the terminal progress bar: passes done, ETA, density
 // evaluations per second, clamp (exceeded) rate and cells raised in the last
 // pass. On a terminal it redraws one line; otherwise it prints a line at

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // render.cpp — passes, threads, the path tracer and checkpoints of pnt-render.
 #include "render.h"
 #include "text_file.h"

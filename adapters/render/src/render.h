@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // render.h — pnt-render's core: progressive passes of a volumetric path
 // tracer over one medium, with the majorant modes of the paper's comparison.
 //

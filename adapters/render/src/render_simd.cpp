@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // render_simd.cpp — the wavefront fast path of pnt-render (see
 // render_simd.h): one row of paths advanced bounce by bounce, the free
 // flights and shadow rays of each bounce traced as one SIMD batch.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // render_simd.h — pnt-render's fast path: the path tracer of render.cpp run
 // wavefront-style, a batch of image rows (about 2048 paths) at a time, with
 // every free flight and every shadow ray of a bounce batched through pnt's

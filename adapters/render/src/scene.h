@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // scene.h — what pnt-render renders: one camera, lights, named media and the
 // one shape that bounds the medium. Filled by the pbrt-v4 subset parser
 // (scene_parser.cpp), by command-line flags, or by default_scene().

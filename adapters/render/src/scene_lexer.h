@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // scene_lexer.h — the tokens of pnt-render's pbrt-v4 subset: words,
 // quoted strings, numbers (must fit a float), brackets; '#' comments.
 // Malformed input is an error "file:line: ...". Private to the parser.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // scene_params.cpp — see scene_params.h.
 #include "scene_params.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // scene_params.h — a directive's parameter list ("type name" value ...) and
 // typed access to it, with the checks and "file:line: ..." messages of the
 // scene format. Spectral values (rgb, spectrum, blackbody) reduce to RGB.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // scene_parser.cpp — reads the subset of pbrt-v4's scene format pnt-render
 // understands, into a Scene. Rules (docs/render.md has the full list):
 //   - supported directives are applied; directives pbrt-v4 knows that do not

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // text_file.cpp — see text_file.h.
 #include "text_file.h"
 

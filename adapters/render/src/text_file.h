@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // text_file.h — reading a whole input file (scene, Include, spectrum) with
 // the guards every user-named path needs: opened without blocking, refused
 // unless it is a regular file (a directory, FIFO, device such as /dev/zero

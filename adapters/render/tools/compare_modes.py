@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Compares pnt-render's majorant modes on one scene, in one run.
 
 1. Equal passes: render time and density evaluations of each mode.

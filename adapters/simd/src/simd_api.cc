@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // simd_api.cc — the C API of the SIMD tracker: checks, grid view, ray set-up
 // and the Highway target controls. The vector code is in simd_kernels.cc.
 #include <hwy/highway.h>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // Private to the SIMD adapter: one tracker call as plain data, handed to
 // the per-target kernel chosen by Highway's dynamic dispatch.
 #ifndef PNT_SIMD_INTERNAL_H

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // simd_kernels.cc — the vectorised trackers, compiled once per Highway target
 // (foreach_target.h re-includes this file) and picked at run time.
 //

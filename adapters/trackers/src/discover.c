@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* discover.c — the probe-only walk of discovery (pnt_tracker_discover). */
 #include "trackers_internal.h"
 

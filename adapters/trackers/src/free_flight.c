@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* free_flight.c — delta and weighted delta tracking free-flight sampling
  * (formulas in pnt_trackers.h). */
 #include "trackers_internal.h"

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* trackers_common.c — tracker set-up, checks, names and error messages. */
 #include "trackers_internal.h"
 

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* trackers_internal.h — what the estimators and free-flight samplers share:
  * tracker checks, exponential steps and the mode-dependent density lookup. */
 #ifndef PNT_TRACKERS_INTERNAL_H

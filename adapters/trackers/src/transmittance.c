@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* transmittance.c — the four transmittance estimators (formulas in
  * pnt_trackers.h). Each walks the ray's majorant segments; exponential
  * steps restart at every segment boundary (memorylessness). */

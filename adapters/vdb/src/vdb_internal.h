@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 // vdb_internal.h — the bridge between the NanoVDB side (vdb_volume.cpp) and
 // the one OpenVDB translation unit (vdb_openvdb.cpp). Only NanoVDB types
 // cross it, so the renderer never sees an OpenVDB header.

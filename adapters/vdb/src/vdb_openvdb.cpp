@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // vdb_openvdb.cpp — the only translation unit of the renderer that includes
 // OpenVDB (its templates compile slowly). Reads a float grid from a .vdb file
 // and converts it once to an in-memory NanoVDB grid, which the rest of the

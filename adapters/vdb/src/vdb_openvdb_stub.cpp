@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // vdb_openvdb_stub.cpp — used when OpenVDB is not found: .vdb files are
 // refused with a clear message (.nvdb files still load).
 #include "vdb_internal.h"

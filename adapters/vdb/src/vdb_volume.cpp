@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // vdb_volume.cpp — a float fog volume held as an in-memory NanoVDB grid:
 // loading (.nvdb here, .vdb through vdb_openvdb.cpp), trilinear sampling,
 // bounds, and the per-cell voxel maxima of the oracle majorant.

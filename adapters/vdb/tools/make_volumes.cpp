@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // make_volumes.cpp — pnt-make-volumes: writes small test volumes (no package
 // ships sample .vdb files), each as .vdb (OpenVDB) and .nvdb (NanoVDB), with
 // one float fog grid named "density":

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """pnt for Mitsuba 3: the ``pnt_volpath`` integrator and progressive rendering.
 
 Set a Mitsuba variant first (``mi.set_variant('llvm_ad_rgb')``), then call

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """pnt-mitsuba-render: progressive rendering of a Mitsuba scene with pnt.
 
   pnt-mitsuba-render SCENE.xml --passes 8 --spp 4 --out image.exr \\

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Dr.Jit traversal of pnt's piecewise-constant majorant grid.
 
 A vectorised 3D DDA (one lane per ray, each lane walking its own cells) over

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """``pnt_volpath``: a progressive null-tracking volumetric path tracer.
 
 A null-scattering volumetric path tracer for Mitsuba 3 written in Dr.Jit

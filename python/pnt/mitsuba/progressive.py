@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Progressive rendering with pnt_volpath in Mitsuba's idiom.
 
 ``render_progressive(scene, passes=N, spp=k)`` renders N passes of k samples

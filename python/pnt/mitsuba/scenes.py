@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Small test and benchmark scenes (Mitsuba scene dictionaries).
 
 ``cloud_scene``: a unit-size cube ([-1, 1]^3) with a null BSDF holding a

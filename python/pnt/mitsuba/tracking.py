@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Delta tracking and ratio tracking over pnt's majorant grid, in Dr.Jit.
 
 Both walk one ray's grid cells with the DDA of dda.py: a cheap inner loop

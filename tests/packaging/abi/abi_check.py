@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """ABI check of libpnt.so against the record pnt-abi-<PNT_ABI_VERSION>.txt.
 
 The record lists, for one ABI version: the SONAME, every exported symbol

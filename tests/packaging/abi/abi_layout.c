@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* Prints the binary layout of pnt's public types, one fact per line, for the
  * ABI check (abi_check.py compares it with pnt-abi-<N>.txt):
  *   struct <name> size <bytes> align <bytes>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # An external project that uses an installed pnt through its CMake package.
 #   cmake -S . -B b -DCMAKE_PREFIX_PATH=<prefix> [-DPNT_USE_STATIC_LIBS=ON]
 cmake_minimum_required(VERSION 3.20)

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /* A tiny external program built against an INSTALLED pnt (see
  * run_packaging_test.sh): one progressive pass over a 4^3 grid whose
  * majorant (0.01) is far below the density (1.0), then checks that the pass

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // pnt.hpp — pnt's C++17 layer, renderer-independent and header-only: what
 // every C++ renderer adapter (pnt-render, the pbrt-v4 adapter, yours) builds
 // on instead of hand-managing the C handles.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /*
  * pnt_media.h — test media with exact answers, for every tracker of pnt.
  *

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /*
  * pnt_opencl.h — pnt's trackers as OpenCL C 1.2 kernels (PoCL on a CPU, or
  * any GPU OpenCL driver), host API in C.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // pbrt.hpp — the pnt adapter for pbrt-v4-style renderers (C++17, header-only,
 // no pbrt dependency of its own). See docs/pbrt.md and pbrt_patch/README.md.
 //

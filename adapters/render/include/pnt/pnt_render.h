@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /*
  * pnt_render.h — the C-callable entry points of pnt-render's library, for
  * fuzzing and other tools. The renderer itself is C++ (adapters/render/src).

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /*
  * pnt_packet_density.h — a renderer's density over a packet of points, for
  * the SIMD tracker (pnt_simd.h). Plain C: a renderer implements it without

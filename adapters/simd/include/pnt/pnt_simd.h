@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /*
  * pnt_simd.h — the SIMD CPU tracker: pnt's scalar trackers (pnt_trackers.h)
  * over packets of rays, vectorised with Google Highway and dispatched at run

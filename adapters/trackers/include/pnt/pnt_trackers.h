@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /*
  * pnt_trackers.h — reference (scalar C) null-scattering trackers on pnt.
  *

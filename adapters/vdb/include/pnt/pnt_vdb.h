@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: Apache-2.0 */
 /*
  * pnt_vdb.h — density sources from OpenVDB (.vdb) and NanoVDB (.nvdb) files.
  *

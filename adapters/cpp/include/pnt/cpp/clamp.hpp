@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // clamp.hpp — clamp a renderer's scattering coefficients (sigma_a, sigma_s
 // per wavelength, pbrt-style) to a cell's majorant and record the excess.
 //

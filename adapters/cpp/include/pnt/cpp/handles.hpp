@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // handles.hpp — RAII owners of the pnt C handles (pnt_grid, pnt_recorder).
 //
 // Move-only, never throw. Creation reports failure with the C status and

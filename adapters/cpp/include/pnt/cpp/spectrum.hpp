@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // spectrum.hpp — the little pnt's C++ layer needs from a renderer's
 // spectrum type: per-wavelength access. Works with pbrt-v4's SampledSpectrum
 // (or any type with operator[](int)), std::array, and plain float/double for

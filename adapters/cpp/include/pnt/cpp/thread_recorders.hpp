@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // thread_recorders.hpp — one pnt_recorder per thread, without the caller
 // managing them.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // learning.hpp — the learning phase of a pbrt-v4 render: discovery rounds
 // and warm-up waves before the image, driven by pnt_schedule.
 //

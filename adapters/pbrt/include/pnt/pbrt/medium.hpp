@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // medium.hpp — what a pbrt-v4 medium and SampleT_maj use. No pbrt header is
 // included: pbrt's types are template parameters (duck typing), so this
 // compiles and is tested without pbrt-v4.

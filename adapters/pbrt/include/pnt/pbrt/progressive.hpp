@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // progressive.hpp — one progressive medium: its pnt grid, the per-thread
 // recorders, the pass history; and the registry of all of them that a
 // renderer's pass boundary ends at once.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // segment_iterator.hpp — majorant segments along a ray, shaped like pbrt-v4's
 // RayMajorantIterator: Next() returns an optional segment with tMin, tMax
 // and sigma_maj (= sigma_t * the cell's density majorant, per wavelength),
