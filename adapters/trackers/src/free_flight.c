@@ -19,6 +19,14 @@ static void collide(pnt_collision *out, const float o[3], const float d[3],
   out->cell = seg->cell;
 }
 
+/* FIXED mode with densities far above m: the signed weight overflowed. */
+static pnt_status weight_overflow(pnt_collision *out) {
+  out->weight = 0.0f;
+  return pnt_tr_fail(PNT_ERROR_OUT_OF_RANGE,
+                     "weighted-delta weight overflowed (densities far above the "
+                     "fixed majorant): weight set to 0");
+}
+
 pnt_status pnt_sample_free_flight(pnt_tracker *tracker,
                                   pnt_free_flight_method method,
                                   const float origin[3],
@@ -35,46 +43,33 @@ pnt_status pnt_sample_free_flight(pnt_tracker *tracker,
   if (st != PNT_OK) return st;
 
   float w = 1.0f;
-  pnt_segment seg;
-  while (pnt_tr_next_segment(tracker, &walk, &seg)) {
-    const float m = seg.majorant;
-    float t = seg.t0;
-    for (;;) {
-      t = pnt_tr_advance(t, pnt_tr_step(rng, m));
-      if (t >= seg.t1) break;
-      pnt_tr_sample s = pnt_tr_density(tracker, &seg, origin, direction, t);
-      const float u = pnt_rng_next_float(rng);
-      if (method == PNT_FREE_FLIGHT_DELTA || s.mu <= m) {
-        /* probability min(1, mu/m), weight unchanged */
-        if (u * m < s.mu) {
-          collide(out, origin, direction, t, &seg, s, w);
-          pnt_tr_finish(tracker, &walk, t);
-          return PNT_OK;
-        }
-        continue;
-      }
-      /* weighted delta with mu > m (FIXED mode only): q = mu / (2 mu - m),
-       * real weight (2 mu - m)/m, null weight -(2 mu - m)/m. */
-      const float a = s.mu - m;
-      const float q = s.mu / (s.mu + a);
-      const float factor = (s.mu + a) / m;
-      if (u < q) {
-        collide(out, origin, direction, t, &seg, s, w * factor);
+  pnt_tr_point p = {0};
+  while (pnt_tr_next_point(tracker, &walk, origin, direction, rng, &p)) {
+    const float m = p.seg.majorant, t = p.t;
+    const pnt_tr_sample s = p.s;
+    const float u = pnt_rng_next_float(rng);
+    if (method == PNT_FREE_FLIGHT_DELTA || s.mu <= m) {
+      /* probability min(1, mu/m), weight unchanged */
+      if (u * m < s.mu) {
+        collide(out, origin, direction, t, &p.seg, s, w);
         pnt_tr_finish(tracker, &walk, t);
-        if (isfinite(out->weight)) return PNT_OK;
-        out->weight = 0.0f;
-        return pnt_tr_fail(PNT_ERROR_OUT_OF_RANGE,
-                           "weighted-delta weight overflowed (densities far above the "
-                           "fixed majorant): weight set to 0");
+        return PNT_OK;
       }
-      w *= -factor;
-      if (!isfinite(w)) {
-        out->weight = 0.0f;
-        return pnt_tr_fail(PNT_ERROR_OUT_OF_RANGE,
-                           "weighted-delta weight overflowed (densities far above the "
-                           "fixed majorant): weight set to 0");
-      }
+      continue;
     }
+    /* weighted delta with mu > m (FIXED mode only): q = mu / (2 mu - m),
+     * real weight (2 mu - m)/m, null weight -(2 mu - m)/m. */
+    const float a = s.mu - m;
+    const float q = s.mu / (s.mu + a);
+    const float factor = (s.mu + a) / m;
+    if (u < q) {
+      collide(out, origin, direction, t, &p.seg, s, w * factor);
+      pnt_tr_finish(tracker, &walk, t);
+      if (isfinite(out->weight)) return PNT_OK;
+      return weight_overflow(out);
+    }
+    w *= -factor;
+    if (!isfinite(w)) return weight_overflow(out);
   }
   pnt_tr_finish(tracker, &walk, INFINITY);
   if (walk.over_budget) return pnt_tr_over_budget(); /* escaped, weight 0 */

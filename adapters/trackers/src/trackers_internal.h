@@ -131,4 +131,35 @@ static inline pnt_tr_sample pnt_tr_density(pnt_tracker *tr,
   return s;
 }
 
+/* A walk's tentative points at the segment majorant (ratio tracking, track
+ * length, delta free flights): exponential steps of rate m restarting at
+ * every segment boundary (memorylessness), the density evaluated at each.
+ * Zero-initialise it; pnt_tr_next_point fills seg, t and s. */
+typedef struct pnt_tr_point {
+  pnt_segment seg;  /* the segment the point lies in             */
+  float t;          /* its ray parameter                         */
+  pnt_tr_sample s;  /* the density there (pnt_tr_density)        */
+  int in_segment;   /* private: 1 while seg has points left      */
+} pnt_tr_point;
+
+/* Next tentative point of the walk; 0 when the walk is done (or over its
+ * work bound). Draws and evaluations happen in the same order as a loop
+ * over segments with an inner stepping loop. */
+static inline int pnt_tr_next_point(pnt_tracker *tr, pnt_tr_walk *walk, const float o[3],
+                                    const float d[3], pnt_rng *rng, pnt_tr_point *p) {
+  for (;;) {
+    if (!p->in_segment) {
+      if (!pnt_tr_next_segment(tr, walk, &p->seg)) return 0;
+      p->t = p->seg.t0;
+      p->in_segment = 1;
+    }
+    p->t = pnt_tr_advance(p->t, pnt_tr_step(rng, p->seg.majorant));
+    if (p->t < p->seg.t1) {
+      p->s = pnt_tr_density(tr, &p->seg, o, d, p->t);
+      return 1;
+    }
+    p->in_segment = 0;
+  }
+}
+
 #endif /* PNT_TRACKERS_INTERNAL_H */

@@ -8,17 +8,10 @@
 static float ratio_tracking(pnt_tracker *tr, pnt_tr_walk *walk,
                             const float o[3], const float d[3], pnt_rng *rng) {
   float w = 1.0f;
-  pnt_segment seg;
-  while (pnt_tr_next_segment(tr, walk, &seg)) {
-    const float m = seg.majorant;
-    float t = seg.t0;
-    for (;;) {
-      t = pnt_tr_advance(t, pnt_tr_step(rng, m));
-      if (t >= seg.t1) break;
-      pnt_tr_sample s = pnt_tr_density(tr, &seg, o, d, t);
-      w *= 1.0f - s.mu / m;
-      if (w == 0.0f && !tr->walk_on) { pnt_tr_finish(tr, walk, t); return 0.0f; }
-    }
+  pnt_tr_point p = {0};
+  while (pnt_tr_next_point(tr, walk, o, d, rng, &p)) {
+    w *= 1.0f - p.s.mu / p.seg.majorant;
+    if (w == 0.0f && !tr->walk_on) { pnt_tr_finish(tr, walk, p.t); return 0.0f; }
   }
   pnt_tr_finish(tr, walk, INFINITY);
   return w;
@@ -27,18 +20,11 @@ static float ratio_tracking(pnt_tracker *tr, pnt_tr_walk *walk,
 /* Track-length (delta, binary) tracking: 0 at the first real collision. */
 static float track_length(pnt_tracker *tr, pnt_tr_walk *walk,
                           const float o[3], const float d[3], pnt_rng *rng) {
-  pnt_segment seg;
-  while (pnt_tr_next_segment(tr, walk, &seg)) {
-    const float m = seg.majorant;
-    float t = seg.t0;
-    for (;;) {
-      t = pnt_tr_advance(t, pnt_tr_step(rng, m));
-      if (t >= seg.t1) break;
-      pnt_tr_sample s = pnt_tr_density(tr, &seg, o, d, t);
-      if (pnt_rng_next_float(rng) * m < s.mu) {
-        pnt_tr_finish(tr, walk, t);
-        return 0.0f;
-      }
+  pnt_tr_point p = {0};
+  while (pnt_tr_next_point(tr, walk, o, d, rng, &p)) {
+    if (pnt_rng_next_float(rng) * p.seg.majorant < p.s.mu) {
+      pnt_tr_finish(tr, walk, p.t);
+      return 0.0f;
     }
   }
   pnt_tr_finish(tr, walk, INFINITY);
