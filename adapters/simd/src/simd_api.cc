@@ -136,13 +136,12 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
   }
   if (tr->mode == PNT_MAJORANT_PROGRESSIVE && tr->probe_rate > 0.0f) {
     // The scalar tracker's probe probability, to the bit (pnt_tr_begin).
-    pnt_grid_desc gd;
-    pnt_grid_get_desc(tr->grid, &gd);
     const double n = (double)pnt_grid_pass_count(tr->grid);
     const double p = (double)tr->probe_rate / std::pow(1.0 + n, (double)tr->probe_decay);
     job->probe_probability = p < 1.0 ? (float)p : 1.0f;
-    job->initial_majorant = gd.initial_majorant;
   }
+  // Cells still at it: probed, and counted in the indicator (every mode).
+  job->initial_majorant = pnt_grid_initial_majorant(tr->grid);
   BuildView(tr->grid, &job->grid, table);
   job->rays = rays;
   job->rngs = rngs;
@@ -168,6 +167,8 @@ void AddCounts(pnt_simd_tracker *tr, const Job &job, size_t calls) {
   tr->counts.segments += job.counts.segments;
   tr->counts.probes += job.counts.probes;
   tr->counts.probe_exceeded += job.counts.probe_exceeded;
+  tr->counts.path_length += job.counts.path_length;
+  tr->counts.initial_path_length += job.counts.initial_path_length;
   tr->counts.calls += calls;
 }
 

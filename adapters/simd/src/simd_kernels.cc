@@ -354,6 +354,11 @@ struct alignas(64) LaneState {
   int32_t dda_done[kMaxLanes]; // -1: the DDA has no more segments
   int32_t pending[kMaxLanes];  // -1: a tentative point waits for its density
   float work[kMaxLanes];       // sum of m (t1 - t0): the expected step count
+  // The bias indicator (pnt_tracker_counts.path_length), per ray in ray
+  // parameter units: the walked segments and their part at the initial
+  // majorant; the current segment is added when the lane leaves it.
+  float path[kMaxLanes], initial_path[kMaxLanes];
+  int32_t have_cur[kMaxLanes]; // -1: seg_* is a segment still being walked
 };
 
 struct Runner {
@@ -364,12 +369,16 @@ struct Runner {
   size_t next_ray = 0;
   uint64_t evaluations = 0, exceeded = 0, invalid = 0, segments = 0, clamps = 0;
   uint64_t probes = 0, probe_exceeded = 0;
+  double path_length = 0.0, initial_path_length = 0.0; // the indicator, world length
   bool over_budget = false; // a ray passed PNT_TRACKER_MAX_EXPECTED_STEPS
 
   // Stores lane i's result and loads the next ray (or idles the lane).
-  void Finish(size_t i) {
+  // t_end: where the walk stopped inside its current segment (a collision
+  // or a settled weight), as pnt_tr_finish; INFINITY: at the segment's end.
+  void Finish(size_t i, float t_end = INFINITY) {
     const int32_t r = s.ray[i];
     if (r >= 0) {
+      AddPath(i, t_end);
       pnt_rng &rng = job.rngs[r];
       rng.counter = s.counter[i];
       if (job.task == kTransmittance) {
@@ -377,6 +386,37 @@ struct Runner {
       }
     }
     Load(i);
+  }
+
+  // Lane i's walked path into the totals, exactly as pnt_tr_finish: the
+  // current segment up to t_end, then the ray's sum times |direction|.
+  void AddPath(size_t i, float t_end) {
+    if (s.have_cur[i]) {
+      const float end = t_end < s.seg_t1[i] ? t_end : s.seg_t1[i];
+      const float len = end > s.seg_t0[i] ? end - s.seg_t0[i] : 0.0f;
+      s.path[i] += len;
+      if (s.maj[i] == job.initial_majorant) s.initial_path[i] += len;
+      s.have_cur[i] = 0;
+    }
+    const double dx = s.dx[i], dy = s.dy[i], dz = s.dz[i];
+    const double scale = std::sqrt(dx * dx + dy * dy + dz * dz);
+    path_length += (double)s.path[i] * scale;
+    initial_path_length += (double)s.initial_path[i] * scale;
+  }
+
+  // The lanes of `want` leave their current segment at its end: its length
+  // joins their path (pnt_tr_next_segment's bookkeeping, vectorised).
+  HWY_INLINE void CloseSegments(DF df, MF want) {
+    const DI di;
+    const MF open = hn::And(want, hn::RebindMask(df, hn::Ne(hn::Load(di, s.have_cur), hn::Zero(di))));
+    if (hn::AllFalse(df, open)) return;
+    const VF len = hn::IfThenElseZero(open, hn::Sub(hn::Load(df, s.seg_t1), hn::Load(df, s.seg_t0)));
+    const MF initial = hn::And(open, hn::Eq(hn::Load(df, s.maj), hn::Set(df, job.initial_majorant)));
+    hn::Store(hn::Add(hn::Load(df, s.path), len), df, s.path);
+    hn::Store(hn::Add(hn::Load(df, s.initial_path), hn::IfThenElseZero(initial, len)), df,
+              s.initial_path);
+    hn::Store(hn::IfThenElseZero(hn::Not(hn::RebindMask(di, open)), hn::Load(di, s.have_cur)), di,
+              s.have_cur);
   }
 
   void Load(size_t i) {
@@ -428,6 +468,8 @@ struct Runner {
       s.need_seg[i] = -1;
       s.dda_done[i] = 0;
       s.work[i] = 0.0f;
+      s.path[i] = s.initial_path[i] = 0.0f;
+      s.have_cur[i] = 0;
       return;
     }
   }
@@ -544,6 +586,7 @@ struct Runner {
     for (;;) {
       const MF want = hn::RebindMask(df, hn::Ne(hn::Load(di, s.need_seg), hn::Zero(di)));
       if (hn::AllFalse(df, want)) return;
+      CloseSegments(df, want);
       // Lanes whose walk is over: their ray is finished.
       const MF over = hn::And(want, hn::RebindMask(df, hn::Ne(hn::Load(di, s.dda_done), hn::Zero(di))));
       if (!hn::AllFalse(df, over)) {
@@ -558,6 +601,7 @@ struct Runner {
       if (job.probe_probability > 0.0f) Probe(df, got);
       const MF over_budget_lanes = AddWork(df, got);
       const auto goti = hn::RebindMask(di, got);
+      hn::Store(hn::Or(hn::Load(di, s.have_cur), hn::VecFromMask(di, goti)), di, s.have_cur);
       hn::Store(hn::IfThenElseZero(hn::Not(goti), hn::Load(di, s.need_seg)), di, s.need_seg);
       const VF m = hn::Load(df, s.maj), t0 = hn::Load(df, s.seg_t0);
       hn::Store(hn::IfThenElse(got, t0, hn::Load(df, s.t)), df, s.t);
@@ -597,6 +641,7 @@ struct Runner {
     for (size_t i = 0; i < lanes; ++i) {
       if (!flags[i] || s.ray[i] < 0) continue;
       s.w[i] = 0.0f;
+      s.have_cur[i] = 0; // as pnt_tr_next_segment: the over-bound segment is not walked
       if (job.task == kFreeFlight) job.collisions[s.ray[i]].weight = 0.0f;
       over_budget = true;
       Finish(i);
@@ -716,7 +761,7 @@ struct Runner {
     if (!hn::AllFalse(df, stop)) {
       hn::Store(hn::VecFromMask(di, hn::RebindMask(di, stop)), di, flags);
       for (size_t i = 0; i < lanes; ++i)
-        if (flags[i]) Finish(i);
+        if (flags[i]) Finish(i, s.t[i]);
     }
   }
 
@@ -811,8 +856,13 @@ void FinishJob(Job *job, const Runner &runner) {
   job->counts.exceeded = runner.exceeded;
   job->counts.invalid = runner.invalid;
   job->counts.segments = runner.segments;
-  if (job->mode == PNT_MAJORANT_PROGRESSIVE)
+  job->counts.path_length = runner.path_length;
+  job->counts.initial_path_length = runner.initial_path_length;
+  if (job->mode == PNT_MAJORANT_PROGRESSIVE) {
     pnt_recorder_add_counts(job->recorder, runner.evaluations, runner.clamps);
+    if (runner.path_length > 0.0) // once per batch (the scalar tracker: per call)
+      pnt_recorder_add_path(job->recorder, runner.path_length, runner.initial_path_length);
+  }
 }
 
 size_t LanesImpl() { return hn::Lanes(DF()); }
