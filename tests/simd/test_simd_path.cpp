@@ -138,6 +138,9 @@ TEST(SimdPath, BatchSumsItsRaysOnAFreshGrid) {
   pnt_simd_tracker st;
   pnt_simd_tracker_init(&st, grid, &m);
   st.mode = PNT_MAJORANT_CLAMPED; // the indicator counts in every mode
+  std::vector<double> ray_path(n, -1.0), ray_initial(n, -1.0);
+  st.ray_path_lengths = ray_path.data();
+  st.ray_initial_path_lengths = ray_initial.data();
   ASSERT_EQ(pnt_simd_estimate_transmittance(&st, PNT_ESTIMATOR_RATIO, &b, rngs.data(), est.data()),
             PNT_OK);
   pnt_tracker tr;
@@ -149,6 +152,16 @@ TEST(SimdPath, BatchSumsItsRaysOnAFreshGrid) {
   EXPECT_NEAR(st.counts.path_length, tr.counts.path_length, 1e-5 * tr.counts.path_length);
   EXPECT_GT(st.counts.path_length, 0.2 * (double)n);
   EXPECT_DOUBLE_EQ(st.counts.initial_path_length, st.counts.path_length);
+  // The per-ray outputs: each ray's own path, summing to the counts.
+  double sum = 0;
+  size_t equal = 0;
+  for (size_t i = 0; i < n; ++i) {
+    sum += ray_path[i];
+    const Path a = Scalar(&tr, PNT_ESTIMATOR_RATIO, rays, i);
+    equal += Close(ray_path[i], a.length) && Close(ray_initial[i], a.initial);
+  }
+  EXPECT_NEAR(sum, st.counts.path_length, 1e-9 * sum);
+  EXPECT_EQ(equal, n);
   pnt_grid_destroy(grid);
 }
 

@@ -157,6 +157,12 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
     }
   }
   job->valid = valid->data();
+  job->ray_path = tr->ray_path_lengths;
+  job->ray_initial_path = tr->ray_initial_path_lengths;
+  for (size_t i = 0; i < rays->count; ++i) {
+    if (job->ray_path) job->ray_path[i] = 0.0;
+    if (job->ray_initial_path) job->ray_initial_path[i] = 0.0;
+  }
   return st;
 }
 

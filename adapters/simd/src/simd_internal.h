@@ -45,6 +45,8 @@ struct Job {
   float *estimates;     // kTransmittance
   pnt_collision *collisions; // kFreeFlight
   const uint8_t *valid; // per ray: 1 = trace it
+  double *ray_path;         // per-ray indicator outputs, or NULL
+  double *ray_initial_path;
   pnt_tracker_counts counts; // filled by the kernel
   int over_budget;           // 1: a ray passed the work bound (TOO_LARGE)
 };

@@ -400,8 +400,11 @@ struct Runner {
     }
     const double dx = s.dx[i], dy = s.dy[i], dz = s.dz[i];
     const double scale = std::sqrt(dx * dx + dy * dy + dz * dz);
-    path_length += (double)s.path[i] * scale;
-    initial_path_length += (double)s.initial_path[i] * scale;
+    const double path = (double)s.path[i] * scale, initial = (double)s.initial_path[i] * scale;
+    path_length += path;
+    initial_path_length += initial;
+    if (job.ray_path) job.ray_path[s.ray[i]] = path;
+    if (job.ray_initial_path) job.ray_initial_path[s.ray[i]] = initial;
   }
 
   // The lanes of `want` leave their current segment at its end: its length

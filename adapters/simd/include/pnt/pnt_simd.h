@@ -88,6 +88,16 @@ typedef struct pnt_simd_tracker {
    * sigma_t x a NanoVDB fog volume: the result equals scale x density as
    * the scalar tracker's callback would compute it. */
   float density_scale;
+  /* The bias indicator per ray (optional outputs; default NULL). counts
+   * gets the batch's sums like the scalar tracker's path_length /
+   * initial_path_length (the majorant path walked up to the collision or
+   * the settled weight, world length, and its part in cells still at the
+   * grid's initial majorant); PROGRESSIVE also hands them to the recorder
+   * once per call (pnt_recorder_add_path). When these point at `count`
+   * doubles, every call also writes ray i's two lengths there (0 for a
+   * ray without a segment or an invalid one). Caller-owned. */
+  double *ray_path_lengths;
+  double *ray_initial_path_lengths;
 } pnt_simd_tracker;
 
 void pnt_simd_tracker_init(pnt_simd_tracker *tracker, const pnt_grid *grid,
