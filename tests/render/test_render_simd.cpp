@@ -140,3 +140,46 @@ TEST(RenderSimd, FixedWeightedDeltaFallsBackToScalarWithAWarning) {
   EXPECT_FALSE(c.setup_with_medium(s, analytic(5, 3.0f, Rgb(0.9f), 0.3f, s), rs, &err));
   EXPECT_NE(err.find("opencl"), std::string::npos) << err;
 }
+
+// The bias indicator on the SIMD path (the per-ray lengths of the SIMD
+// tracker): the pass's value and the per-pixel AOV agree with the scalar
+// path (same streams, so nearly the same walks and the same grids), it is
+// 1 on pass 1 of a fresh grid (no discovery: every cell initial) and falls
+// as the grid learns. A SIMD path that did not report its walks would read
+// 0 here.
+TEST(RenderSimd, BiasIndicatorMatchesScalar) {
+  const Scene s = box_scene(24, 16, 0.5f, true);
+  const int passes = 6;
+  std::vector<double> pass_value[2];
+  std::vector<float> aov[2];
+  for (int b = 0; b < 2; ++b) {
+    RenderSettings rs = Settings(b ? TrackerBackend::Simd : TrackerBackend::Scalar, 1);
+    rs.discovery = false;
+    Renderer r;
+    ASSERT_TRUE(setup(r, s, analytic(2, 3.0f, Rgb(0.3f), 0.3f, s), rs));
+    std::string err;
+    for (int p = 0; p < passes; ++p) {
+      PassReport rep;
+      ASSERT_TRUE(r.render_pass(&rep, nullptr, &err)) << err;
+      pass_value[b].push_back(rep.initial_path_fraction);
+      if (p == 1) r.aov_initial_path_last(&aov[b]);
+    }
+    EXPECT_EQ(r.tracker_backend().rfind("simd-", 0) == 0, b == 1) << r.tracker_backend();
+  }
+  for (int p = 0; p < passes; ++p) {
+    EXPECT_NEAR(pass_value[1][size_t(p)], pass_value[0][size_t(p)], 0.02) << "pass " << p;
+    if (std::getenv("PNT_TEST_VERBOSE"))
+      std::printf("pass %d: indicator scalar %.4f simd %.4f\n", p + 1, pass_value[0][size_t(p)],
+                  pass_value[1][size_t(p)]);
+  }
+  EXPECT_NEAR(pass_value[1][0], 1.0, 1e-9) << "fresh grid: the whole path is initial";
+  EXPECT_LT(pass_value[1].back(), 0.5 * pass_value[1][0]) << "the grid learns";
+  ASSERT_EQ(aov[0].size(), aov[1].size());
+  size_t close = 0, varied = 0;
+  for (size_t i = 0; i < aov[1].size(); ++i) {
+    close += std::fabs(aov[1][i] - aov[0][i]) <= 1e-3f;
+    varied += i > 0 && aov[1][i] != aov[1][0];
+  }
+  EXPECT_GE(close, aov[1].size() * 9 / 10) << "per pixel, not per batch";
+  EXPECT_GT(varied, aov[1].size() / 4);
+}

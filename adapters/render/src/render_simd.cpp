@@ -110,11 +110,14 @@ size_t Renderer::simd_free_flights(SimdPath &sp, std::vector<PathState> &paths,
   const size_t n = sp.index.size();
   if (n == 0) return 0;
   sp.hits.resize(n);
+  sp.want_ray_paths(n);
   const pnt_ray_batch batch = queued_batch(sp);
   pnt_simd_sample_free_flight(&sp.tracker, &batch, sp.rngs.data(), sp.hits.data());
   for (size_t q = 0; q < n; ++q) {
     PathState &p = paths[sp.index[q]];
     rngs[sp.index[q]] = sp.rngs[q];
+    p.path += sp.ray_path[q];
+    p.initial_path += sp.ray_initial[q];
     const pnt_collision &c = sp.hits[q];
     p.beta = p.beta * c.weight;
     if (!c.collided) {  // the boundary is convex: the ray leaves for good
@@ -149,9 +152,14 @@ void Renderer::simd_shadow_rays(SimdPath &sp, std::vector<PathState> &paths,
     }
     sp.T.assign(sp.index.size(), 1.0f);
     if (!sp.index.empty()) {
+      sp.want_ray_paths(sp.index.size());
       const pnt_ray_batch batch = queued_batch(sp);
       pnt_simd_estimate_transmittance(&sp.tracker, settings_.nee, &batch, sp.rngs.data(),
                                       sp.T.data());
+      for (size_t q = 0; q < sp.index.size(); ++q) {
+        paths[sp.index[q]].path += sp.ray_path[q];
+        paths[sp.index[q]].initial_path += sp.ray_initial[q];
+      }
     }
     size_t q = 0;
     for (uint32_t k = 0; k < paths.size(); ++k) {
@@ -223,8 +231,12 @@ void Renderer::render_rows_batch_simd(SimdPath &sp, int y0, int y1, pnt_tracker_
   for (uint64_t j = 0; j < pixels; ++j) {
     const size_t i = size_t(y0) * size_t(width_) + size_t(j);
     Rgb acc(0.0f);
+    double path = 0, initial = 0;
     for (int s = 0; s < spp; ++s) {
-      Rgb L = paths[size_t(j) * size_t(spp) + size_t(s)].L;
+      const PathState &ps = paths[size_t(j) * size_t(spp) + size_t(s)];
+      path += ps.path;
+      initial += ps.initial_path;
+      Rgb L = ps.L;
       for (int c = 0; c < 3; ++c)
         if (!std::isfinite(L[c])) L[c] = 0.0f;  // never let one NaN poison the average
       acc = acc + L;
@@ -237,6 +249,7 @@ void Renderer::render_rows_batch_simd(SimdPath &sp, int y0, int y1, pnt_tracker_
     pass_evals_[i] = uint32_t(std::min<uint64_t>(evals / pixels + (j < evals % pixels), UINT32_MAX));
     pass_exceeded_[i] =
         uint32_t(std::min<uint64_t>(exceeded / pixels + (j < exceeded % pixels), UINT32_MAX));
+    pass_initial_[i] = path > 0 ? float(initial / path) : 0.0f;
   }
   counts->evaluations += evals;
   counts->exceeded += exceeded;
@@ -245,6 +258,8 @@ void Renderer::render_rows_batch_simd(SimdPath &sp, int y0, int y1, pnt_tracker_
   counts->probe_exceeded += sp.tracker.counts.probe_exceeded - before.probe_exceeded;
   counts->segments += sp.tracker.counts.segments - before.segments;
   counts->calls += sp.tracker.counts.calls - before.calls;
+  counts->path_length += sp.tracker.counts.path_length - before.path_length;
+  counts->initial_path_length += sp.tracker.counts.initial_path_length - before.initial_path_length;
 }
 
 void Renderer::render_rows_simd(SimdPath &sp, pnt_tracker_counts *counts,

@@ -11,7 +11,10 @@
 // decision (then the pixel differs by one sample's worth of noise; the
 // tests compare tiles within 3 standard errors). Paths are independent, so
 // the image is still bit-identical for any thread count. The per-pixel
-// evaluation AOV is the batch's count spread evenly over its pixels.
+// evaluation AOV is the batch's count spread evenly over its pixels; the
+// bias indicator (walked majorant path, its part at the initial majorant)
+// comes per ray from the SIMD tracker, so its AOV is per pixel as on the
+// scalar path.
 //
 // The density: a pnt_medium (cloud, analytic media) is evaluated by pnt's
 // vectorised medium packet times the extinction scale; a NanoVDB medium by
@@ -50,6 +53,15 @@ struct SimdPath {
   std::vector<pnt_collision> hits;
   std::vector<float> T;
   std::vector<uint32_t> index; // path of each queued ray
+  std::vector<double> ray_path, ray_initial; // per queued ray: the indicator
+
+  // Points the tracker's per-ray indicator outputs at n entries.
+  void want_ray_paths(size_t n) {
+    ray_path.resize(n);
+    ray_initial.resize(n);
+    tracker.ray_path_lengths = ray_path.data();
+    tracker.ray_initial_path_lengths = ray_initial.data();
+  }
 
   // A SIMD path for this worker, or nullptr with *why set when the
   // settings need the scalar path. `recorder` is the worker's.
@@ -71,6 +83,9 @@ struct PathState {
   Rgb beta{1.0f}, L{0.0f};
   int depth = 0;
   bool alive = true;
+  // the bias indicator: majorant path walked by all its rays, and the part
+  // in cells still at the initial majorant (the per-pixel AOV)
+  double path = 0, initial_path = 0;
 };
 
 // The scattering helpers of the scalar trace (render.cpp), shared.
