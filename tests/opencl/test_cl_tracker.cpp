@@ -195,3 +195,63 @@ TEST(ClProgressive, DiscoveryFromTinyMajorantsBoundsTheConstantMedium) {
 }
 
 }  // namespace
+
+// The bias indicator on the device: the walked majorant path and its part in
+// cells at the initial majorant equal the scalar tracker's, on a grid with
+// every third cell raised, for every estimator, walking on (every ray walks
+// the whole box: equal to float rounding) and stopping at a settled weight
+// or a collision (the few rays where rounding flips a decision differ: 2%);
+// the device counts carry it to pnt_grid_end_pass_dense.
+TEST(ClPath, WalkedPathEqualsScalarAndReachesThePassStats) {
+  for (uint32_t index : {0u, 2u, 4u}) {
+    Medium med(index);
+    for (int e = 0; e < PNT_ESTIMATOR_COUNT; ++e) {
+      for (int walk_on = 0; walk_on < 2; ++walk_on) {
+        const auto est = (pnt_transmittance_estimator)e;
+        pnt_grid *grid = MakeGrid(8, 0.5f);
+        std::vector<float> maj(pnt_grid_cell_count(grid), 0.5f);
+        for (size_t c = 0; c < maj.size(); c += 3) maj[c] = 1.0f + 2.0f * (float)(c % 5);
+        ASSERT_EQ(pnt_grid_set_majorants(grid, maj.data(), maj.size()), PNT_OK);
+        const size_t n = 1000;
+        const TestRays start = TestRays::Assorted(n, 3, 1, 1.0f, false);
+        std::vector<pnt_rng> rngs = start.rngs;
+        pnt_cl_recorder *dev = nullptr;
+        ASSERT_EQ(pnt_cl_recorder_create(g_ctx, grid, &dev), PNT_OK);
+        pnt_cl_trace_desc desc;
+        pnt_cl_trace_desc_init(&desc);
+        desc.estimator = est;
+        desc.mode = PNT_MAJORANT_PROGRESSIVE;
+        desc.walk_on = walk_on;
+        std::vector<float> cl(n);
+        ASSERT_EQ(pnt_cl_estimate_transmittance(dev, med.dev, &desc, start.o.data(),
+                                                start.d.data(), nullptr, nullptr, n,
+                                                rngs.data(), cl.data()), PNT_OK);
+        pnt_recorder *rec = nullptr;
+        ASSERT_EQ(pnt_recorder_create(grid, &rec), PNT_OK);
+        pnt_tracker tr;
+        pnt_tracker_init(&tr, grid, pnt_medium_density_fn, &med.m);
+        tr.mode = PNT_MAJORANT_PROGRESSIVE;
+        tr.recorder = rec;
+        tr.walk_on = walk_on;
+        const SameAsScalar cmp = CompareWithScalar(&tr, est, start, cl, rngs);
+        EXPECT_GE(cmp.same_rng, n * 97 / 100);
+        pnt_recorder_counts dc;
+        pnt_cl_recorder_get_counts(dev, &dc);
+        const bool whole = walk_on && est != PNT_ESTIMATOR_TRACK_LENGTH;
+        const double tol = whole ? 1e-5 : 0.02;
+        const double p = tr.counts.path_length, q = tr.counts.initial_path_length;
+        EXPECT_NEAR(dc.path_length, p, tol * p) << index << " " << pnt_estimator_name(est);
+        EXPECT_NEAR(dc.initial_path_length, q, tol * p) << index << " " << pnt_estimator_name(est);
+        EXPECT_GT(q, 0.2 * p);
+        EXPECT_LT(q, 0.9 * p);
+        pnt_pass_stats st;
+        ASSERT_EQ(pnt_cl_recorder_end_pass(dev, &st), PNT_OK);
+        EXPECT_DOUBLE_EQ(st.path_length, dc.path_length);
+        EXPECT_NEAR(st.initial_path_fraction, q / p, 2 * tol);
+        pnt_recorder_destroy(rec);
+        pnt_cl_recorder_destroy(dev);
+        pnt_grid_destroy(grid);
+      }
+    }
+  }
+}

@@ -3,7 +3,15 @@
  * at every segment boundary, the same random stream per ray, and clamping +
  * recording through pnt_cl_clamp (pnt_cl_record.cl). The density is the
  * program's pnt_density(params, data, p), defined by the source before this
- * one: pnt's media (pnt_cl_media.cl) or the renderer's own. */
+ * one: pnt's media (pnt_cl_media.cl) or the renderer's own.
+ *
+ * The bias indicator (pnt_tracker_counts.path_length): each work-item sums
+ * its ray's walked majorant segments (ray parameter units, up to the
+ * collision or the settled weight, as the scalar tracker) and the part in
+ * cells whose majorant equals initial_majorant, and writes both after its
+ * estimate: estimates[n + ray], estimates[2n + ray]. The host scales them
+ * by |direction| and sums them in double (deterministic, no float atomics;
+ * 8 bytes more per ray of read-back). */
 /* Estimator and mode ids, the exponential step and the residual control
  * come from the kernel header (pnt_kernel.h). */
 
@@ -53,7 +61,7 @@ __kernel void pnt_cl_transmittance(
     float adaptive_floor, __global const uint *params, __global const float *data,
     float4 box_min, float4 box_max, int4 res, __global const float *majorants,
     uint cell_count, __global const float *faces,
-    __global volatile uint *max_bits, __global uint *group_counts) {
+    __global volatile uint *max_bits, __global uint *group_counts, float initial_majorant) {
   __local volatile uint keys[PNT_CL_TABLE_SIZE];
   __local volatile uint values[PNT_CL_TABLE_SIZE];
   __local volatile uint counts[3];
@@ -77,6 +85,7 @@ __kernel void pnt_cl_transmittance(
     const float f = adaptive_floor;
     int have_mu = 0;
     float mu_last = 0.0f;
+    float path = 0.0f, initial_path = 0.0f;
     int running = pnt_cl_start(&g, o, d, t_range[2 * ray], t_range[2 * ray + 1], &t_dda,
                                &t_end, cell, step, inv, next_t);
     while (running) {
@@ -107,7 +116,7 @@ __kernel void pnt_cl_transmittance(
         rate = fmax(m - c, c);
         w *= exp(-c * (s1 - s0));
       }
-      float t = s0;
+      float t = s0, seg_end = s1;
       for (;;) {
         const float u = pnt_cl_rng_next_float(&rng);
         const float next = pnt_k_advance(t, pnt_k_exp_step(u, rate));
@@ -130,7 +139,7 @@ __kernel void pnt_cl_transmittance(
           mu = (mode == PNT_K_MODE_CLAMPED && exceeded) ? m : value;
         }
         if (estimator == PNT_K_EST_TRACK_LENGTH) {
-          if (pnt_cl_rng_next_float(&rng) * m < mu) { w = 0.0f; running = 0; break; }
+          if (pnt_cl_rng_next_float(&rng) * m < mu) { w = 0.0f; running = 0; seg_end = t; break; }
           continue;
         }
         if (estimator == PNT_K_EST_RATIO) {
@@ -143,10 +152,15 @@ __kernel void pnt_cl_transmittance(
           have_mu = 1;
           rate = fmax(m - mu, f * m);
         }
-        if (w == 0.0f && !walk_on) { running = 0; break; }
+        if (w == 0.0f && !walk_on) { running = 0; seg_end = t; break; }
       }
+      const float len = seg_end > s0 ? seg_end - s0 : 0.0f;
+      path += len;
+      if (m == initial_majorant) initial_path += len;
     }
     estimates[ray] = w;
+    estimates[n + ray] = path;
+    estimates[2u * n + ray] = initial_path;
     rng_state[3 * ray + 2] = rng.counter;
   }
   pnt_cl_recorder_end(&rec, group_counts);

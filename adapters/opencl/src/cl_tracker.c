@@ -311,7 +311,22 @@ static cl_int set_tracker_args(cl_kernel kernel, const cl_mem rays[4], cl_mem b_
   clSetKernelArg(kernel, a++, sizeof cells, &cells);
   clSetKernelArg(kernel, a++, sizeof(cl_mem), &b_faces);
   clSetKernelArg(kernel, a++, sizeof(cl_mem), &rec->max_bits);
-  return clSetKernelArg(kernel, a++, sizeof(cl_mem), &rec->group_counts);
+  clSetKernelArg(kernel, a++, sizeof(cl_mem), &rec->group_counts);
+  const cl_float initial = pnt_grid_initial_majorant(rec->grid);
+  return clSetKernelArg(kernel, a++, sizeof initial, &initial);
+}
+
+/* The indicator's per-ray lengths (ray parameter units, after the estimates
+ * in the kernel's output) into the device counts: x |direction|, in double,
+ * as the scalar tracker's pnt_tr_finish. */
+static void add_ray_paths(pnt_cl_recorder *rec, const float *directions, size_t n,
+                          const float *lengths) {
+  for (size_t i = 0; i < n; ++i) {
+    const double dx = directions[3 * i], dy = directions[3 * i + 1], dz = directions[3 * i + 2];
+    const double scale = sqrt(dx * dx + dy * dy + dz * dz);
+    rec->counts.path_length += (double)lengths[i] * scale;
+    rec->counts.initial_path_length += (double)lengths[n + i] * scale;
+  }
 }
 
 pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
@@ -345,7 +360,7 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
   if ((st = pnt_cl_recorder_reserve_groups(rec, groups)) != PNT_OK) return st;
 
   /* Host staging: t ranges and rng states. */
-  float *t_range = (float *)malloc(n * 2 * sizeof(float));
+  float *t_range = (float *)malloc(n * 4 * sizeof(float)); /* then 2 lengths per ray */
   cl_uint *rng_state = (cl_uint *)malloc(n * 3 * sizeof(cl_uint));
   size_t n_faces = 0;
   float *faces = face_table(rec->grid, &n_faces);
@@ -373,7 +388,7 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
     b_rng = clCreateBuffer(ctx->context, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, n * 12,
                            rng_state, &err);
   if (err == CL_SUCCESS)
-    b_est = clCreateBuffer(ctx->context, CL_MEM_WRITE_ONLY, n * 4, NULL, &err);
+    b_est = clCreateBuffer(ctx->context, CL_MEM_WRITE_ONLY, n * 12, NULL, &err);
   if (err == CL_SUCCESS)
     b_faces = clCreateBuffer(ctx->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                              n_faces * 4, faces, &err);
@@ -388,6 +403,9 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
       err = clEnqueueReadBuffer(ctx->queue, b_est, CL_FALSE, 0, n * 4, estimates, 0,
                                 NULL, NULL);
     if (err == CL_SUCCESS)
+      err = clEnqueueReadBuffer(ctx->queue, b_est, CL_FALSE, n * 4, n * 8, t_range + 2 * n, 0,
+                                NULL, NULL);
+    if (err == CL_SUCCESS)
       err = clEnqueueReadBuffer(ctx->queue, b_rng, CL_TRUE, 0, n * 12, rng_state, 0,
                                 NULL, NULL);
   }
@@ -397,6 +415,7 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
   } else {
     finish_rays(origins, directions, t_min, n, bad_ray, t_range, rng_state, rngs, estimates);
     st = pnt_cl_recorder_collect_counts(rec, groups);
+    add_ray_paths(rec, directions, n, t_range + 2 * n);
     if (st == PNT_OK && bad_ray)
       st = pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT,
                        "invalid ray (NaN/Inf origin or direction, or bad t range)");

@@ -203,7 +203,12 @@ void pnt_cl_trace_desc_init(pnt_cl_trace_desc *desc);
  * majorants uploaded by pnt_cl_recorder_begin_pass (called for you if no
  * pass is open). rngs[i] is ray i's stream and advances exactly as the
  * scalar tracker's would. PROGRESSIVE records into the device recorder;
- * every mode adds evaluations / exceeded ("clamps") / invalid counts to it.
+ * every mode adds evaluations / exceeded ("clamps") / invalid counts to it,
+ * and the bias indicator: path_length / initial_path_length of its counts
+ * (what pnt_cl_recorder_end_pass hands to pnt_grid_end_pass_dense) gain the
+ * majorant path each ray walked (world length, up to the collision or the
+ * settled weight, like the scalar tracker's pnt_tracker_counts) and its part
+ * in cells still at the grid's initial majorant.
  * Errors: INVALID_ARGUMENT, MISMATCH (medium of another context),
  * OUT_OF_MEMORY, CORRUPT_DATA (kernel build failed: see the build log). */
 pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
