@@ -316,6 +316,19 @@ static cl_int set_tracker_args(cl_kernel kernel, const cl_mem rays[4], cl_mem b_
   return clSetKernelArg(kernel, a++, sizeof initial, &initial);
 }
 
+/* The kernel's outputs back: estimates, then the two indicator lengths per
+ * ray (same buffer), and the advanced rng counters (blocking: the queue is
+ * in order, so all three are there on return). */
+static cl_int read_results(cl_command_queue queue, cl_mem b_est, cl_mem b_rng, size_t n,
+                           float *estimates, float *lengths, cl_uint *rng_state) {
+  cl_int err = clEnqueueReadBuffer(queue, b_est, CL_FALSE, 0, n * 4, estimates, 0, NULL, NULL);
+  if (err == CL_SUCCESS)
+    err = clEnqueueReadBuffer(queue, b_est, CL_FALSE, n * 4, n * 8, lengths, 0, NULL, NULL);
+  if (err == CL_SUCCESS)
+    err = clEnqueueReadBuffer(queue, b_rng, CL_TRUE, 0, n * 12, rng_state, 0, NULL, NULL);
+  return err;
+}
+
 /* The indicator's per-ray lengths (ray parameter units, after the estimates
  * in the kernel's output) into the device counts: x |direction|, in double,
  * as the scalar tracker's pnt_tr_finish. */
@@ -400,14 +413,7 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
       err = clEnqueueNDRangeKernel(ctx->queue, kernel, 1, NULL, &global, &local, 0,
                                    NULL, NULL);
     if (err == CL_SUCCESS)
-      err = clEnqueueReadBuffer(ctx->queue, b_est, CL_FALSE, 0, n * 4, estimates, 0,
-                                NULL, NULL);
-    if (err == CL_SUCCESS)
-      err = clEnqueueReadBuffer(ctx->queue, b_est, CL_FALSE, n * 4, n * 8, t_range + 2 * n, 0,
-                                NULL, NULL);
-    if (err == CL_SUCCESS)
-      err = clEnqueueReadBuffer(ctx->queue, b_rng, CL_TRUE, 0, n * 12, rng_state, 0,
-                                NULL, NULL);
+      err = read_results(ctx->queue, b_est, b_rng, n, estimates, t_range + 2 * n, rng_state);
   }
   if (err != CL_SUCCESS) {
     st = pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "transmittance kernel: %s",
