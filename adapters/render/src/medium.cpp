@@ -86,9 +86,8 @@ bool Medium::create(const MediumDesc &d, const Boundary &boundary, std::unique_p
       break;
     }
     case MediumType::Vdb: {
-      char msg[512];
-      if (pnt_vdb_load(d.filename.c_str(), d.gridname.c_str(), &m->vdb_, msg, sizeof msg)) {
-        *err = d.where + msg;
+      if (pnt_vdb_load(d.filename.c_str(), d.gridname.c_str(), &m->vdb_) != PNT_OK) {
+        *err = d.where + pnt_last_error_message();
         return false;
       }
       pnt_vdb_bounds(m->vdb_, slo, shi);
@@ -187,9 +186,8 @@ bool Medium::oracle(const uint32_t res[3], std::vector<float> *out, bool *exact,
   out->assign(cells, 0.0f);
   *exact = true;
   if (type_ == MediumType::Vdb && !analytic_) {
-    char msg[256];
-    if (pnt_vdb_cell_maxima(vdb_, lo_, hi_, res, out->data(), msg, sizeof msg)) {
-      *err = msg;
+    if (pnt_vdb_cell_maxima(vdb_, lo_, hi_, res, out->data()) != PNT_OK) {
+      *err = pnt_last_error_message();
       return false;
     }
     for (float &v : *out) v *= k_;
@@ -216,9 +214,9 @@ bool Medium::oracle(const uint32_t res[3], std::vector<float> *out, bool *exact,
       }
       float m = 0;
       if (analytic_ || type_ == MediumType::Cloud) {
-        pnt_media_accuracy how = PNT_MEDIA_EXACT;
+        pnt_medium_accuracy how = PNT_MEDIUM_EXACT;
         if (pnt_medium_box_max(&pm_, a, b, &m, &how) != PNT_OK) m = 0;
-        if (how == PNT_MEDIA_ESTIMATE) all_exact = false;
+        if (how == PNT_MEDIUM_ESTIMATE) all_exact = false;
       } else {  // uniformgrid: samples that a point in the cell can read
         int i0[3], i1[3];
         bool empty = false;
@@ -256,9 +254,9 @@ float Medium::max_extinction(bool *exact) const {
     return k_ * m;
   }
   float m = 0;
-  pnt_media_accuracy how = PNT_MEDIA_EXACT;
+  pnt_medium_accuracy how = PNT_MEDIUM_EXACT;
   if (pnt_medium_box_max(&pm_, lo_, hi_, &m, &how) != PNT_OK) m = 0;
-  *exact = how != PNT_MEDIA_ESTIMATE;
+  *exact = how != PNT_MEDIUM_ESTIMATE;
   return k_ * m;
 }
 
