@@ -72,8 +72,8 @@ bool Close(double a, double b) { return std::fabs(a - b) <= 1e-5 * (1.0 + std::f
 TEST(SimdPath, PerRayPathEqualsScalarForEveryEstimatorAndFreeFlight) {
   for (uint32_t index : {0u, 2u, 4u}) { // constant, gaussians, voxels
     pnt_medium m;
-    std::vector<float> voxels(PNT_MEDIA_STANDARD_VOXEL_COUNT);
-    ASSERT_EQ(pnt_media_standard(index, &m, voxels.data()), PNT_OK);
+    std::vector<float> voxels(PNT_MEDIUM_STANDARD_VOXEL_COUNT);
+    ASSERT_EQ(pnt_medium_standard(index, &m, voxels.data()), PNT_OK);
     for (int task = -1; task < PNT_ESTIMATOR_COUNT; ++task) {
       pnt_grid *grid = RaisedGrid();
       pnt_recorder *rs = nullptr, *rc = nullptr;
@@ -123,7 +123,7 @@ TEST(SimdPath, PerRayPathEqualsScalarForEveryEstimatorAndFreeFlight) {
 // next ray keep their own sums), on a fresh grid: everything is initial.
 TEST(SimdPath, BatchSumsItsRaysOnAFreshGrid) {
   pnt_medium m;
-  ASSERT_EQ(pnt_media_standard(2, &m, nullptr), PNT_OK);
+  ASSERT_EQ(pnt_medium_standard(2, &m, nullptr), PNT_OK);
   pnt_grid_desc d;
   pnt_grid_desc_init(&d);
   d.resolution[0] = d.resolution[1] = d.resolution[2] = 8;
