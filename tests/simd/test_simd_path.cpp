@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The bias indicator of the SIMD tracker: the walked majorant path and its
 // part in cells still at the initial majorant, per ray equal (to float
 // rounding) to the scalar tracker's, for every estimator and free flight,
