@@ -45,11 +45,13 @@ struct Render {
   int pixels = 64, spp = 64, threads = 1;
   bool learning = true, begin_wave = true;
   int res = 16;
+  float share = 1.f;  // "majorantdiscoveryshare"
   // results
   std::vector<double> film;        // per pixel: sum of estimates
   std::vector<int> film_samples;   // per pixel
   int max_image_index = -1, min_learning_index = 1 << 30, waves = 0;
   std::vector<pnt::WaveKind> kinds;
+  std::vector<uint64_t> probes;    // per pass
   std::vector<float> grid;
 
   double Sample(const pnt::pbrt::MediumMajorants &mm, int pixel, int index) {
@@ -86,6 +88,7 @@ struct Render {
     params.bools["progressive"] = true;
     params.ints["majorantres"] = {res};
     if (!learning) params.bools["majorantlearning"] = false;
+    if (share != 1.f) params.floats["majorantdiscoveryshare"] = share;
     pnt::pbrt::MediumMajorants mm;
     ASSERT_EQ(mm.Attach(params, "slab", Bounds{{0, 0, 0}, {1, 1, 1}}, 16, registry), "");
     film.assign(pixels, 0.0);
@@ -122,7 +125,10 @@ struct Render {
       max_image_index = std::max(max_image_index, max_index[w]);
       min_learning_index = std::min(min_learning_index, min_index[w]);
     }
-    for (const auto &r : mm.get()->history()) kinds.push_back(r.kind);
+    for (const auto &r : mm.get()->history()) {
+      kinds.push_back(r.kind);
+      probes.push_back(r.probes);
+    }
     const pnt::Grid &g = mm.get()->grid();
     grid.assign(g.majorants(), g.majorants() + g.cell_count());
   }
@@ -176,6 +182,23 @@ TEST(PbrtLearning, DiscoveryStopsByTheBudget) {
   r.Run();
   EXPECT_EQ(r.Count(pnt::WaveKind::kDiscovery), 1);
   for (int p = 0; p < r.pixels; ++p) ASSERT_EQ(r.film_samples[p], r.spp);
+}
+
+TEST(PbrtLearning, DiscoveryShareProbesAHashedShareOfTheRays) {
+  // 1024 rays, one segment each at the initial majorant in round 1 (16^3
+  // cells, all at 0.01): share 0.25 probes about a quarter of them.
+  Render all, quarter;
+  all.pixels = quarter.pixels = 1024;
+  all.spp = quarter.spp = 4;
+  quarter.share = 0.25f;
+  all.Run();
+  quarter.Run();
+  ASSERT_EQ(all.kinds[0], pnt::WaveKind::kDiscovery);
+  ASSERT_EQ(quarter.kinds[0], pnt::WaveKind::kDiscovery);
+  const double ratio = double(quarter.probes[0]) / double(all.probes[0]);
+  // binomial(1024 rays, 0.25): sd of the share 0.0135; 5 sd
+  EXPECT_NEAR(ratio, 0.25, 0.07);
+  for (int p = 0; p < quarter.pixels; ++p) ASSERT_EQ(quarter.film_samples[p], quarter.spp);
 }
 
 TEST(PbrtLearning, OffSwitchIsTheOldBehaviour) {

@@ -41,6 +41,18 @@ TEST(PbrtSettings, ReadsEveryParameterAndRejectsBadOnes) {
   EXPECT_EQ(s.resolution[1], 4u);
   EXPECT_EQ(s.save_path, "learned.pntgrid");
 
+  p.floats["majorantdiscoveryshare"] = 0.f;
+  EXPECT_NE(pnt::ReadSettings(p, 16, &s), "");
+  p.floats["majorantdiscoveryshare"] = 1.5f;
+  EXPECT_NE(pnt::ReadSettings(p, 16, &s), "");
+  p.floats["majorantdiscoveryshare"] = 0.25f;
+  p.floats["majorantdiscoverybudget"] = 0.f;
+  EXPECT_NE(pnt::ReadSettings(p, 16, &s), "");
+  p.floats["majorantdiscoverybudget"] = 2.f;
+  ASSERT_EQ(pnt::ReadSettings(p, 16, &s), "");
+  EXPECT_FLOAT_EQ(s.discovery_share, 0.25f);
+  EXPECT_FLOAT_EQ(s.discovery_budget, 2.f);
+
   p.ints["majorantres"] = {8, 4};
   EXPECT_NE(pnt::ReadSettings(p, 16, &s), "");
   p.ints["majorantres"] = {0};

@@ -11,10 +11,12 @@
 //              contributions are dropped; every majorant segment that is still
 //              at the grid's initial majorant is probed at
 //              pnt_schedule_discovery_points() stratified points (recorded
-//              only, never used in an estimate). Budget: discovery stops
-//              before the evaluations of all rounds (tracking + probes) would
-//              pass 16 x the cells of all progressive grids (the rule of
-//              pnt_schedule.h; round 1 always runs).
+//              only, never used in an estimate), on the rays that a hash
+//              selects with probability "majorantdiscoveryshare" (default 1:
+//              all). Budget: discovery stops before the evaluations of all
+//              rounds (tracking + probes) would pass
+//              "majorantdiscoverybudget" (default 16) x the cells of each
+//              progressive grid, summed (pnt_schedule.h; round 1 always runs).
 //   WARM-UP    while pnt_schedule_pass_weight() is 0: a 1-spp wave, rendered
 //              normally and dropped; at most floor(0.125 x image waves).
 //   IMAGE      a wave of the image: the film takes every sample.
@@ -63,15 +65,16 @@ inline uint64_t PbrtWaveCount(int spp) {
 
 class LearningPhase {
  public:
-  // Starts the schedule for an spp-sample render over grids with `cells`
-  // cells in all; `on` false: every wave is an image wave.
-  void Start(bool on, int spp, double cells) {
+  // Starts the schedule for an spp-sample render whose discovery rounds may
+  // spend `budget` evaluations in all (the media's "majorantdiscoverybudget"
+  // x their cells, summed); `on` false: every wave is an image wave.
+  void Start(bool on, int spp, double budget) {
     started_ = true;
     on_ = on;
     spp_ = spp;
     pnt_schedule_desc desc;
     pnt_schedule_desc_init(&desc);
-    desc.discovery_budget = 16.0 * (cells > 1.0 ? cells : 1.0);
+    desc.discovery_budget = budget > 1.0 ? budget : 1.0;
     if (pnt_schedule_init(&schedule_, &desc, PbrtWaveCount(spp)) != PNT_OK)
       on_ = false;  // cannot happen with the defaults; stay stock-like
   }

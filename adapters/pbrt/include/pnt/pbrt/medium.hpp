@@ -154,9 +154,14 @@ class ProgressiveIterator {
   // Discovery-round probe points for the last segment: k > 0 if it is still
   // at the initial majorant in a discovery wave; point i's position in
   // [i/k, (i+1)/k) is DiscoveryPoint(i, k). Deterministic like below.
+  // Rays outside the hashed share "majorantdiscoveryshare" get none.
   uint32_t DiscoveryPoints() const {
     if (!progressive_ || majorant_ != state_->initial_majorant()) return 0;
-    return state_->discovery_points();
+    const uint32_t k = state_->discovery_points();
+    const float share = state_->settings().discovery_share;
+    if (k == 0 || (share < 1.f && !(Unit(Mix(discovery_key_ ^ 0x9e37ull)) < share)))
+      return 0;
+    return k;
   }
   float DiscoveryPoint(uint32_t i, uint32_t k) const {
     const uint64_t h = Mix(discovery_key_ ^ Mix(uint64_t(segment_index_) << 20 ^ i));

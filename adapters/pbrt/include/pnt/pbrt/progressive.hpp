@@ -47,6 +47,12 @@ struct Settings {
   float probe_decay = 1.f;        // "float majorantprobedecay"
   bool learning = true;           // "bool majorantlearning": discovery and
                                   // warm-up before the image (learning.hpp)
+  float discovery_share = 1.f;    // "float majorantdiscoveryshare": share of
+                                  // the rays of a discovery wave that probe
+                                  // (hashed per ray; (0, 1])
+  float discovery_budget = 16.f;  // "float majorantdiscoverybudget": most
+                                  // evaluations of all discovery rounds per
+                                  // grid cell (> 0)
 };
 
 // Reads Settings from a pbrt-v4 ParameterDictionary (or anything with its
@@ -70,6 +76,14 @@ std::string ReadSettings(const Params &params, int default_resolution,
   s.probe_decay =
       static_cast<float>(params.GetOneFloat("majorantprobedecay", 1.f));
   s.learning = params.GetOneBool("majorantlearning", true);
+  s.discovery_share =
+      static_cast<float>(params.GetOneFloat("majorantdiscoveryshare", 1.f));
+  s.discovery_budget =
+      static_cast<float>(params.GetOneFloat("majorantdiscoverybudget", 16.f));
+  if (!(s.discovery_share > 0.f && s.discovery_share <= 1.f))
+    return "\"majorantdiscoveryshare\" must be in (0, 1]";
+  if (!(s.discovery_budget > 0.f) || !std::isfinite(s.discovery_budget))
+    return "\"majorantdiscoverybudget\" must be finite and > 0";
   if (!(s.probe_rate >= 0.f) || !std::isfinite(s.probe_rate))
     return "\"majorantproberate\" must be finite and >= 0";
   if (!(s.probe_decay >= 0.f) || !std::isfinite(s.probe_decay))
@@ -236,12 +250,13 @@ class Registry {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!learning_.started()) {
       bool on = !media_.empty();
-      double cells = 0.0;
+      double budget = 0.0;  // per-medium budgets (per cell x cells), summed
       for (auto &m : media_) {
         on = on && m->settings().learning;
-        cells += double(m->grid().cell_count());
+        budget += double(m->settings().discovery_budget) *
+                  std::max(1.0, double(m->grid().cell_count()));
       }
-      learning_.Start(on, spp, cells);
+      learning_.Start(on, spp, budget);
     }
     const int offset = learning_.Begin();
     for (auto &m : media_) m->SetDiscoveryPoints(learning_.DiscoveryPoints());
