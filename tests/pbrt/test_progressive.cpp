@@ -49,7 +49,11 @@ TEST(PbrtSettings, ReadsEveryParameterAndRejectsBadOnes) {
   p.floats["majorantdiscoverybudget"] = 0.f;
   EXPECT_NE(pnt::ReadSettings(p, 16, &s), "");
   p.floats["majorantdiscoverybudget"] = 2.f;
+  p.ints["majorantdiscoverypoints"] = {-1};
+  EXPECT_NE(pnt::ReadSettings(p, 16, &s), "");
+  p.ints["majorantdiscoverypoints"] = {1};
   ASSERT_EQ(pnt::ReadSettings(p, 16, &s), "");
+  EXPECT_EQ(s.discovery_points, 1);
   EXPECT_FLOAT_EQ(s.discovery_share, 0.25f);
   EXPECT_FLOAT_EQ(s.discovery_budget, 2.f);
 

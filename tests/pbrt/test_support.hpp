@@ -67,6 +67,10 @@ struct Params {
     auto it = floats.find(n);
     return it == floats.end() ? def : it->second;
   }
+  int GetOneInt(const std::string &n, int def) const {
+    auto it = ints.find(n);
+    return it == ints.end() || it->second.empty() ? def : it->second[0];
+  }
   std::vector<int> GetIntArray(const std::string &n) const {
     auto it = ints.find(n);
     return it == ints.end() ? std::vector<int>{} : it->second;

@@ -67,9 +67,11 @@ class LearningPhase {
  public:
   // Starts the schedule for an spp-sample render whose discovery rounds may
   // spend `budget` evaluations in all (the media's "majorantdiscoverybudget"
-  // x their cells, summed); `on` false: every wave is an image wave.
-  void Start(bool on, int spp, double budget) {
+  // x their cells, summed); `points` > 0: that many probe points per segment
+  // in every round instead of 2^r; `on` false: every wave is an image wave.
+  void Start(bool on, int spp, double budget, uint32_t points = 0) {
     started_ = true;
+    fixed_points_ = points;
     on_ = on;
     spp_ = spp;
     pnt_schedule_desc desc;
@@ -95,8 +97,9 @@ class LearningPhase {
   WaveKind kind() const { return kind_; }
   // Probe points per initial-majorant segment in the current wave (0: none).
   uint32_t DiscoveryPoints() const {
-    return kind_ == WaveKind::kDiscovery ? pnt_schedule_discovery_points(&schedule_)
-                                         : 0u;
+    if (kind_ != WaveKind::kDiscovery) return 0u;
+    return fixed_points_ > 0 ? fixed_points_
+                             : pnt_schedule_discovery_points(&schedule_);
   }
 
   // Ends the current wave with the statistics of all media summed
@@ -118,6 +121,7 @@ class LearningPhase {
   pnt_schedule schedule_{};
   bool started_ = false, on_ = false;
   int spp_ = 0;
+  uint32_t fixed_points_ = 0;
   int learning_waves_ = 0;
   WaveKind kind_ = WaveKind::kNone;
 };

@@ -53,6 +53,9 @@ struct Settings {
   float discovery_budget = 16.f;  // "float majorantdiscoverybudget": most
                                   // evaluations of all discovery rounds per
                                   // grid cell (> 0)
+  int discovery_points = 0;       // "integer majorantdiscoverypoints": probe
+                                  // points per segment in every discovery
+                                  // round (0: 2^r in round r, doubling)
 };
 
 // Reads Settings from a pbrt-v4 ParameterDictionary (or anything with its
@@ -80,6 +83,9 @@ std::string ReadSettings(const Params &params, int default_resolution,
       static_cast<float>(params.GetOneFloat("majorantdiscoveryshare", 1.f));
   s.discovery_budget =
       static_cast<float>(params.GetOneFloat("majorantdiscoverybudget", 16.f));
+  s.discovery_points = params.GetOneInt("majorantdiscoverypoints", 0);
+  if (s.discovery_points < 0 || s.discovery_points > 64)
+    return "\"majorantdiscoverypoints\" must be in [0, 64]";
   if (!(s.discovery_share > 0.f && s.discovery_share <= 1.f))
     return "\"majorantdiscoveryshare\" must be in (0, 1]";
   if (!(s.discovery_budget > 0.f) || !std::isfinite(s.discovery_budget))
@@ -251,12 +257,14 @@ class Registry {
     if (!learning_.started()) {
       bool on = !media_.empty();
       double budget = 0.0;  // per-medium budgets (per cell x cells), summed
+      int points = 0;       // fixed probe points per segment (0: doubling)
       for (auto &m : media_) {
         on = on && m->settings().learning;
+        points = std::max(points, m->settings().discovery_points);
         budget += double(m->settings().discovery_budget) *
                   std::max(1.0, double(m->grid().cell_count()));
       }
-      learning_.Start(on, spp, budget);
+      learning_.Start(on, spp, budget, uint32_t(points));
     }
     const int offset = learning_.Begin();
     for (auto &m : media_) m->SetDiscoveryPoints(learning_.DiscoveryPoints());
