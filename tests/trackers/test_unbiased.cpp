@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Statistical tests: every estimator is unbiased with a bounding majorant
 // (|mean - T| < 4 standard errors, over many rays and every standard
 // medium), the clamped modes estimate exactly the clamped medium, and the
@@ -162,7 +163,7 @@ std::string medium_name(const ::testing::TestParamInfo<int> &info) {
   return pnt_medium_kind_name(m.m.kind);
 }
 
-INSTANTIATE_TEST_SUITE_P(Standard, PerMedium, ::testing::Range(0, PNT_MEDIA_STANDARD_COUNT),
+INSTANTIATE_TEST_SUITE_P(Standard, PerMedium, ::testing::Range(0, PNT_MEDIUM_STANDARD_COUNT),
                          medium_name);
 
 }  // namespace
