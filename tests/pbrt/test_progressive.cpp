@@ -19,6 +19,9 @@ TEST(PbrtSettings, DefaultsAreStockAndPaperValues) {
   EXPECT_FLOAT_EQ(s.delta_relative, 0.f);
   EXPECT_EQ(s.resolution[0], 64u);
   EXPECT_EQ(s.resolution[2], 64u);
+  EXPECT_FLOAT_EQ(s.discovery_share, 1.f);   // every ray of a discovery wave
+  EXPECT_FLOAT_EQ(s.discovery_budget, 16.f); // evaluations per cell
+  EXPECT_EQ(s.discovery_points, 1);          // one probe per segment per round
   pnt::pbrt::MediumMajorants mm;
   pnt::Registry registry;
   EXPECT_EQ(mm.Attach(p, "off", Bounds{{0, 0, 0}, {1, 1, 1}}, 16, registry), "");

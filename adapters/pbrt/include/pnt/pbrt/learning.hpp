@@ -11,7 +11,8 @@
 //   DISCOVERY  while pnt_schedule_discovering(): a 1-spp wave whose film
 //              contributions are dropped; every majorant segment that is still
 //              at the grid's initial majorant is probed at
-//              pnt_schedule_discovery_points() stratified points (recorded
+//              "majorantdiscoverypoints" (default 1; 0: the schedule's
+//              pnt_schedule_discovery_points() = 2^r) stratified points (recorded
 //              only, never used in an estimate), on the rays that a hash
 //              selects with probability "majorantdiscoveryshare" (default 1:
 //              all). Budget: discovery stops before the evaluations of all

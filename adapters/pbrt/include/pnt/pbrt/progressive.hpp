@@ -64,9 +64,10 @@ struct Settings {
   float discovery_budget = 16.f;  // "float majorantdiscoverybudget": most
                                   // evaluations of all discovery rounds per
                                   // grid cell (> 0)
-  int discovery_points = 0;       // "integer majorantdiscoverypoints": probe
+  int discovery_points = 1;       // "integer majorantdiscoverypoints": probe
                                   // points per segment in every discovery
-                                  // round (0: 2^r in round r, doubling)
+                                  // round (0: 2^r in round r, doubling;
+                                  // 1 measured cheaper at equal bias)
 };
 
 // Reads Settings from a pbrt-v4 ParameterDictionary (or anything with its
@@ -97,7 +98,7 @@ std::string ReadSettings(const Params &params, int default_resolution,
       static_cast<float>(params.GetOneFloat("majorantdiscoveryshare", 1.f));
   s.discovery_budget =
       static_cast<float>(params.GetOneFloat("majorantdiscoverybudget", 16.f));
-  s.discovery_points = params.GetOneInt("majorantdiscoverypoints", 0);
+  s.discovery_points = params.GetOneInt("majorantdiscoverypoints", 1);
   if (s.discovery_points < 0 || s.discovery_points > 64)
     return "\"majorantdiscoverypoints\" must be in [0, 64]";
   if (!(s.discovery_share > 0.f && s.discovery_share <= 1.f))
