@@ -19,6 +19,9 @@ TEST(PbrtSettings, DefaultsAreStockAndPaperValues) {
   EXPECT_FLOAT_EQ(s.delta_relative, 0.f);
   EXPECT_EQ(s.resolution[0], 64u);
   EXPECT_EQ(s.resolution[2], 64u);
+  EXPECT_FLOAT_EQ(s.discovery_share, 1.f);   // every ray of a discovery wave
+  EXPECT_FLOAT_EQ(s.discovery_budget, 16.f); // evaluations per cell
+  EXPECT_EQ(s.discovery_points, 1);          // one probe per segment per round
   pnt::pbrt::MediumMajorants mm;
   pnt::Registry registry;
   EXPECT_EQ(mm.Attach(p, "off", Bounds{{0, 0, 0}, {1, 1, 1}}, 16, registry), "");
@@ -42,6 +45,22 @@ TEST(PbrtSettings, ReadsEveryParameterAndRejectsBadOnes) {
   EXPECT_FLOAT_EQ(s.delta_relative, 0.1f);
   EXPECT_EQ(s.resolution[1], 4u);
   EXPECT_EQ(s.save_path, "learned.pntgrid");
+
+  p.floats["majorantdiscoveryshare"] = 0.f;
+  EXPECT_NE(pnt::ReadSettings(p, 16, &s), "");
+  p.floats["majorantdiscoveryshare"] = 1.5f;
+  EXPECT_NE(pnt::ReadSettings(p, 16, &s), "");
+  p.floats["majorantdiscoveryshare"] = 0.25f;
+  p.floats["majorantdiscoverybudget"] = 0.f;
+  EXPECT_NE(pnt::ReadSettings(p, 16, &s), "");
+  p.floats["majorantdiscoverybudget"] = 2.f;
+  p.ints["majorantdiscoverypoints"] = {-1};
+  EXPECT_NE(pnt::ReadSettings(p, 16, &s), "");
+  p.ints["majorantdiscoverypoints"] = {1};
+  ASSERT_EQ(pnt::ReadSettings(p, 16, &s), "");
+  EXPECT_EQ(s.discovery_points, 1);
+  EXPECT_FLOAT_EQ(s.discovery_share, 0.25f);
+  EXPECT_FLOAT_EQ(s.discovery_budget, 2.f);
 
   p.ints["majorantres"] = {8, 4};
   EXPECT_NE(pnt::ReadSettings(p, 16, &s), "");

@@ -11,11 +11,14 @@
 //   DISCOVERY  while pnt_schedule_discovering(): a 1-spp wave whose film
 //              contributions are dropped; every majorant segment that is still
 //              at the grid's initial majorant is probed at
-//              pnt_schedule_discovery_points() stratified points (recorded
-//              only, never used in an estimate). Budget: discovery stops
-//              before the evaluations of all rounds (tracking + probes) would
-//              pass 16 x the cells of all progressive grids (the rule of
-//              pnt_schedule.h; round 1 always runs).
+//              "majorantdiscoverypoints" (default 1; 0: the schedule's
+//              pnt_schedule_discovery_points() = 2^r) stratified points (recorded
+//              only, never used in an estimate), on the rays that a hash
+//              selects with probability "majorantdiscoveryshare" (default 1:
+//              all). Budget: discovery stops before the evaluations of all
+//              rounds (tracking + probes) would pass
+//              "majorantdiscoverybudget" (default 16) x the cells of each
+//              progressive grid, summed (pnt_schedule.h; round 1 always runs).
 //   WARM-UP    while pnt_schedule_pass_weight() is 0: a 1-spp wave, rendered
 //              normally and dropped; at most floor(0.125 x image waves).
 //   IMAGE      a wave of the image: the film takes every sample.
@@ -64,15 +67,18 @@ inline uint64_t PbrtWaveCount(int spp) {
 
 class LearningPhase {
  public:
-  // Starts the schedule for an spp-sample render over grids with `cells`
-  // cells in all; `on` false: every wave is an image wave.
-  void Start(bool on, int spp, double cells) {
+  // Starts the schedule for an spp-sample render whose discovery rounds may
+  // spend `budget` evaluations in all (the media's "majorantdiscoverybudget"
+  // x their cells, summed); `points` > 0: that many probe points per segment
+  // in every round instead of 2^r; `on` false: every wave is an image wave.
+  void Start(bool on, int spp, double budget, uint32_t points = 0) {
     started_ = true;
+    fixed_points_ = points;
     on_ = on;
     spp_ = spp;
     pnt_schedule_desc desc;
     pnt_schedule_desc_init(&desc);
-    desc.discovery_budget = 16.0 * (cells > 1.0 ? cells : 1.0);
+    desc.discovery_budget = budget > 1.0 ? budget : 1.0;
     if (pnt_schedule_init(&schedule_, &desc, PbrtWaveCount(spp)) != PNT_OK)
       on_ = false;  // cannot happen with the defaults; stay stock-like
   }
@@ -93,8 +99,9 @@ class LearningPhase {
   WaveKind kind() const { return kind_; }
   // Probe points per initial-majorant segment in the current wave (0: none).
   uint32_t DiscoveryPoints() const {
-    return kind_ == WaveKind::kDiscovery ? pnt_schedule_discovery_points(&schedule_)
-                                         : 0u;
+    if (kind_ != WaveKind::kDiscovery) return 0u;
+    return fixed_points_ > 0 ? fixed_points_
+                             : pnt_schedule_discovery_points(&schedule_);
   }
 
   // Ends the current wave with the statistics of all media summed
@@ -116,6 +123,7 @@ class LearningPhase {
   pnt_schedule schedule_{};
   bool started_ = false, on_ = false;
   int spp_ = 0;
+  uint32_t fixed_points_ = 0;
   int learning_waves_ = 0;
   WaveKind kind_ = WaveKind::kNone;
 };
