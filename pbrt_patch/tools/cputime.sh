@@ -1,4 +1,5 @@
 #!/bin/bash
+# SPDX-License-Identifier: Apache-2.0
 # CPU time per sample, stock vs patched with a warm learned grid (learning
 # off), on nanovdb.pbrt: learns each grid over 2048 spp once, then RUNS x
 # alternating 1-thread renders at 32 and 288 spp; per sample = difference of

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """One learning setting of a progressive scene vs stock: verify.py's converge
 check with extra medium parameters appended after '"bool progressive" true'.
 usage: setting.py STOCK PATCHED OUT SPP SCENE TAG 'extra params' [SEEDS]
