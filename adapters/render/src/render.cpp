@@ -321,17 +321,38 @@ void Renderer::camera_ray(int x, int y, float jx, float jy, Vec3 *o, Vec3 *d) co
   *d = normalize(world_from_camera_.vector(Vec3(sx * tan_half_, sy * tan_half_, 1.0f)));
 }
 
+// Hands rows out to the calling worker until none is left or the run is
+// cancelled; row(y) renders one.
+template <class Row>
+static void claim_rows(int height, std::atomic<int> &next_row, const std::atomic<bool> *cancel,
+                       std::atomic<bool> &cancelled, Row row) {
+  for (int y; (y = next_row.fetch_add(1)) < height;) {
+    if (cancel && cancel->load(std::memory_order_relaxed)) {
+      cancelled = true;
+      return;
+    }
+    row(y);
+  }
+}
+
+// The camera ray of pixel (x, y) with its jitter drawn from rng (pixel
+// centres when jitter is off).
+void Renderer::jittered_camera_ray(int x, int y, pnt_rng &rng, Vec3 *o, Vec3 *d) const {
+  float jx = 0.5f, jy = 0.5f;
+  if (settings_.jitter) {
+    jx = pnt_rng_next_float(&rng);
+    jy = pnt_rng_next_float(&rng);
+  }
+  camera_ray(x, y, jx, jy, o, d);
+}
+
 void Renderer::render_rows(Worker &w, std::atomic<int> &next_row, const std::atomic<bool> *cancel,
                            std::atomic<bool> &cancelled) {
   if (w.simd) {
     render_rows_simd(*w.simd, &w.tracker.counts, next_row, cancel, cancelled);
     return;
   }
-  for (int y; (y = next_row.fetch_add(1)) < height_;) {
-    if (cancel && cancel->load(std::memory_order_relaxed)) {
-      cancelled = true;
-      return;
-    }
+  claim_rows(height_, next_row, cancel, cancelled, [&](int y) {
     for (int x = 0; x < width_; ++x) {
       const size_t i = size_t(y) * size_t(width_) + size_t(x);
       const uint64_t e0 = w.tracker.counts.evaluations, x0 = w.tracker.counts.exceeded;
@@ -340,13 +361,8 @@ void Renderer::render_rows(Worker &w, std::atomic<int> &next_row, const std::ato
       for (int s = 0; s < settings_.spp; ++s) {
         pnt_rng rng;
         pnt_rng_init(&rng, settings_.seed, uint32_t(i), uint32_t(passes_), uint32_t(s));
-        float jx = 0.5f, jy = 0.5f;
-        if (settings_.jitter) {
-          jx = pnt_rng_next_float(&rng);
-          jy = pnt_rng_next_float(&rng);
-        }
         Vec3 origin, d;
-        camera_ray(x, y, jx, jy, &origin, &d);
+        jittered_camera_ray(x, y, rng, &origin, &d);
         Rgb L = trace(w, origin, d, rng);
         for (int c = 0; c < 3; ++c)
           if (!std::isfinite(L[c])) L[c] = 0.0f;  // never let one NaN poison the average
@@ -359,7 +375,7 @@ void Renderer::render_rows(Worker &w, std::atomic<int> &next_row, const std::ato
       const double path = w.tracker.counts.path_length - p0;
       pass_initial_[i] = path > 0 ? float((w.tracker.counts.initial_path_length - q0) / path) : 0.0f;
     }
-  }
+  });
 }
 
 // Whether camera sample (pixel i, sample s) takes part in discovery: all of
@@ -402,24 +418,15 @@ double Renderer::discovery_round_cost() const {
 void Renderer::discover_rows(Worker &w, std::atomic<int> &next_row, uint32_t points,
                              const std::atomic<bool> *cancel, std::atomic<bool> &cancelled) {
   const Mat4 &mfr = medium_->medium_from_render();
-  for (int y; (y = next_row.fetch_add(1)) < height_;) {
-    if (cancel && cancel->load(std::memory_order_relaxed)) {
-      cancelled = true;
-      return;
-    }
+  claim_rows(height_, next_row, cancel, cancelled, [&](int y) {
     for (int x = 0; x < width_; ++x) {
       const size_t i = size_t(y) * size_t(width_) + size_t(x);
       for (int s = 0; s < settings_.spp; ++s) {
         if (!discovery_sample(i, s)) continue;
         pnt_rng rng;
         pnt_rng_init(&rng, settings_.seed, uint32_t(i), schedule_.rounds, 0x80000000u | uint32_t(s));
-        float jx = 0.5f, jy = 0.5f;
-        if (settings_.jitter) {
-          jx = pnt_rng_next_float(&rng);
-          jy = pnt_rng_next_float(&rng);
-        }
         Vec3 o, d;
-        camera_ray(x, y, jx, jy, &o, &d);
+        jittered_camera_ray(x, y, rng, &o, &d);
         float t0, t1;
         if (!intersect_boundary(scene_.boundary, object_from_render_, o, d, &t0, &t1)) continue;
         Vec3 om = mfr.point(o), dm = mfr.vector(d);
@@ -427,7 +434,7 @@ void Renderer::discover_rows(Worker &w, std::atomic<int> &next_row, uint32_t poi
         pnt_tracker_discover(&w.tracker, fo, fd, t0, t1, points, &rng, nullptr);
       }
     }
-  }
+  });
 }
 
 // Runs rows(worker, next_row, cancel, cancelled) on every worker thread;

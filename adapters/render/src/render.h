@@ -159,6 +159,8 @@ class Renderer {
   // The camera ray through raster point (x + jx, y + jy), y down from the
   // top; d is unit length.
   void camera_ray(int x, int y, float jx, float jy, Vec3 *o, Vec3 *d) const;
+  // The same with the jitter drawn from rng (pixel centres without jitter).
+  void jittered_camera_ray(int x, int y, pnt_rng &rng, Vec3 *o, Vec3 *d) const;
 
   // The samples-weighted average of the passes in the image (see above; with
   // skip_first_pass pass 1 weighs 0). While no pass has entered yet (warm-up)
