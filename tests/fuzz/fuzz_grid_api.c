@@ -645,6 +645,8 @@ static int status_allowed(const pnt_grid_desc *d, pnt_status got) {
       !isfinite(d->delta_relative) || !(d->delta_relative >= 0.0f) ||
       !isfinite(d->max_majorant) || !(d->max_majorant >= d->initial_majorant))
     invalid = 1;
+  /* a positive delta is what guarantees convergence: both 0 is refused */
+  if (!(d->delta_absolute > 0.0f || d->delta_relative > 0.0f)) invalid = 1;
   switch (got) {
   case PNT_OK: return !invalid && !too_large; /* thin but usable is fine */
   case PNT_ERROR_TOO_LARGE: return too_large;
