@@ -4,6 +4,8 @@
 if(TARGET pnt_simd AND TARGET pnt_trackers)
   add_executable(pnt-bench-trackers ${CMAKE_CURRENT_LIST_DIR}/trackers/bench_trackers.cpp)
   target_link_libraries(pnt-bench-trackers PRIVATE pnt::simd)
+  # the random rays shared with the tracker tests
+  target_include_directories(pnt-bench-trackers PRIVATE ${PROJECT_SOURCE_DIR}/tests/shared)
   if(TARGET pnt_opencl)
     target_link_libraries(pnt-bench-trackers PRIVATE pnt::opencl)
     target_compile_definitions(pnt-bench-trackers PRIVATE PNT_BENCH_HAVE_OPENCL=1)

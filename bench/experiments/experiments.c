@@ -563,6 +563,36 @@ static void print_value(double v, const char *fmt) {
   else printf(fmt, v);
 }
 
+/* Tables 2b and 3: one row (printer) per medium and progressive method run. */
+typedef void (*row_printer)(const curve *c, const char *medium, const char *method);
+
+static void print_progressive_rows(const config *cfg,
+                                   curve curves[PNT_MEDIUM_STANDARD_COUNT][M_COUNT],
+                                   float *voxels, row_printer row) {
+  for (uint32_t mi = 0; mi < PNT_MEDIUM_STANDARD_COUNT; ++mi) {
+    pnt_medium m;
+    pnt_medium_standard(mi, &m, voxels);
+    for (int method = M_PROG; method < M_COUNT; ++method)
+      if (cfg->run[method] && (method == M_PROG || method == M_PROG_PROBE || method == M_DEFAULT))
+        row(&curves[mi][method], pnt_medium_kind_name(m.kind), method_name[method]);
+  }
+}
+
+static void print_discovery_row(const curve *c, const char *medium, const char *method) {
+  printf("%-10s %-16s", medium, method);
+  for (int k = 0; k < c->n; k += 2)
+    printf("  %6.4f/%5.3f/%5.2f", c->initial_tentative[k], c->probes[k], c->est_evals[k]);
+  printf("\n");
+}
+
+static void print_bias_row(const curve *c, const char *medium, const char *method) {
+  printf("%-10s %-16s %-6s", medium, method, "bias");
+  for (int k = 0; k < c->n; k += 2) printf(" %10.3e", c->bias[k]);
+  printf("\n%-10s %-16s %-6s", "", "", "error");
+  for (int k = 0; k < c->n; k += 2) printf(" %10.3e", c->error[k]);
+  printf("\n");
+}
+
 int main(int argc, char **argv) {
   config cfg = {"out/experiments", 4096, 256, 8, 32, 0.25f, 1.0f, {0}, 2};
   for (int k = 0; k < M_COUNT; ++k) cfg.run[k] = 1;
@@ -747,39 +777,14 @@ int main(int argc, char **argv) {
   printf("%-10s %-16s", "medium", "method");
   for (int k = 0; (1 << k) <= cfg.passes; k += 2) printf(" %20d", 1 << k);
   printf("\n");
-  for (uint32_t mi = 0; mi < PNT_MEDIUM_STANDARD_COUNT; ++mi) {
-    pnt_medium m;
-    pnt_medium_standard(mi, &m, voxels);
-    for (int method = M_PROG; method < M_COUNT; ++method) {
-      if (!cfg.run[method] || (method != M_PROG && method != M_PROG_PROBE && method != M_DEFAULT))
-        continue;
-      const curve *c = &curves[mi][method];
-      printf("%-10s %-16s", pnt_medium_kind_name(m.kind), method_name[method]);
-      for (int k = 0; k < c->n; k += 2)
-        printf("  %6.4f/%5.3f/%5.2f", c->initial_tentative[k], c->probes[k], c->est_evals[k]);
-      printf("\n");
-    }
-  }
+  print_progressive_rows(&cfg, curves, voxels, print_discovery_row);
   printf("\nTable 3. Progressive running averages: exact relative bias (from the\n"
          "clamped media) and measured relative error over %d rays, at N passes\n",
          cfg.bias_rays);
   printf("%-10s %-16s %-6s", "medium", "method", "");
   for (int k = 0; (1 << k) <= cfg.passes; k += 2) printf(" %10d", 1 << k);
   printf("\n");
-  for (uint32_t mi = 0; mi < PNT_MEDIUM_STANDARD_COUNT; ++mi) {
-    pnt_medium m;
-    pnt_medium_standard(mi, &m, voxels);
-    for (int method = M_PROG; method < M_COUNT; ++method) {
-      if (!cfg.run[method] || (method != M_PROG && method != M_PROG_PROBE && method != M_DEFAULT))
-        continue;
-      const curve *c = &curves[mi][method];
-      printf("%-10s %-16s %-6s", pnt_medium_kind_name(m.kind), method_name[method], "bias");
-      for (int k = 0; k < c->n; k += 2) printf(" %10.3e", c->bias[k]);
-      printf("\n%-10s %-16s %-6s", "", "", "error");
-      for (int k = 0; k < c->n; k += 2) printf(" %10.3e", c->error[k]);
-      printf("\n");
-    }
-  }
+  print_progressive_rows(&cfg, curves, voxels, print_bias_row);
   printf("\nCSV files in %s: relmse.csv discovery.csv bias.csv "
          "(plots: bench/experiments/plot_experiments.py)\n",
          cfg.out);

@@ -19,10 +19,12 @@
 #include <string>
 #include <vector>
 
-#include "pnt/pnt_simd.h"
+#include <pnt/pnt_simd.h>
 #ifdef PNT_BENCH_HAVE_OPENCL
-#include "pnt/pnt_opencl.h"
+#include <pnt/pnt_opencl.h>
 #endif
+
+#include "tracker_test_rays.h"
 
 namespace {
 
@@ -37,12 +39,7 @@ struct Rays {
     for (size_t i = 0; i < n; ++i) {
       pnt_rng g;
       pnt_rng_init(&g, 42, (uint32_t)i, 0, 0);
-      for (int k = 0; k < 3; ++k) o[3 * i + k] = pnt_rng_next_float(&g);
-      const float z = 2 * pnt_rng_next_float(&g) - 1, phi = 6.2831853f * pnt_rng_next_float(&g);
-      const float r = std::sqrt(std::max(0.0f, 1 - z * z));
-      d[3 * i] = r * std::cos(phi);
-      d[3 * i + 1] = r * std::sin(phi);
-      d[3 * i + 2] = z;
+      RandomRayInUnitBox(&g, &o[3 * i], &d[3 * i]);
     }
   }
   void Reseed(uint32_t pass) {

@@ -1,12 +1,25 @@
 /* SPDX-License-Identifier: Apache-2.0 */
-// Shared by the SIMD and OpenCL tracker tests: batches of rays with their
-// random streams, and the "same estimates as the scalar tracker" count.
+// Shared by the SIMD and OpenCL tracker tests and pnt-bench-trackers: batches
+// of rays with their random streams, and the "same estimates as the scalar
+// tracker" count.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include <pnt/pnt_trackers.h>
+
+// A point in the unit cube and a uniform direction on the unit sphere, five
+// draws of g in this order (the benchmarks' and tests' random rays).
+inline void RandomRayInUnitBox(pnt_rng *g, float o[3], float d[3]) {
+  for (int k = 0; k < 3; ++k) o[k] = pnt_rng_next_float(g);
+  const float z = 2 * pnt_rng_next_float(g) - 1, phi = 6.2831853f * pnt_rng_next_float(g);
+  const float r = std::sqrt(std::max(0.0f, 1 - z * z));
+  d[0] = r * std::cos(phi);
+  d[1] = r * std::sin(phi);
+  d[2] = z;
+}
 
 struct TestRays {
   std::vector<float> o, d;

@@ -216,12 +216,7 @@ TEST_P(SimdProgressive, DiscoveryFromTinyMajorants) {
     for (size_t i = 0; i < n; ++i) {
       pnt_rng g;
       pnt_rng_init(&g, 3, (uint32_t)i, (uint32_t)pass, 9);
-      for (int k = 0; k < 3; ++k) o[3 * i + k] = pnt_rng_next_float(&g);
-      const float z = 2 * pnt_rng_next_float(&g) - 1, phi = 6.2831853f * pnt_rng_next_float(&g);
-      const float r = std::sqrt(std::max(0.0f, 1 - z * z));
-      d[3 * i] = r * std::cos(phi);
-      d[3 * i + 1] = r * std::sin(phi);
-      d[3 * i + 2] = z;
+      RandomRayInUnitBox(&g, &o[3 * i], &d[3 * i]);
       pnt_rng_init(&rngs[i], 11, (uint32_t)i, (uint32_t)pass, 0);
     }
     pnt_ray_batch rays{o.data(), d.data(), nullptr, nullptr, n};
