@@ -67,6 +67,22 @@ def _march(g, speed, t, t_stop, c, step, t_next, t_delta, tau, go):
     return hit, t_c, cell, mu_hit, t, c, t_next, path, init_path
 
 
+def _tentative_collision(g, coefficients, sampler, speed, t, t_stop, c, step,
+                        t_next, t_delta, go, counters):
+    """One step of the walk both trackers share: an exponential optical
+    depth, marched through the grid to the next tentative collision, its
+    (clamped, recorded) coefficients, and the counters (evaluations, clamps,
+    invalid, path, initial-cell path) with this step added."""
+    tau = _exp_sample(sampler, go)
+    coll, t_c, idx, mu, t, c, t_next, p_len, p_init = _march(
+        g, speed, t, t_stop, c, step, t_next, t_delta, tau, go)
+    mei, clamped, bad = coefficients(coll, t_c, idx, mu)
+    n_eval, n_clamp, n_bad, path, init_path = counters
+    return (coll, t_c, mu, t, c, t_next, mei, n_eval + _one(coll),
+            n_clamp + _one(clamped), n_bad + _one(bad), path + p_len,
+            init_path + p_init)
+
+
 @dr.syntax
 def delta_track(g, coefficients, ray, t_max, sampler, active):
     """Weighted delta tracking over [0, t_max) of ray.
@@ -85,15 +101,10 @@ def delta_track(g, coefficients, ray, t_max, sampler, active):
     n_eval, n_clamp, n_bad = mi.UInt32(0), mi.UInt32(0), mi.UInt32(0)
     path, init_path = mi.Float(0.0), mi.Float(0.0)
     while go:
-        tau = _exp_sample(sampler, go)
-        coll, t_c, idx, mu, t, c, t_next, p_len, p_init = _march(
-            g, speed, t, t_stop, c, step, t_next, t_delta, tau, go)
-        path += p_len
-        init_path += p_init
-        mei, clamped, bad = coefficients(coll, t_c, idx, mu)
-        n_eval += _one(coll)
-        n_clamp += _one(clamped)
-        n_bad += _one(bad)
+        coll, t_c, mu, t, c, t_next, mei, n_eval, n_clamp, n_bad, path, \
+            init_path = _tentative_collision(
+                g, coefficients, sampler, speed, t, t_stop, c, step, t_next,
+                t_delta, go, (n_eval, n_clamp, n_bad, path, init_path))
         p_real = dr.clip(dr.mean(mei.sigma_t) / mu, 0.0, 1.0)
         is_real = coll & (sampler.next_1d(coll) < p_real)
         is_null = coll & ~is_real
@@ -118,15 +129,10 @@ def ratio_track(g, coefficients, ray, t_end, sampler, active):
     n_eval, n_clamp, n_bad = mi.UInt32(0), mi.UInt32(0), mi.UInt32(0)
     path, init_path = mi.Float(0.0), mi.Float(0.0)
     while go:
-        tau = _exp_sample(sampler, go)
-        coll, t_c, idx, mu, t, c, t_next, p_len, p_init = _march(
-            g, speed, t, t_stop, c, step, t_next, t_delta, tau, go)
-        path += p_len
-        init_path += p_init
-        mei, clamped, bad = coefficients(coll, t_c, idx, mu)
-        n_eval += _one(coll)
-        n_clamp += _one(clamped)
-        n_bad += _one(bad)
+        coll, t_c, mu, t, c, t_next, mei, n_eval, n_clamp, n_bad, path, \
+            init_path = _tentative_collision(
+                g, coefficients, sampler, speed, t, t_stop, c, step, t_next,
+                t_delta, go, (n_eval, n_clamp, n_bad, path, init_path))
         tr[coll] = tr * (1.0 - mei.sigma_t / mu)
         t[coll] = t_c
         go &= coll & dr.any(tr != 0)
