@@ -156,12 +156,7 @@ static float g_delta_absolute = 0.2f, g_delta_relative = 0.0f;
 
 static pnt_grid *new_grid(unsigned res, float initial) {
   pnt_grid_desc d;
-  pnt_grid_desc_init(&d);
-  for (int k = 0; k < 3; ++k) {
-    d.box_min[k] = 0.0f;
-    d.box_max[k] = 1.0f;
-    d.resolution[k] = res;
-  }
+  pnt_grid_desc_init_box(&d, NULL, NULL, res);
   d.initial_majorant = initial;
   d.delta_absolute = g_delta_absolute;
   d.delta_relative = g_delta_relative;

@@ -84,12 +84,7 @@ struct Params {
 
 inline pnt_grid_desc UnitDesc(uint32_t res, float initial) {
   pnt_grid_desc d;
-  pnt_grid_desc_init(&d);
-  for (int a = 0; a < 3; ++a) {
-    d.box_min[a] = 0.f;
-    d.box_max[a] = 1.f;
-    d.resolution[a] = res;
-  }
+  pnt_grid_desc_init_box(&d, nullptr, nullptr, res);
   d.initial_majorant = initial;
   return d;
 }

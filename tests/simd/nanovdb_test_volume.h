@@ -60,12 +60,7 @@ struct NanoVdbSphere {
   // the largest voxel each cell's trilinear samples can read, * (1 + 1e-5).
   pnt_grid *MakeGrid(uint32_t res, float initial, bool oracle) const {
     pnt_grid_desc d;
-    pnt_grid_desc_init(&d);
-    for (int k = 0; k < 3; ++k) {
-      d.box_min[k] = lo[k];
-      d.box_max[k] = hi[k];
-      d.resolution[k] = res;
-    }
+    pnt_grid_desc_init_box(&d, lo, hi, res);
     d.initial_majorant = initial;
     pnt_grid *g = nullptr;
     if (pnt_grid_create(&d, &g) != PNT_OK) return nullptr;

@@ -25,12 +25,7 @@ using Recorder = std::unique_ptr<pnt_recorder, RecDel>;
 // A grid over the unit box with res^3 cells, every cell at `initial`.
 inline Grid unit_grid(uint32_t res, float initial, float delta = 0.2f) {
   pnt_grid_desc d;
-  pnt_grid_desc_init(&d);
-  for (int k = 0; k < 3; ++k) {
-    d.box_min[k] = 0.0f;
-    d.box_max[k] = 1.0f;
-    d.resolution[k] = res;
-  }
+  pnt_grid_desc_init_box(&d, nullptr, nullptr, res);
   d.initial_majorant = initial;
   d.delta_absolute = delta;
   pnt_grid *g = nullptr;

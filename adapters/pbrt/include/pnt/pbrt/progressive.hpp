@@ -145,12 +145,8 @@ class ProgressiveMajorants {
       std::string name, const float box_min[3], const float box_max[3],
       const Settings &settings, std::string *error) {
     pnt_grid_desc desc;
-    pnt_grid_desc_init(&desc);
-    for (int a = 0; a < 3; ++a) {
-      desc.box_min[a] = box_min[a];
-      desc.box_max[a] = box_max[a];
-      desc.resolution[a] = settings.resolution[a];
-    }
+    pnt_grid_desc_init_box(&desc, box_min, box_max, settings.resolution[0]);
+    for (int a = 1; a < 3; ++a) desc.resolution[a] = settings.resolution[a];
     desc.initial_majorant = settings.initial_majorant;
     desc.delta_absolute = settings.delta_absolute;
     desc.delta_relative = settings.delta_relative;
