@@ -67,20 +67,27 @@ def _march(g, speed, t, t_stop, c, step, t_next, t_delta, tau, go):
     return hit, t_c, cell, mu_hit, t, c, t_next, path, init_path
 
 
-def _tentative_collision(g, coefficients, sampler, speed, t, t_stop, c, step,
-                        t_next, t_delta, go, counters):
+def _no_counters():
+    """(evaluations, clamps, invalid, path, initial-cell path), all 0."""
+    return (mi.UInt32(0), mi.UInt32(0), mi.UInt32(0), mi.Float(0.0),
+            mi.Float(0.0))
+
+
+def _tentative_collision(g, coefficients, sampler, walk, t, c, t_next, go,
+                         counters):
     """One step of the walk both trackers share: an exponential optical
     depth, marched through the grid to the next tentative collision, its
-    (clamped, recorded) coefficients, and the counters (evaluations, clamps,
-    invalid, path, initial-cell path) with this step added."""
+    (clamped, recorded) coefficients, and the counters with this step
+    added. walk = (speed, t_stop, step, t_delta), fixed per ray."""
+    speed, t_stop, step, t_delta = walk
     tau = _exp_sample(sampler, go)
     coll, t_c, idx, mu, t, c, t_next, p_len, p_init = _march(
         g, speed, t, t_stop, c, step, t_next, t_delta, tau, go)
     mei, clamped, bad = coefficients(coll, t_c, idx, mu)
     n_eval, n_clamp, n_bad, path, init_path = counters
-    return (coll, t_c, mu, t, c, t_next, mei, n_eval + _one(coll),
-            n_clamp + _one(clamped), n_bad + _one(bad), path + p_len,
-            init_path + p_init)
+    return coll, t_c, mu, t, c, t_next, mei, (
+        n_eval + _one(coll), n_clamp + _one(clamped), n_bad + _one(bad),
+        path + p_len, init_path + p_init)
 
 
 @dr.syntax
@@ -98,13 +105,11 @@ def delta_track(g, coefficients, ray, t_max, sampler, active):
     weight = mi.Spectrum(1.0)
     real = mi.Bool(False)
     t_real = mi.Float(dr.inf)
-    n_eval, n_clamp, n_bad = mi.UInt32(0), mi.UInt32(0), mi.UInt32(0)
-    path, init_path = mi.Float(0.0), mi.Float(0.0)
+    counters = _no_counters()
     while go:
-        coll, t_c, mu, t, c, t_next, mei, n_eval, n_clamp, n_bad, path, \
-            init_path = _tentative_collision(
-                g, coefficients, sampler, speed, t, t_stop, c, step, t_next,
-                t_delta, go, (n_eval, n_clamp, n_bad, path, init_path))
+        coll, t_c, mu, t, c, t_next, mei, counters = _tentative_collision(
+            g, coefficients, sampler, (speed, t_stop, step, t_delta), t, c,
+            t_next, go, counters)
         p_real = dr.clip(dr.mean(mei.sigma_t) / mu, 0.0, 1.0)
         is_real = coll & (sampler.next_1d(coll) < p_real)
         is_null = coll & ~is_real
@@ -114,7 +119,7 @@ def delta_track(g, coefficients, ray, t_max, sampler, active):
         t_real[is_real] = t_c
         t[is_null] = t_c
         go &= is_null & dr.any(weight != 0)
-    return real, t_real, weight, (n_eval, n_clamp, n_bad, path, init_path)
+    return real, t_real, weight, counters
 
 
 @dr.syntax
@@ -126,14 +131,12 @@ def ratio_track(g, coefficients, ray, t_end, sampler, active):
                                                              t_end, active)
     speed = dr.norm(ray.d)
     tr = mi.Spectrum(1.0)
-    n_eval, n_clamp, n_bad = mi.UInt32(0), mi.UInt32(0), mi.UInt32(0)
-    path, init_path = mi.Float(0.0), mi.Float(0.0)
+    counters = _no_counters()
     while go:
-        coll, t_c, mu, t, c, t_next, mei, n_eval, n_clamp, n_bad, path, \
-            init_path = _tentative_collision(
-                g, coefficients, sampler, speed, t, t_stop, c, step, t_next,
-                t_delta, go, (n_eval, n_clamp, n_bad, path, init_path))
+        coll, t_c, mu, t, c, t_next, mei, counters = _tentative_collision(
+            g, coefficients, sampler, (speed, t_stop, step, t_delta), t, c,
+            t_next, go, counters)
         tr[coll] = tr * (1.0 - mei.sigma_t / mu)
         t[coll] = t_c
         go &= coll & dr.any(tr != 0)
-    return tr, (n_eval, n_clamp, n_bad, path, init_path)
+    return tr, counters
