@@ -5,7 +5,7 @@ if(NOT TARGET pnt_opencl)
 endif()
 add_executable(pnt_opencl_tests test_cl_record.cpp test_cl_tracker.cpp)
 target_link_libraries(pnt_opencl_tests PRIVATE pnt::opencl GTest::gtest_main)
-target_include_directories(pnt_opencl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../shared)
+target_include_directories(pnt_opencl_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/shared)
 if(TARGET pnt_trackers AND TARGET pnt_media)
   target_link_libraries(pnt_opencl_tests PRIVATE pnt::trackers pnt::media)
   target_compile_definitions(pnt_opencl_tests PRIVATE PNT_TEST_HAVE_SCALAR=1)
@@ -27,7 +27,7 @@ if(TARGET pnt_trackers AND TARGET pnt_media)
     ${CMAKE_CURRENT_SOURCE_DIR}/../simd/user_density.c)
   target_link_libraries(pnt_opencl_user_density_tests PRIVATE pnt::opencl GTest::gtest_main)
   target_include_directories(pnt_opencl_user_density_tests PRIVATE
-    ${CMAKE_CURRENT_SOURCE_DIR}/../simd ${CMAKE_CURRENT_SOURCE_DIR}/../shared
+    ${CMAKE_CURRENT_SOURCE_DIR}/../simd ${PROJECT_SOURCE_DIR}/tests/shared
     ${PROJECT_SOURCE_DIR}/adapters/simd/include) # pnt_packet_density.h: header only
   target_compile_definitions(pnt_opencl_user_density_tests PRIVATE
     PNT_TEST_USER_RAMP_CL="${CMAKE_CURRENT_SOURCE_DIR}/user_ramp.cl")

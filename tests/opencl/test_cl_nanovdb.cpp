@@ -5,6 +5,8 @@
 // pnt_vdb_density (adapters/vdb), bad grids as a status.
 #include <gtest/gtest.h>
 
+#include "cl_test_env.h"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -18,18 +20,6 @@ namespace {
 
 using pnt_test::NanoVdbSphere;
 
-pnt_cl_context *g_ctx = nullptr;
-
-class ClEnv : public ::testing::Environment {
- public:
-  void SetUp() override {
-    pnt_cl_context_desc desc;
-    pnt_cl_context_desc_init(&desc);
-    ASSERT_EQ(pnt_cl_context_create(&desc, &g_ctx), PNT_OK) << pnt_last_error_message();
-  }
-  void TearDown() override { pnt_cl_context_destroy(g_ctx); }
-};
-const auto *g_env = ::testing::AddGlobalTestEnvironment(new ClEnv);
 
 const NanoVdbSphere &Sphere() {
   static NanoVdbSphere s;

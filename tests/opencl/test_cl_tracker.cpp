@@ -3,6 +3,8 @@
 // and results as the scalar tracker, progressive discovery on the device.
 #include <gtest/gtest.h>
 
+#include "cl_test_env.h"
+
 #include <cmath>
 #include <vector>
 
@@ -11,18 +13,6 @@
 
 namespace {
 
-pnt_cl_context *g_ctx = nullptr;
-
-class ClEnv : public ::testing::Environment {
- public:
-  void SetUp() override {
-    pnt_cl_context_desc desc;
-    pnt_cl_context_desc_init(&desc);
-    ASSERT_EQ(pnt_cl_context_create(&desc, &g_ctx), PNT_OK) << pnt_last_error_message();
-  }
-  void TearDown() override { pnt_cl_context_destroy(g_ctx); }
-};
-const auto *g_env = ::testing::AddGlobalTestEnvironment(new ClEnv);
 
 struct Medium {
   pnt_medium m;

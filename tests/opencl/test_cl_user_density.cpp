@@ -6,6 +6,8 @@
 // program is built once per source, and a build error is a status + log.
 #include <gtest/gtest.h>
 
+#include "cl_test_env.h"
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -19,18 +21,6 @@
 
 namespace {
 
-pnt_cl_context *g_ctx = nullptr;
-
-class ClEnv : public ::testing::Environment {
- public:
-  void SetUp() override {
-    pnt_cl_context_desc desc;
-    pnt_cl_context_desc_init(&desc);
-    ASSERT_EQ(pnt_cl_context_create(&desc, &g_ctx), PNT_OK) << pnt_last_error_message();
-  }
-  void TearDown() override { pnt_cl_context_destroy(g_ctx); }
-};
-const auto *g_env = ::testing::AddGlobalTestEnvironment(new ClEnv);
 
 std::string ReadSource() {
   std::ifstream in(PNT_TEST_USER_RAMP_CL);

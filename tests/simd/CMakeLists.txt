@@ -5,7 +5,7 @@ if(NOT TARGET pnt_simd)
 endif()
 add_executable(pnt_simd_tests test_simd_tracker.cpp test_simd_path.cpp)
 target_link_libraries(pnt_simd_tests PRIVATE pnt::simd GTest::gtest_main)
-target_include_directories(pnt_simd_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../shared)
+target_include_directories(pnt_simd_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/shared)
 target_compile_options(pnt_simd_tests PRIVATE -Wall -Wextra)
 # The progressive-discovery tests run hundreds of passes: ~100 s each under
 # ASan, so they run in the release stage only.
@@ -16,7 +16,7 @@ gtest_discover_tests(pnt_simd_tests DISCOVERY_MODE PRE_TEST TEST_FILTER "*Progre
 # A renderer-owned packet density in a plain C file (no Highway).
 add_executable(pnt_simd_user_density_tests test_simd_user_density.cpp user_density.c)
 target_link_libraries(pnt_simd_user_density_tests PRIVATE pnt::simd GTest::gtest_main)
-target_include_directories(pnt_simd_user_density_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../shared)
+target_include_directories(pnt_simd_user_density_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/shared)
 target_compile_options(pnt_simd_user_density_tests PRIVATE -Wall -Wextra)
 gtest_discover_tests(pnt_simd_user_density_tests DISCOVERY_MODE PRE_TEST)
 
