@@ -35,3 +35,9 @@ target_link_libraries(pnt_readme_example PRIVATE pnt::pnt m)
 target_compile_options(pnt_readme_example PRIVATE -Wall -Wextra -pedantic -Werror)
 add_test(NAME pnt_readme_example COMMAND pnt_readme_example
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# Writes data/schedule_decisions.txt (the schedule's decisions on fixed pass
+# statistics; only for a deliberate change of the rule, see its header).
+add_executable(pnt_schedule_decisions_gen schedule_decisions_gen.c)
+target_link_libraries(pnt_schedule_decisions_gen PRIVATE pnt::pnt m)
+target_compile_options(pnt_schedule_decisions_gen PRIVATE -Wall -Wextra -pedantic)
