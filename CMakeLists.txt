@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
 cmake_minimum_required(VERSION 3.20)
-project(pnt VERSION 0.2.0 DESCRIPTION "progressive null-tracking" LANGUAGES C CXX)
+project(pnt VERSION 0.3.0 DESCRIPTION "progressive null-tracking" LANGUAGES C CXX)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)

@@ -11,6 +11,7 @@ set(PNT_CORE_SOURCES
   pass.c
   learn.c
   schedule.c
+  schedule_state.c
   io.c
   file_guard.c
   crc32.c
@@ -35,7 +36,7 @@ foreach(t pnt_static pnt_shared)
   target_link_libraries(${t} PRIVATE m)
 endforeach()
 set_target_properties(pnt_shared PROPERTIES
-  VERSION ${PROJECT_VERSION} SOVERSION 1
+  VERSION ${PROJECT_VERSION} SOVERSION 2
   LINK_FLAGS "-Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/pnt.map")
 set_property(TARGET pnt_shared APPEND PROPERTY LINK_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/pnt.map)

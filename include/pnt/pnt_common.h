@@ -37,13 +37,13 @@ extern "C" {
 /* Compile-time version of the headers. Compare with pnt_version_number() at
  * run time to detect a mismatched shared library. */
 #define PNT_VERSION_MAJOR 0
-#define PNT_VERSION_MINOR 2
+#define PNT_VERSION_MINOR 3
 #define PNT_VERSION_PATCH 0
 #define PNT_VERSION_NUMBER \
   (PNT_VERSION_MAJOR * 10000 + PNT_VERSION_MINOR * 100 + PNT_VERSION_PATCH)
 /* The ABI version is the shared library's SONAME suffix (libpnt.so.N). It is
  * bumped whenever a public struct changes size or a function disappears. */
-#define PNT_ABI_VERSION 1
+#define PNT_ABI_VERSION 2
 
 /* Run-time version of the linked library: MAJOR*10000 + MINOR*100 + PATCH. */
 PNT_API unsigned pnt_version_number(void);

@@ -54,8 +54,13 @@
  * N + (warm-up passes) <= N (1 + warmup_max_share) passes in all, plus the
  * discovery rounds.
  *
- * A plain caller-allocated struct; one per render, used by one thread (the
- * one that ends passes). No allocation, no errors after init.
+ * An opaque object (ABI 2; it was a public struct before): one per render,
+ * used by one thread (the one that ends passes); created from a descriptor
+ * and the image-pass count, destroyed by the caller. Its state is read
+ * through accessors and saved/restored for checkpoints with
+ * pnt_schedule_save / pnt_schedule_load (a versioned byte format), so
+ * the bookkeeping can change without breaking callers or checkpoints.
+ * Calls after create allocate nothing and fail only on bad arguments.
  */
 #ifndef PNT_SCHEDULE_H
 #define PNT_SCHEDULE_H
@@ -81,31 +86,22 @@ typedef struct pnt_schedule_desc {
   double settle_fraction_change; /* >= 0, relative; default 0.1            */
 } pnt_schedule_desc;
 
-typedef struct pnt_schedule {
-  pnt_schedule_desc desc;
-  uint64_t image_passes;       /* N of the render (0: open-ended)          */
-  uint32_t rounds;             /* discovery rounds done                    */
-  double discovery_evaluations;/* their evaluations                        */
-  double last_round_evaluations;
-  uint64_t passes;             /* image-phase passes done (warm-up too)    */
-  uint64_t warmup_passes;      /* of them, warm-up                         */
-  uint64_t entered_passes;     /* of them, in the image                    */
-  double entered_samples;      /* the image's total weight                 */
-  int warming;                 /* 1: the next pass is warm-up              */
-  int last_settled;            /* the last record was settled              */
-  uint64_t last_clamps;        /* clamps of the last record                */
-  int have_fraction;
-  double last_fraction;        /* initial_path_fraction of the last record */
-} pnt_schedule;
+/* Opaque (pnt_schedule_create). */
+typedef struct pnt_schedule pnt_schedule;
 
 /* Defaults as documented above. */
 PNT_API void pnt_schedule_desc_init(pnt_schedule_desc *desc);
 
-/* Starts a schedule for a render of image_passes passes (0: open-ended).
- * Errors: INVALID_ARGUMENT (NULL, a value out of range), message set. */
-PNT_API pnt_status pnt_schedule_init(pnt_schedule *schedule,
-                                     const pnt_schedule_desc *desc,
-                                     uint64_t image_passes);
+/* A schedule for a render of image_passes passes (0: open-ended), the
+ * descriptor copied. *out is set on success only; free it with
+ * pnt_schedule_destroy. Errors: INVALID_ARGUMENT (NULL, a value out of
+ * range), OUT_OF_MEMORY; message set. */
+PNT_API pnt_status pnt_schedule_create(const pnt_schedule_desc *desc,
+                                       uint64_t image_passes,
+                                       pnt_schedule **out);
+
+/* Frees a schedule (NULL: nothing). */
+PNT_API void pnt_schedule_destroy(pnt_schedule *schedule);
 
 /* 1: run (another) discovery round now; 0: discovery is over. */
 PNT_API int pnt_schedule_discovering(const pnt_schedule *schedule);
@@ -131,6 +127,60 @@ PNT_API pnt_status pnt_schedule_end_pass(pnt_schedule *schedule,
 
 /* 1 when image_passes passes have entered the image (never if open-ended). */
 PNT_API int pnt_schedule_done(const pnt_schedule *schedule);
+
+/* Sets N, the passes meant to enter the image (0: open-ended). Before the
+ * first image-phase pass, or without warm-up, any N is taken. After passes
+ * (a render resumed with another N) it is taken only when the passes so far
+ * are exactly those a schedule created with N would have decided: its
+ * warm-up cap (floor(warmup_max_share x N)) would not have ended, or kept,
+ * the warm-up differently. A warm-up that is still running and reaches the
+ * new cap ends now. An N below the passes that entered already makes
+ * pnt_schedule_done true. Errors: INVALID_ARGUMENT (NULL), MISMATCH (the
+ * warm-up would have run differently; the message says how); nothing
+ * changed. */
+PNT_API pnt_status pnt_schedule_set_image_passes(pnt_schedule *schedule,
+                                                 uint64_t image_passes);
+
+/* What the schedule has done (NULL schedule: 0, desc zeroed). */
+PNT_API void pnt_schedule_get_desc(const pnt_schedule *schedule,
+                                   pnt_schedule_desc *desc);
+PNT_API uint64_t pnt_schedule_image_passes(const pnt_schedule *schedule);
+/* discovery rounds done, and their evaluations */
+PNT_API uint32_t pnt_schedule_rounds(const pnt_schedule *schedule);
+PNT_API double pnt_schedule_discovery_evaluations(const pnt_schedule *schedule);
+/* image-phase passes done (warm-up included), of them warm-up, entered */
+PNT_API uint64_t pnt_schedule_passes(const pnt_schedule *schedule);
+PNT_API uint64_t pnt_schedule_warmup_passes(const pnt_schedule *schedule);
+PNT_API uint64_t pnt_schedule_entered_passes(const pnt_schedule *schedule);
+/* the image's total weight (samples of the entered passes) */
+PNT_API double pnt_schedule_entered_samples(const pnt_schedule *schedule);
+/* 1: the warm-up rule still runs (the next pass is warm-up unless the cap
+ * is reached) */
+PNT_API int pnt_schedule_warming(const pnt_schedule *schedule);
+
+/* Save and restore (checkpoints). The state (descriptor, N, every counter
+ * and the last record's settling) as bytes: "PNTSCHED", u32 format version
+ * (PNT_SCHEDULE_STATE_VERSION), u32 payload length, the payload, u32 CRC-32
+ * of everything before it; little-endian whatever the host. A restored
+ * schedule decides exactly as the saved one would have. */
+#define PNT_SCHEDULE_STATE_VERSION 1u
+
+/* Bytes pnt_schedule_save writes (0 for NULL). */
+PNT_API uint64_t pnt_schedule_state_size(const pnt_schedule *schedule);
+
+/* Writes the state into buffer. Errors: INVALID_ARGUMENT (NULL),
+ * TOO_LARGE (size < pnt_schedule_state_size; *written, when not NULL,
+ * then holds the size needed); nothing written on error. */
+PNT_API pnt_status pnt_schedule_save(const pnt_schedule *schedule, void *buffer,
+                                     uint64_t size, uint64_t *written);
+
+/* A new schedule from bytes written by pnt_schedule_save. Everything is
+ * checked before anything is allocated: CORRUPT_DATA (truncated, longer,
+ * bad magic, length or checksum, a descriptor out of range, a state the
+ * schedule cannot reach), UNSUPPORTED_VERSION (a newer format),
+ * INVALID_ARGUMENT (NULL), OUT_OF_MEMORY; message set, *out untouched. */
+PNT_API pnt_status pnt_schedule_load(const void *buffer, uint64_t size,
+                                     pnt_schedule **out);
 
 #ifdef __cplusplus
 }

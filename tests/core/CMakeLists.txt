@@ -13,6 +13,8 @@ add_executable(pnt_core_tests
   test_learning.cpp)
 target_link_libraries(pnt_core_tests PRIVATE pnt::pnt GTest::gtest_main)
 target_compile_options(pnt_core_tests PRIVATE -Wall -Wextra)
+target_compile_definitions(pnt_core_tests PRIVATE
+  PNT_SCHEDULE_DECISIONS="${CMAKE_CURRENT_SOURCE_DIR}/data/schedule_decisions.txt")
 gtest_discover_tests(pnt_core_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES ENVIRONMENT "PNT_TEST_TMPDIR=${CMAKE_CURRENT_BINARY_DIR}")
 

@@ -43,18 +43,16 @@ typedef struct sched {
 } sched;
 
 /* The schedule under test, behind the calls this program needs. */
-static pnt_schedule g_storage;
 static int open_schedule(sched *out, const pnt_schedule_desc *d, uint64_t n) {
-  out->s = &g_storage;
-  return pnt_schedule_init(out->s, d, n) == PNT_OK;
+  return pnt_schedule_create(d, n, &out->s) == PNT_OK;
 }
-static void close_schedule(sched *s) { (void)s; }
-static uint32_t rounds_of(const sched *s) { return s->s->rounds; }
-static uint64_t passes_of(const sched *s) { return s->s->passes; }
-static uint64_t warmup_of(const sched *s) { return s->s->warmup_passes; }
-static uint64_t entered_of(const sched *s) { return s->s->entered_passes; }
-static double samples_of(const sched *s) { return s->s->entered_samples; }
-static int warming_of(const sched *s) { return s->s->warming; }
+static void close_schedule(sched *s) { pnt_schedule_destroy(s->s); }
+static uint32_t rounds_of(const sched *s) { return pnt_schedule_rounds(s->s); }
+static uint64_t passes_of(const sched *s) { return pnt_schedule_passes(s->s); }
+static uint64_t warmup_of(const sched *s) { return pnt_schedule_warmup_passes(s->s); }
+static uint64_t entered_of(const sched *s) { return pnt_schedule_entered_passes(s->s); }
+static double samples_of(const sched *s) { return pnt_schedule_entered_samples(s->s); }
+static int warming_of(const sched *s) { return pnt_schedule_warming(s->s); }
 
 static pnt_pass_stats make(const shape *sh, lcg *r, int record, double evals) {
   pnt_pass_stats st = {0};
