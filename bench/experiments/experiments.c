@@ -258,11 +258,13 @@ static void run_discovery(pnt_tracker *tr, pnt_grid *g, pnt_recorder *rec, pnt_s
   while (pnt_schedule_discovering(s)) {
     const uint32_t points = pnt_schedule_discovery_points(s);
     /* round 1 within a third of the budget: every k-th ray (as pnt-render) */
-    const double budget = s->desc.discovery_budget;
+    pnt_schedule_desc sd;
+    pnt_schedule_get_desc(s, &sd);
+    const double budget = sd.discovery_budget;
     const int step = per_ray && budget > 0 && n > budget / 3.0 ? (int)ceil(3.0 * n / budget) : 1;
     for (int i = 0; i < n; i += step) {
       pnt_rng rng;
-      pnt_rng_init(&rng, 77, (uint32_t)i, s->rounds, 0x80000000u);
+      pnt_rng_init(&rng, 77, (uint32_t)i, pnt_schedule_rounds(s), 0x80000000u);
       if (per_ray)
         pnt_tracker_discover_points(tr, rays[i].o, rays[i].d, 0.0f, 1.0f, points, &rng, NULL,
                                     NULL);
@@ -313,14 +315,17 @@ static void run_method(const config *cfg, const pnt_medium *m, int method, const
     tr.probe_rate = uses_schedule(method) ? 0.1f : cfg->probe_rate;
     tr.probe_decay = uses_schedule(method) ? 1.0f : cfg->probe_decay;
   }
-  pnt_schedule sched;
+  pnt_schedule *sched = NULL;
   pnt_schedule_desc sd;
   pnt_schedule_desc_init(&sd);
   sd.discovery_budget = method == M_LEARN ? 1.0 * cfg->rays : 16.0 * n_cells;
   if (!uses_schedule(method)) sd.discovery_rounds = 0, sd.warmup = 0;
-  pnt_schedule_init(&sched, &sd, (uint64_t)cfg->passes);
+  if (pnt_schedule_create(&sd, (uint64_t)cfg->passes, &sched) != PNT_OK) {
+    fprintf(stderr, "experiments: %s\n", pnt_last_error_message());
+    exit(1);
+  }
   if (uses_schedule(method))
-    run_discovery(&tr, g, rec, &sched, rays, cfg->rays, method == M_LEARN);
+    run_discovery(&tr, g, rec, sched, rays, cfg->rays, method == M_LEARN);
   const pnt_transmittance_estimator est =
       uses_adaptive(method) ? PNT_ESTIMATOR_ADAPTIVE_RATIO : PNT_ESTIMATOR_RATIO;
 
@@ -337,7 +342,7 @@ static void run_method(const config *cfg, const pnt_medium *m, int method, const
   out->last_clamp_pass = 0;
   int entered = 0; /* passes in the average (all but the default's warm-up) */
   for (int p = 0; entered < cfg->passes; ++p) {
-    const int enters = pnt_schedule_pass_weight(&sched, 1.0) > 0.0;
+    const int enters = pnt_schedule_pass_weight(sched, 1.0) > 0.0;
     if (br && enters) /* E[this pass] per ray, before the pass changes the grid */
       for (int i = 0; i < cfg->bias_rays; ++i)
         bias_sum += (bias_ray_Tc(&br[i], m, g, &rays[i]) - rays[i].T) / rays[i].T;
@@ -364,7 +369,7 @@ static void run_method(const config *cfg, const pnt_medium *m, int method, const
         at_initial += pnt_grid_majorant(g, c) == m0;
       }
       pnt_grid_end_pass(g, &rec, 1, &st);
-      pnt_schedule_end_pass(&sched, &st, 1.0);
+      pnt_schedule_end_pass(sched, &st, 1.0);
       if (st.clamps > 0) out->last_clamp_pass = p + 1;
     }
     const int n_done = entered;
@@ -432,6 +437,7 @@ static void run_method(const config *cfg, const pnt_medium *m, int method, const
   free(sum_skip);
   pnt_recorder_destroy(rec);
   pnt_grid_destroy(g);
+  pnt_schedule_destroy(sched);
 }
 
 static FILE *open_csv(const char *dir, const char *name, const char *header) {

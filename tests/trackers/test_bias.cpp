@@ -107,27 +107,28 @@ BiasRun render(const HardMedium &h, const std::vector<TestRay> &rays, int e, boo
     sd.discovery_rounds = 0;
     sd.warmup = 0;
   }
-  pnt_schedule s;
-  EXPECT_EQ(pnt_schedule_init(&s, &sd, checkpoints.front()), PNT_OK);
+  pnt_schedule *s = nullptr;
+  EXPECT_EQ(pnt_schedule_create(&sd, checkpoints.front(), &s), PNT_OK);
+  const std::unique_ptr<pnt_schedule, void (*)(pnt_schedule *)> owner(s, pnt_schedule_destroy);
   BiasRun out;
   pnt_recorder *r = rec.get();
-  while (pnt_schedule_discovering(&s)) {
+  while (pnt_schedule_discovering(s)) {
     for (size_t i = 0; i < rays.size(); ++i) {
       pnt_rng rng;
-      pnt_rng_init(&rng, 31, uint32_t(i), s.rounds, 9);
+      pnt_rng_init(&rng, 31, uint32_t(i), pnt_schedule_rounds(s), 9);
       pnt_tracker_discover(&tr, rays[i].o, rays[i].d, rays[i].t0, rays[i].t1,
-                           pnt_schedule_discovery_points(&s), &rng, nullptr);
+                           pnt_schedule_discovery_points(s), &rng, nullptr);
     }
     pnt_pass_stats st;
     EXPECT_EQ(pnt_grid_end_pass(g.get(), &r, 1, &st), PNT_OK);
-    pnt_schedule_end_round(&s, &st);
+    pnt_schedule_end_round(s, &st);
     out.discovery_evals += double(st.evaluations);
     out.fraction.push_back(st.initial_path_fraction);
   }
   Stats d;
   uint64_t pass = 0, image_evals = 0;
   for (size_t c = 0; c < checkpoints.size(); ++pass) {
-    const bool enters = pnt_schedule_pass_weight(&s, 1.0) > 0.0;
+    const bool enters = pnt_schedule_pass_weight(s, 1.0) > 0.0;
     for (size_t i = 0; i < rays.size(); ++i) {
       pnt_rng rng;
       pnt_rng_init(&rng, 17, uint32_t(i), uint32_t(pass), uint32_t(e));
@@ -137,15 +138,15 @@ BiasRun render(const HardMedium &h, const std::vector<TestRay> &rays, int e, boo
     pnt_pass_stats st;
     EXPECT_EQ(pnt_grid_end_pass(g.get(), &r, 1, &st), PNT_OK);
     image_evals += st.evaluations;
-    pnt_schedule_end_pass(&s, &st, 1.0);
+    pnt_schedule_end_pass(s, &st, 1.0);
     if (out.fraction.size() < 64) out.fraction.push_back(st.initial_path_fraction);
-    if (s.entered_passes == checkpoints[c]) {
+    if (pnt_schedule_entered_passes(s) == checkpoints[c]) {
       out.checks.push_back({checkpoints[c], d.mean, d.stderr_()});
       ++c;
     }
   }
-  out.warmup = s.warmup_passes;
-  out.rounds = s.rounds;
+  out.warmup = pnt_schedule_warmup_passes(s);
+  out.rounds = pnt_schedule_rounds(s);
   out.evals_per_pass = double(image_evals) / double(pass);
   return out;
 }

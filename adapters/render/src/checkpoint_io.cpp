@@ -49,81 +49,26 @@ struct Reader {
   }
 };
 
-// The schedule, field by field (its padding never reaches the file).
-void put_schedule(Writer &w, const pnt_schedule &s) {
-  w.put(s.desc.discovery_rounds);
-  w.put(s.desc.discovery_budget);
-  w.put(int32_t(s.desc.warmup));
-  w.put(s.desc.warmup_max_share);
-  w.put(s.desc.settle_clamp_rate);
-  w.put(s.desc.settle_fraction_change);
-  w.put(s.image_passes);
-  w.put(s.rounds);
-  w.put(s.discovery_evaluations);
-  w.put(s.last_round_evaluations);
-  w.put(s.passes);
-  w.put(s.warmup_passes);
-  w.put(s.entered_passes);
-  w.put(s.entered_samples);
-  w.put(int32_t(s.warming));
-  w.put(int32_t(s.last_settled));
-  w.put(s.last_clamps);
-  w.put(int32_t(s.have_fraction));
-  w.put(s.last_fraction);
-}
-
-void get_schedule(Reader &r, pnt_schedule *s) {
-  int32_t warmup = 0, warming = 0, settled = 0, have = 0;
-  r.get(&s->desc.discovery_rounds);
-  r.get(&s->desc.discovery_budget);
-  r.get(&warmup);
-  r.get(&s->desc.warmup_max_share);
-  r.get(&s->desc.settle_clamp_rate);
-  r.get(&s->desc.settle_fraction_change);
-  r.get(&s->image_passes);
-  r.get(&s->rounds);
-  r.get(&s->discovery_evaluations);
-  r.get(&s->last_round_evaluations);
-  r.get(&s->passes);
-  r.get(&s->warmup_passes);
-  r.get(&s->entered_passes);
-  r.get(&s->entered_samples);
-  r.get(&warming);
-  r.get(&settled);
-  r.get(&s->last_clamps);
-  r.get(&have);
-  r.get(&s->last_fraction);
-  s->desc.warmup = warmup;
-  s->warming = warming;
-  s->last_settled = settled;
-  s->have_fraction = have;
-}
-
 bool flag(int v) { return v == 0 || v == 1; }
 bool finite_nonneg(double v) { return v >= 0 && std::isfinite(v); }
 bool unit(double v) { return v >= 0 && v <= 1; }  // NaN never is
 
-// The schedule's state is one the schedule can reach (pnt_schedule.h).
-const char *check_schedule(const pnt_schedule &s, const CheckpointData &c) {
-  pnt_schedule fresh;
-  if (pnt_schedule_init(&fresh, &s.desc, s.image_passes) != PNT_OK)
-    return "schedule descriptor out of range";
-  if (!flag(s.warming) || !flag(s.last_settled) || !flag(s.have_fraction))
-    return "schedule flag not 0 or 1";
-  if (s.warming && !s.desc.warmup) return "schedule warming without warm-up";
-  if (s.rounds > s.desc.discovery_rounds) return "more discovery rounds than allowed";
-  if (!finite_nonneg(s.discovery_evaluations) || !finite_nonneg(s.last_round_evaluations) ||
-      s.last_round_evaluations > s.discovery_evaluations ||
-      s.discovery_evaluations != double(c.discovery_evals))
-    return "discovery evaluations inconsistent";
+constexpr uint64_t kMaxScheduleState = 4096;
+
+// The schedule's state: the core checks it (pnt_schedule_load); here its
+// agreement with the counters. "" when it is fine, else why not.
+std::string check_schedule(const CheckpointData &c, uint32_t *rounds, uint64_t *passes) {
+  pnt_schedule *s = nullptr;
+  if (pnt_schedule_load(c.schedule.data(), c.schedule.size(), &s) != PNT_OK)
+    return std::string("schedule: ") + pnt_last_error_message();
+  *rounds = pnt_schedule_rounds(s);
+  *passes = pnt_schedule_passes(s);
+  const double evals = pnt_schedule_discovery_evaluations(s);
+  pnt_schedule_destroy(s);
+  if (evals != double(c.discovery_evals)) return "discovery evaluations inconsistent";
   // progressive renders feed every pass to the schedule, the others none
-  if (s.passes != 0 && s.passes != c.passes) return "schedule passes inconsistent";
-  if (s.warmup_passes > s.passes || s.entered_passes != s.passes - s.warmup_passes)
-    return "warm-up and entered passes inconsistent";
-  if (!finite_nonneg(s.entered_samples)) return "schedule samples not finite";
-  if (!(s.have_fraction ? unit(s.last_fraction) : s.last_fraction == 0))
-    return "schedule indicator out of [0, 1]";
-  return nullptr;
+  if (*passes != 0 && *passes != c.passes) return "schedule passes inconsistent";
+  return std::string();
 }
 
 }  // namespace
@@ -155,8 +100,8 @@ std::string encode_checkpoint(const CheckpointData &c) {
   w.put(c.image_passes);
   w.put(c.discovery_evals);
   w.put(uint8_t(c.discovered));
-  w.put(uint8_t(c.warmup_settled));
-  put_schedule(w, c.schedule);
+  w.put(uint64_t(c.schedule.size()));
+  w.raw(c.schedule.data(), c.schedule.size());
   w.put(uint64_t(c.indicator.size()));
   w.vec(c.indicator);
   w.vec(c.sum);
@@ -214,6 +159,10 @@ bool decode_checkpoint(const std::string &data, const std::string &name,
   uint32_t version = 0, fplen = 0;
   r.get(&version);
   r.get(&fplen);
+  if (r.ok && version == 5)
+    return fail("checkpoint version 5 is of an older pnt-render (its schedule is not in the "
+                "schedule's own versioned format); this pnt-render reads version " +
+                std::to_string(kCheckpointVersion) + ": render anew");
   if (!r.ok || version != kCheckpointVersion)
     return fail("unsupported checkpoint version (this pnt-render reads version " +
                 std::to_string(kCheckpointVersion) + ")");
@@ -228,7 +177,7 @@ bool decode_checkpoint(const std::string &data, const std::string &name,
     return fail("image size out of range");
   if ((expect.width && c.width != expect.width) || (expect.height && c.height != expect.height))
     return fail("checkpoint is of another image size");
-  uint8_t discovered = 0, settled = 0;
+  uint8_t discovered = 0;
   r.get(&c.passes);
   r.get(&c.total_evals);
   r.get(&c.total_exceeded);
@@ -237,14 +186,16 @@ bool decode_checkpoint(const std::string &data, const std::string &name,
   r.get(&c.image_passes);
   r.get(&c.discovery_evals);
   r.get(&discovered);
-  r.get(&settled);
-  get_schedule(r, &c.schedule);
+  uint64_t ssize = 0;
+  r.get(&ssize);
+  if (!r.ok || ssize > kMaxScheduleState || ssize > r.left()) return fail("truncated checkpoint");
+  c.schedule.assign(data, r.at, size_t(ssize));
+  r.at += size_t(ssize);
   uint64_t nind = 0;
   r.get(&nind);
   if (!r.ok) return fail("truncated checkpoint");
-  if (!flag(discovered) || !flag(settled)) return fail("flag not 0 or 1");
+  if (!flag(discovered)) return fail("flag not 0 or 1");
   c.discovered = discovered != 0;
-  c.warmup_settled = settled != 0;
   if (c.image_passes > c.passes || c.total_exceeded > c.total_evals ||
       c.total_probes > c.total_evals || c.discovery_evals > c.total_probes)
     return fail("counters inconsistent (image passes <= passes, exceeded and probes <= "
@@ -254,9 +205,12 @@ bool decode_checkpoint(const std::string &data, const std::string &name,
   if (!finite_nonneg(c.weight_sum) || (c.weight_sum == 0) != (c.image_passes == 0) ||
       (expect.spp > 0 && c.weight_sum != double(c.image_passes) * double(expect.spp)))
     return fail("image weight inconsistent with its passes");
-  if (const char *why = check_schedule(c.schedule, c)) return fail(why);
+  uint32_t rounds = 0;
+  uint64_t spasses = 0;
+  const std::string why = check_schedule(c, &rounds, &spasses);
+  if (!why.empty()) return fail(why);
   // one indicator per discovery round and per progressive pass
-  if (nind != uint64_t(c.schedule.rounds) + c.schedule.passes)
+  if (nind != uint64_t(rounds) + spasses)
     return fail("indicator history inconsistent");
   const uint64_t px = uint64_t(c.width) * c.height;
   if (nind > r.left() / 8 || px > (r.left() - nind * 8) / kFileBytesPerPixel)

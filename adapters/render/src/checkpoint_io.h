@@ -4,10 +4,11 @@
 // crc32 and the pnt core only), so the checkpoint fuzz target compiles them
 // alone.
 //
-// Layout (version 5, little-endian as the host writes it): magic
+// Layout (version 6, little-endian as the host writes it): magic
 // "PNTRCKP1", u32 version, u32 fingerprint length + bytes, u32 width,
-// height, the counters, u8 flags, the schedule field by field, u64
-// indicator count + doubles, the per-pixel film buffers, u64 grid size +
+// height, the counters, u8 discovered, u64 schedule-state size + the
+// schedule's pnt_schedule_save bytes (its own versioned, checksummed
+// format), u64 indicator count + doubles, the per-pixel film buffers, u64 grid size +
 // pnt_grid_serialize bytes, u64 learning-state size + the grid's
 // pnt_grid_save_learning_state bytes (0 for the paper's rule), u32 crc32 of
 // everything before it. The learning state's content is checked by the
@@ -18,8 +19,10 @@
 // consistent with width x height and the file length (before allocating),
 // counts consistent with each other (exceeded <= evaluations, image passes
 // <= passes, ...), every float finite and in its range, flags 0 or 1, the
-// schedule's descriptor valid (pnt_schedule_init), the grid valid
-// (pnt_grid_deserialize). False with "name: reason" in *err; *out is then
+// schedule's state valid (pnt_schedule_load) and consistent with the
+// counters, the grid valid (pnt_grid_deserialize). A version-5 file (the
+// schedule as raw fields) is refused with a message saying so: the old
+// layout had no warm-up-settled flag of the schedule's own. False with "name: reason" in *err; *out is then
 // unspecified (the caller adopts nothing).
 #ifndef PNT_RENDER_CHECKPOINT_IO_H
 #define PNT_RENDER_CHECKPOINT_IO_H
@@ -33,8 +36,9 @@
 
 namespace pntr {
 
-constexpr uint32_t kCheckpointVersion = 5;  // 4: complete fingerprint, checked fields;
-                                            // 5: the grid's learning state
+constexpr uint32_t kCheckpointVersion = 6;  // 4: complete fingerprint, checked fields;
+                                            // 5: the grid's learning state;
+                                            // 6: pnt_schedule_save's bytes
 
 struct CheckpointData {
   std::string fingerprint;
@@ -43,10 +47,7 @@ struct CheckpointData {
   double weight_sum = 0;
   uint64_t image_passes = 0, discovery_evals = 0;
   bool discovered = false;
-  // the warm-up ended because a pass (or round) settled, not at its cap
-  // (Renderer::set_image_passes)
-  bool warmup_settled = false;
-  pnt_schedule schedule{};
+  std::string schedule;                     // pnt_schedule_save bytes
   std::vector<double> indicator;
   std::vector<double> sum;                  // 3 per pixel
   std::vector<uint64_t> evals, exceeded;    // per pixel

@@ -210,12 +210,11 @@ bool Renderer::setup_schedule(std::string *err) {
         settings.discovery_per_sample * (samples <= s0 ? samples : std::sqrt(s0 * samples));
   }
   sd.warmup = progressive && settings.warmup ? 1 : 0;
-  if (pnt_schedule_init(&schedule_, &sd, 0) != PNT_OK) {
+  if (pnt::Schedule::Create(sd, 0, &schedule_) != PNT_OK) {
     *err = std::string("schedule: ") + pnt_last_error_message();
     return false;
   }
   discovered_ = sd.discovery_rounds == 0;
-  warmup_settled_ = false;
   image_passes_ = discovery_evals_ = 0;
   weight_sum_ = 0;
   indicator_.clear();
@@ -538,7 +537,7 @@ void Renderer::discover_rows(Worker &w, std::atomic<int> &next_row, uint32_t poi
       for (int s = 0; s < settings_.spp; ++s) {
         if (!discovery_sample(i, s)) continue;
         pnt_rng rng;
-        pnt_rng_init(&rng, settings_.seed, uint32_t(i), schedule_.rounds, 0x80000000u | uint32_t(s));
+        pnt_rng_init(&rng, settings_.seed, uint32_t(i), pnt_schedule_rounds(schedule_.get()), 0x80000000u | uint32_t(s));
         Vec3 o, d;
         jittered_camera_ray(x, y, rng, &o, &d);
         float t0, t1;
@@ -622,53 +621,32 @@ bool Renderer::end_pass(pnt_pass_stats *st, std::string *err) {
   return true;
 }
 
-// The warm-up cap of pnt_schedule for a render of n image passes (schedule.c).
-static uint64_t warmup_cap(const pnt_schedule_desc &d, uint64_t n) {
-  return n == 0 ? 8u : uint64_t(std::floor(d.warmup_max_share * double(n)));
-}
-
 bool Renderer::set_image_passes(uint64_t n, std::string *err) {
-  pnt_schedule &s = schedule_;
-  if (passes_ == 0 || n == s.image_passes) {
-    s.image_passes = n;
+  pnt_schedule *s = schedule_.get();
+  const uint64_t old = pnt_schedule_image_passes(s);
+  if (passes_ == 0 || n == old) {
+    pnt_schedule_set_image_passes(s, n);  // cannot fail before passes
     return true;
   }
   // Passes were rendered for another N (a resumed checkpoint): the new N is
   // taken only if the passes so far are exactly what a render of N from
-  // the start would have done, i.e. its warm-up cap never decided
-  // differently. Else the image would differ from an uninterrupted render.
+  // the start would have done (the schedule checks its warm-up cap). Else
+  // the image would differ from an uninterrupted render.
   std::string why;
   if (n && image_passes_ > n) {
     why = std::to_string(image_passes_) + " passes are in the image already";
-  } else if (tracker_mode_ == PNT_MAJORANT_PROGRESSIVE && s.desc.warmup) {
-    const uint64_t w = s.warmup_passes, cap_old = warmup_cap(s.desc, s.image_passes),
-                   cap_new = warmup_cap(s.desc, n);
-    bool same;
-    if (s.warming)              // every pass so far was warm-up (w < cap_old)
-      same = w <= cap_new;
-    else if (warmup_settled_)   // it ended because a warm-up pass settled
-      same = w <= cap_new;
-    else                        // it ended at its cap
-      same = cap_new == cap_old;
-    if (!same)
-      why = "its warm-up (" + std::to_string(w) + " passes, " +
-            (s.warming ? std::string("still running") : warmup_settled_ ? "settled" : "stopped at its cap") +
-            " under the cap of " + std::to_string(cap_old) + " for " + std::to_string(s.image_passes) +
-            " passes) would have run differently with the cap of " + std::to_string(cap_new);
-    else if (s.warming && w == cap_new) {  // what the new cap does after pass w
-      s.warming = 0;
-      warmup_settled_ = s.last_settled != 0;
-    }
+  } else if (pnt_schedule_set_image_passes(s, n) != PNT_OK) {
+    why = pnt_last_error_message();
+    if (why.rfind("schedule: ", 0) == 0) why.erase(0, 10);
   }
   if (!why.empty()) {
     if (err)
       *err = "--passes " + std::to_string(n) + " differs from the checkpoint's " +
-             std::to_string(s.image_passes) + " and " + why +
+             std::to_string(old) + " and " + why +
              ": the image would not be that of an uninterrupted render; resume with --passes " +
-             std::to_string(s.image_passes) + " (or render anew)";
+             std::to_string(old) + " (or render anew)";
     return false;
   }
-  s.image_passes = n;
   return true;
 }
 
@@ -679,11 +657,11 @@ bool Renderer::discover(const std::atomic<bool> *cancel, std::string *err) {
     // It depends on the geometry only (segments, not majorants), so a
     // resumed discovery computes the same share.
     const double cost = discovery_round_cost();
-    const double third = schedule_.desc.discovery_budget / 3.0;
+    const double third = schedule_.desc().discovery_budget / 3.0;
     discovery_share_ = cost > third && third > 0 ? third / cost : 1.0;
   }
-  while (!discovered_ && pnt_schedule_discovering(&schedule_)) {
-    const uint32_t points = pnt_schedule_discovery_points(&schedule_);
+  while (!discovered_ && pnt_schedule_discovering(schedule_.get())) {
+    const uint32_t points = pnt_schedule_discovery_points(schedule_.get());
     for (auto &w : workers_) pnt_tracker_reset_counts(&w->tracker);
     auto rows = [&](Worker &w, std::atomic<int> &next, const std::atomic<bool> *c,
                     std::atomic<bool> &cancelled) { discover_rows(w, next, points, c, cancelled); };
@@ -695,9 +673,7 @@ bool Renderer::discover(const std::atomic<bool> *cancel, std::string *err) {
     if (too_large_failure("discovery round of pass", err)) return false;
     pnt_pass_stats st;
     if (!end_pass(&st, err)) return false;
-    const bool was_warming = schedule_.warming != 0;
-    pnt_schedule_end_round(&schedule_, &st);
-    if (was_warming && !schedule_.warming) warmup_settled_ = true;  // a round settled
+    pnt_schedule_end_round(schedule_.get(), &st);
     discovery_evals_ += st.evaluations;
     total_evals_ += st.evaluations;
     total_probes_ += st.evaluations;
@@ -712,11 +688,9 @@ bool Renderer::render_pass(PassReport *report, const std::atomic<bool> *cancel, 
   if (!discovered_ && !discover(cancel, err)) return false;
   const bool progressive = tracker_mode_ == PNT_MAJORANT_PROGRESSIVE;
   // the weight is fixed before the pass: it never depends on its outcome
-  double weight = progressive ? pnt_schedule_pass_weight(&schedule_, double(settings_.spp))
+  double weight = progressive ? pnt_schedule_pass_weight(schedule_.get(), double(settings_.spp))
                               : double(settings_.spp);
   if (settings_.skip_first_pass && passes_ == 0) weight = 0;
-  const bool was_warming = schedule_.warming != 0;
-  const bool warmup_pass = progressive && pnt_schedule_pass_weight(&schedule_, 1.0) == 0.0;
   for (auto &w : workers_) pnt_tracker_reset_counts(&w->tracker);
   pass_rgb_.resize(last_.size());
   pass_evals_.resize(last_evals_.size());
@@ -750,10 +724,7 @@ bool Renderer::render_pass(PassReport *report, const std::atomic<bool> *cancel, 
     r.cells_exceeded = st.cells_exceeded;
     r.cells_raised = st.cells_raised;
     r.initial_path_fraction = st.initial_path_fraction;
-    pnt_schedule_end_pass(&schedule_, &st, double(settings_.spp));
-    // the warm-up ended here: by a warm-up pass that settled, or at the cap
-    // (a pass that entered at the cap, settled or not, is the cap's doing)
-    if (was_warming && !schedule_.warming) warmup_settled_ = warmup_pass && schedule_.last_settled;
+    pnt_schedule_end_pass(schedule_.get(), &st, double(settings_.spp));
     indicator_.push_back(st.initial_path_fraction);
   }
   last_.swap(pass_rgb_);
@@ -857,8 +828,7 @@ bool Renderer::save_checkpoint(const std::string &path, std::string *err) const 
   c.image_passes = image_passes_;
   c.discovery_evals = discovery_evals_;
   c.discovered = discovered_;
-  c.warmup_settled = warmup_settled_;
-  c.schedule = schedule_;
+  c.schedule = schedule_.Save();  // pnt_schedule_save's versioned bytes
   c.indicator = indicator_;
   c.sum = sum_;
   c.evals = evals_;
@@ -928,12 +898,18 @@ bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
   }
   // What this run's settings fix must be what the file holds (a crafted
   // file with the right fingerprint is still refused).
-  const pnt_schedule_desc &a = c.schedule.desc, &b = schedule_.desc;
+  pnt::Schedule schedule;
+  if (pnt::Schedule::Load(c.schedule, &schedule) != PNT_OK) {  // decode checked it
+    *err = path + ": schedule: " + pnt_last_error_message();
+    return false;
+  }
+  const pnt_schedule_desc a = schedule.desc(), b = schedule_.desc();
   if (a.discovery_rounds != b.discovery_rounds || a.discovery_budget != b.discovery_budget ||
       a.warmup != b.warmup || a.warmup_max_share != b.warmup_max_share ||
       a.settle_clamp_rate != b.settle_clamp_rate ||
       a.settle_fraction_change != b.settle_fraction_change ||
-      (tracker_mode_ != PNT_MAJORANT_PROGRESSIVE && (c.schedule.passes || c.indicator.size()))) {
+      (tracker_mode_ != PNT_MAJORANT_PROGRESSIVE &&
+       (pnt_schedule_passes(schedule.get()) || c.indicator.size()))) {
     *err = path + ": schedule does not match this run";
     return false;
   }
@@ -985,8 +961,7 @@ bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
   image_passes_ = c.image_passes;
   discovery_evals_ = c.discovery_evals;
   discovered_ = c.discovered;
-  warmup_settled_ = c.warmup_settled;
-  schedule_ = c.schedule;
+  schedule_ = std::move(schedule);
   indicator_.swap(c.indicator);
   return true;
 }

@@ -173,7 +173,7 @@ class Renderer {
   uint64_t passes() const { return passes_; }  // rendered, warm-up included
   uint64_t image_passes() const { return image_passes_; }  // in the image
   uint64_t warmup_passes() const { return passes_ - image_passes_; }
-  uint32_t discovery_rounds() const { return schedule_.rounds; }
+  uint32_t discovery_rounds() const { return pnt_schedule_rounds(schedule_.get()); }
   uint64_t discovery_evaluations() const { return discovery_evals_; }
   // per discovery round and per pass: the indicator (initial_path_fraction)
   const std::vector<double> &indicator_history() const { return indicator_; }
@@ -289,9 +289,8 @@ class Renderer {
   std::vector<float> last_initial_, pass_initial_;  // per pixel indicator
   uint64_t passes_ = 0, total_evals_ = 0, total_exceeded_ = 0, total_probes_ = 0;
   // discovery + warm-up (progressive), the image's weight
-  pnt_schedule schedule_{};
+  pnt::Schedule schedule_;
   bool discovered_ = false;
-  bool warmup_settled_ = false;  // the warm-up ended by settling, not its cap
   uint64_t image_passes_ = 0, discovery_evals_ = 0;
   double weight_sum_ = 0;
   double discovery_share_ = 1.0;  // of the camera samples that discover

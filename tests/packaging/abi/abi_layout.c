@@ -84,22 +84,6 @@ int main(void) {
   FIELD(pnt_schedule_desc, settle_clamp_rate);
   FIELD(pnt_schedule_desc, settle_fraction_change);
 
-  STRUCT(pnt_schedule);
-  FIELD(pnt_schedule, desc);
-  FIELD(pnt_schedule, image_passes);
-  FIELD(pnt_schedule, rounds);
-  FIELD(pnt_schedule, discovery_evaluations);
-  FIELD(pnt_schedule, last_round_evaluations);
-  FIELD(pnt_schedule, passes);
-  FIELD(pnt_schedule, warmup_passes);
-  FIELD(pnt_schedule, entered_passes);
-  FIELD(pnt_schedule, entered_samples);
-  FIELD(pnt_schedule, warming);
-  FIELD(pnt_schedule, last_settled);
-  FIELD(pnt_schedule, last_clamps);
-  FIELD(pnt_schedule, have_fraction);
-  FIELD(pnt_schedule, last_fraction);
-
   printf("struct pnt_status size %zu align %zu\n", sizeof(pnt_status),
          alignof(pnt_status));
   ENUM(PNT_OK);

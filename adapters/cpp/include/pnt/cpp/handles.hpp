@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// handles.hpp — RAII owners of the pnt C handles (pnt_grid, pnt_recorder).
+// handles.hpp — RAII owners of the pnt C handles (pnt_grid, pnt_recorder,
+// pnt_schedule).
 //
 // Move-only, never throw. Creation reports failure with the C status and
 // leaves the output empty; ErrorString() turns a status into a message that
@@ -112,6 +113,50 @@ class Recorder {
     void operator()(pnt_recorder *r) const noexcept { pnt_recorder_destroy(r); }
   };
   std::unique_ptr<pnt_recorder, Deleter> recorder_;
+};
+
+// Owns one pnt_schedule (discovery, warm-up and pass weights of a render).
+class Schedule {
+ public:
+  Schedule() = default;
+  explicit Schedule(pnt_schedule *schedule) noexcept : schedule_(schedule) {}
+
+  static pnt_status Create(const pnt_schedule_desc &desc, uint64_t image_passes, Schedule *out) {
+    pnt_schedule *schedule = nullptr;
+    pnt_status status = pnt_schedule_create(&desc, image_passes, &schedule);
+    if (status == PNT_OK) *out = Schedule(schedule);
+    return status;
+  }
+  // From pnt_schedule_save's bytes; on failure *out is left as it was.
+  static pnt_status Load(const std::string &state, Schedule *out) {
+    pnt_schedule *schedule = nullptr;
+    pnt_status status = pnt_schedule_load(state.data(), state.size(), &schedule);
+    if (status == PNT_OK) *out = Schedule(schedule);
+    return status;
+  }
+  // pnt_schedule_save's bytes ("" for an empty Schedule).
+  std::string Save() const {
+    std::string state(size_t(pnt_schedule_state_size(get())), '\0');
+    uint64_t written = 0;
+    if (state.empty() || pnt_schedule_save(get(), &state[0], state.size(), &written) != PNT_OK)
+      return std::string();
+    return state;
+  }
+
+  pnt_schedule *get() const noexcept { return schedule_.get(); }
+  explicit operator bool() const noexcept { return schedule_ != nullptr; }
+
+  pnt_schedule_desc desc() const {
+    pnt_schedule_desc d;
+    pnt_schedule_get_desc(get(), &d);
+    return d;
+  }
+
+ private:
+  struct Deleter {
+    void operator()(pnt_schedule *s) const noexcept { pnt_schedule_destroy(s); }
+  };
+  std::unique_ptr<pnt_schedule, Deleter> schedule_;
 };
 
 }  // namespace pnt

@@ -67,6 +67,11 @@ inline uint64_t PbrtWaveCount(int spp) {
 
 class LearningPhase {
  public:
+  LearningPhase() = default;
+  LearningPhase(const LearningPhase &) = delete;  // owns its schedule
+  LearningPhase &operator=(const LearningPhase &) = delete;
+  ~LearningPhase() { pnt_schedule_destroy(schedule_); }
+
   // Starts the schedule for an spp-sample render whose discovery rounds may
   // spend `budget` evaluations in all (the media's "majorantdiscoverybudget"
   // x their cells, summed); `points` > 0: that many probe points per segment
@@ -79,8 +84,10 @@ class LearningPhase {
     pnt_schedule_desc desc;
     pnt_schedule_desc_init(&desc);
     desc.discovery_budget = budget > 1.0 ? budget : 1.0;
-    if (pnt_schedule_init(&schedule_, &desc, PbrtWaveCount(spp)) != PNT_OK)
-      on_ = false;  // cannot happen with the defaults; stay stock-like
+    pnt_schedule_destroy(schedule_);
+    schedule_ = nullptr;
+    if (pnt_schedule_create(&desc, PbrtWaveCount(spp), &schedule_) != PNT_OK)
+      on_ = false;  // only out of memory with the defaults; stay stock-like
   }
   bool started() const { return started_; }
   bool on() const { return on_; }
@@ -89,9 +96,9 @@ class LearningPhase {
   // adds: 0 for an image wave, spp + k for the k-th learning wave.
   int Begin() {
     kind_ = WaveKind::kImage;
-    if (on_ && pnt_schedule_discovering(&schedule_))
+    if (on_ && pnt_schedule_discovering(schedule_))
       kind_ = WaveKind::kDiscovery;
-    else if (on_ && pnt_schedule_pass_weight(&schedule_, 1.0) == 0.0)
+    else if (on_ && pnt_schedule_pass_weight(schedule_, 1.0) == 0.0)
       kind_ = WaveKind::kWarmup;
     if (kind_ == WaveKind::kImage) return 0;
     return spp_ + learning_waves_++;
@@ -101,7 +108,7 @@ class LearningPhase {
   uint32_t DiscoveryPoints() const {
     if (kind_ != WaveKind::kDiscovery) return 0u;
     return fixed_points_ > 0 ? fixed_points_
-                             : pnt_schedule_discovery_points(&schedule_);
+                             : pnt_schedule_discovery_points(schedule_);
   }
 
   // Ends the current wave with the statistics of all media summed
@@ -110,17 +117,17 @@ class LearningPhase {
   void End(const pnt_pass_stats &total, int samples) {
     if (!on_) return;
     if (kind_ == WaveKind::kDiscovery)
-      pnt_schedule_end_round(&schedule_, &total);
+      pnt_schedule_end_round(schedule_, &total);
     else
-      pnt_schedule_end_pass(&schedule_, &total, double(samples));
+      pnt_schedule_end_pass(schedule_, &total, double(samples));
     kind_ = WaveKind::kNone;
   }
 
-  const pnt_schedule &schedule() const { return schedule_; }
+  const pnt_schedule *schedule() const { return schedule_; }  // NULL before Start
   int learning_waves() const { return learning_waves_; }
 
  private:
-  pnt_schedule schedule_{};
+  pnt_schedule *schedule_ = nullptr;
   bool started_ = false, on_ = false;
   int spp_ = 0;
   uint32_t fixed_points_ = 0;
