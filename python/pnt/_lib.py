@@ -6,8 +6,8 @@ The shared library is the one this package's build installed into
 another libpnt.so (e.g. a developer's build tree). The ABI version, which
 selects the struct layouts in :mod:`pnt._structs`, is the library's own
 answer (pnt_abi_version(); a library older than that function: its ELF
-SONAME libpnt.so.N), never the file name: a build tree's libpnt.so.1 points
-at libpnt.so.0.2.0 (the package version). An ABI these bindings have no
+SONAME libpnt.so.N), never the file name: a build tree's libpnt.so.2 points
+at libpnt.so.0.3.0 (the package version). An ABI these bindings have no
 layouts for, or a library whose two answers disagree, is refused at import
 (ImportError), before any struct crosses the boundary.
 """

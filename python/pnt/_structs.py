@@ -37,8 +37,10 @@ _STATS_1 = _STATS_0 + [("path_length", _c.c_double),
                        ("initial_path_fraction", _c.c_double)]
 
 
-# The ABIs this module has layouts for; pnt._lib refuses any other.
-KNOWN_ABIS = (0, 1)
+# The ABIs this module has layouts for; pnt._lib refuses any other. ABI 2
+# made pnt_schedule opaque (pnt.schedule binds its functions, no layout):
+# its structs here are ABI 1's.
+KNOWN_ABIS = (0, 1, 2)
 
 
 class ScheduleDesc(_c.Structure):
@@ -47,18 +49,6 @@ class ScheduleDesc(_c.Structure):
                 ("warmup_max_share", _c.c_double),
                 ("settle_clamp_rate", _c.c_double),
                 ("settle_fraction_change", _c.c_double)]
-
-
-class Schedule(_c.Structure):
-    _fields_ = [("desc", ScheduleDesc), ("image_passes", _c.c_uint64),
-                ("rounds", _c.c_uint32),
-                ("discovery_evaluations", _c.c_double),
-                ("last_round_evaluations", _c.c_double),
-                ("passes", _c.c_uint64), ("warmup_passes", _c.c_uint64),
-                ("entered_passes", _c.c_uint64),
-                ("entered_samples", _c.c_double), ("warming", _c.c_int),
-                ("last_settled", _c.c_int), ("last_clamps", _c.c_uint64),
-                ("have_fraction", _c.c_int), ("last_fraction", _c.c_double)]
 
 
 def layouts(abi_version):

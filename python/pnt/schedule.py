@@ -7,36 +7,65 @@ A :class:`Schedule` is fed the :class:`pnt.PassStats` of every discovery
 round and image-phase pass; it says whether to run another discovery round
 and which passes enter the image. The decision for pass k uses only the
 passes before k. One Schedule per render, used by one thread.
+
+The C schedule is opaque (ABI 2): this module holds a handle and calls its
+functions (create, the decisions, the accessors, set_image_passes,
+save/load); it knows no layout but the descriptor's. A library of ABI 0 or
+1 has no opaque schedule: Schedule() then raises PntError.
 """
 import ctypes
 import math
 
 from . import _lib
 from ._lib import lib
-from ._structs import ScheduleDesc as _Desc, Schedule as _State
-from .errors import check, InvalidArgumentError
+from ._structs import ScheduleDesc as _Desc
+from .errors import check, InvalidArgumentError, PntError
 
-_sched_p = ctypes.POINTER(_State)
-for _name, (_res, _args) in {
-        "pnt_schedule_desc_init": (None, [ctypes.POINTER(_Desc)]),
-        "pnt_schedule_init": (ctypes.c_int, [_sched_p, ctypes.POINTER(_Desc),
-                                             ctypes.c_uint64]),
-        "pnt_schedule_discovering": (ctypes.c_int, [_sched_p]),
-        "pnt_schedule_discovery_points": (ctypes.c_uint32, [_sched_p]),
-        "pnt_schedule_end_round": (None, [_sched_p,
-                                          ctypes.POINTER(_lib.PassStats)]),
-        "pnt_schedule_pass_weight": (ctypes.c_double, [_sched_p,
-                                                       ctypes.c_double]),
-        "pnt_schedule_end_pass": (ctypes.c_int, [_sched_p,
-                                         ctypes.POINTER(_lib.PassStats),
-                                         ctypes.c_double]),
-        "pnt_schedule_done": (ctypes.c_int, [_sched_p]),
-}.items():
-    _fn = getattr(lib, _name)
-    _fn.restype = _res
-    _fn.argtypes = _args
+_p = ctypes.c_void_p
+_stats_p = ctypes.POINTER(_lib.PassStats)
+_u64 = ctypes.c_uint64
+_FUNCTIONS = {
+    "pnt_schedule_desc_init": (None, [ctypes.POINTER(_Desc)]),
+    "pnt_schedule_create": (ctypes.c_int, [ctypes.POINTER(_Desc), _u64,
+                                           ctypes.POINTER(_p)]),
+    "pnt_schedule_destroy": (None, [_p]),
+    "pnt_schedule_discovering": (ctypes.c_int, [_p]),
+    "pnt_schedule_discovery_points": (ctypes.c_uint32, [_p]),
+    "pnt_schedule_end_round": (None, [_p, _stats_p]),
+    "pnt_schedule_pass_weight": (ctypes.c_double, [_p, ctypes.c_double]),
+    "pnt_schedule_end_pass": (ctypes.c_int, [_p, _stats_p, ctypes.c_double]),
+    "pnt_schedule_done": (ctypes.c_int, [_p]),
+    "pnt_schedule_set_image_passes": (ctypes.c_int, [_p, _u64]),
+    "pnt_schedule_get_desc": (None, [_p, ctypes.POINTER(_Desc)]),
+    "pnt_schedule_image_passes": (_u64, [_p]),
+    "pnt_schedule_rounds": (ctypes.c_uint32, [_p]),
+    "pnt_schedule_discovery_evaluations": (ctypes.c_double, [_p]),
+    "pnt_schedule_passes": (_u64, [_p]),
+    "pnt_schedule_warmup_passes": (_u64, [_p]),
+    "pnt_schedule_entered_passes": (_u64, [_p]),
+    "pnt_schedule_entered_samples": (ctypes.c_double, [_p]),
+    "pnt_schedule_warming": (ctypes.c_int, [_p]),
+    "pnt_schedule_state_size": (_u64, [_p]),
+    "pnt_schedule_save": (ctypes.c_int, [_p, ctypes.c_void_p, _u64,
+                                         ctypes.POINTER(_u64)]),
+    "pnt_schedule_load": (ctypes.c_int, [ctypes.c_char_p, _u64,
+                                         ctypes.POINTER(_p)]),
+}
+# the opaque schedule came with ABI 2; an older library lacks it
+AVAILABLE = all(hasattr(lib, name) for name in _FUNCTIONS)
+if AVAILABLE:
+    for _name, (_res, _args) in _FUNCTIONS.items():
+        _fn = getattr(lib, _name)
+        _fn.restype = _res
+        _fn.argtypes = _args
 
 _DESC_FIELDS = tuple(name for name, _ in _Desc._fields_)
+
+
+def _need():
+    if not AVAILABLE:
+        raise PntError("pnt: %s (ABI %d) has no opaque pnt_schedule; the "
+                       "schedule needs ABI 2" % (_lib.PATH, _lib.ABI_VERSION))
 
 
 def defaults():
@@ -61,14 +90,13 @@ class Schedule:
     InvalidArgumentError with the core's message."""
 
     def __init__(self, image_passes=0, **desc):
+        _need()
+        self._h = None
         unknown = set(desc) - set(_DESC_FIELDS)
         if unknown:
             raise InvalidArgumentError("pnt: unknown schedule settings %s" %
                                        sorted(unknown))
-        if isinstance(image_passes, bool) or not isinstance(image_passes, int) \
-                or not 0 <= image_passes < 2 ** 64:
-            raise InvalidArgumentError(
-                "pnt: image_passes must be an integer in [0, 2^64)")
+        _check_passes(image_passes)
         d = _Desc()
         lib.pnt_schedule_desc_init(ctypes.byref(d))
         for name, value in desc.items():
@@ -83,58 +111,110 @@ class Schedule:
                 if math.isnan(value):
                     raise InvalidArgumentError("pnt: schedule %s is NaN" % name)
             setattr(d, name, value)
-        self._s = _State()
-        check(lib.pnt_schedule_init(ctypes.byref(self._s), ctypes.byref(d),
-                                    image_passes))
+        h = _p()
+        check(lib.pnt_schedule_create(ctypes.byref(d), image_passes,
+                                      ctypes.byref(h)))
+        self._h = h
+
+    @classmethod
+    def load(cls, state):
+        """A Schedule from bytes written by :meth:`save`; damaged,
+        truncated or newer states raise CorruptDataError /
+        UnsupportedVersionError."""
+        _need()
+        state = bytes(state)
+        h = _p()
+        check(lib.pnt_schedule_load(state, len(state), ctypes.byref(h)))
+        self = cls.__new__(cls)
+        self._h = h
+        return self
+
+    def __del__(self):
+        h = getattr(self, "_h", None)
+        if h is not None and AVAILABLE:
+            lib.pnt_schedule_destroy(h)
+            self._h = None
+
+    def save(self):
+        """The state as bytes (pnt_schedule_save: versioned, checksummed)."""
+        n = int(lib.pnt_schedule_state_size(self._h))
+        buf = ctypes.create_string_buffer(n)
+        written = _u64()
+        check(lib.pnt_schedule_save(self._h, buf, n, ctypes.byref(written)))
+        return buf.raw[:written.value]
 
     def discovering(self):
         """True: run (another) discovery round now."""
-        return bool(lib.pnt_schedule_discovering(ctypes.byref(self._s)))
+        return bool(lib.pnt_schedule_discovering(self._h))
 
     def discovery_points(self):
         """Stratified probe points per segment for the next round (2^r)."""
-        return int(lib.pnt_schedule_discovery_points(ctypes.byref(self._s)))
+        return int(lib.pnt_schedule_discovery_points(self._h))
 
     def end_round(self, stats):
         """Feeds the pnt.PassStats of the discovery round just ended."""
-        lib.pnt_schedule_end_round(ctypes.byref(self._s),
-                                   ctypes.byref(_c_stats(stats)))
+        lib.pnt_schedule_end_round(self._h, ctypes.byref(_c_stats(stats)))
 
     def pass_weight(self, samples):
         """Weight of the next pass in the image: 0 (warm-up) or samples."""
-        return float(lib.pnt_schedule_pass_weight(ctypes.byref(self._s),
-                                                  float(samples)))
+        return float(lib.pnt_schedule_pass_weight(self._h, float(samples)))
 
     def end_pass(self, stats, samples):
         """Feeds the pnt.PassStats of the image-phase pass just ended."""
-        check(lib.pnt_schedule_end_pass(ctypes.byref(self._s),
-                                        ctypes.byref(_c_stats(stats)),
+        check(lib.pnt_schedule_end_pass(self._h, ctypes.byref(_c_stats(stats)),
                                         float(samples)))
 
     def done(self):
         """True once image_passes passes have entered the image."""
-        return bool(lib.pnt_schedule_done(ctypes.byref(self._s)))
+        return bool(lib.pnt_schedule_done(self._h))
+
+    def set_image_passes(self, image_passes):
+        """Sets N; after passes only an N whose warm-up cap decides them
+        the same way (else MismatchError, nothing changed)."""
+        _check_passes(image_passes)
+        check(lib.pnt_schedule_set_image_passes(self._h, image_passes))
+
+    @property
+    def desc(self):
+        d = _Desc()
+        lib.pnt_schedule_get_desc(self._h, ctypes.byref(d))
+        return {name: getattr(d, name) for name in _DESC_FIELDS}
+
+    @property
+    def image_passes(self):
+        return int(lib.pnt_schedule_image_passes(self._h))
 
     @property
     def rounds(self):
-        return int(self._s.rounds)
+        return int(lib.pnt_schedule_rounds(self._h))
 
     @property
     def discovery_evaluations(self):
-        return float(self._s.discovery_evaluations)
+        return float(lib.pnt_schedule_discovery_evaluations(self._h))
 
     @property
     def passes(self):
-        return int(self._s.passes)
+        return int(lib.pnt_schedule_passes(self._h))
 
     @property
     def warmup_passes(self):
-        return int(self._s.warmup_passes)
+        return int(lib.pnt_schedule_warmup_passes(self._h))
 
     @property
     def entered_passes(self):
-        return int(self._s.entered_passes)
+        return int(lib.pnt_schedule_entered_passes(self._h))
+
+    @property
+    def entered_samples(self):
+        return float(lib.pnt_schedule_entered_samples(self._h))
 
     @property
     def warming(self):
-        return bool(self._s.warming)
+        return bool(lib.pnt_schedule_warming(self._h))
+
+
+def _check_passes(image_passes):
+    if isinstance(image_passes, bool) or not isinstance(image_passes, int) \
+            or not 0 <= image_passes < 2 ** 64:
+        raise InvalidArgumentError(
+            "pnt: image_passes must be an integer in [0, 2^64)")

@@ -20,8 +20,7 @@ MIRRORS = {"pnt_grid_desc": _lib.GridDesc,
            "pnt_grid_summary": _lib.GridSummary,
            "pnt_recorder_counts": _lib.RecorderCounts,
            "pnt_pass_stats": _lib.PassStats,
-           "pnt_schedule_desc": _structs.ScheduleDesc,
-           "pnt_schedule": _structs.Schedule}
+           "pnt_schedule_desc": _structs.ScheduleDesc}
 
 
 @pytest.fixture(scope="module")

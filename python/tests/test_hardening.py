@@ -42,17 +42,17 @@ def small_grid(**kw):
 # ---- case 1: the ABI version is the library's, not its file name's --------
 
 def test_abi_version_comes_from_the_library_not_its_file_name(tmp_path):
-    # A build tree: libpnt.so.1 -> libpnt.so.0.2.0 (the file name carries
+    # A build tree: libpnt.so.2 -> libpnt.so.0.3.0 (the file name carries
     # the package version, the SONAME the ABI).
     real = os.path.realpath(pnt.LIBRARY_PATH)
-    shutil.copy(real, tmp_path / "libpnt.so.0.2.0")
-    os.symlink("libpnt.so.0.2.0", tmp_path / "libpnt.so.1")
+    shutil.copy(real, tmp_path / "libpnt.so.0.3.0")
+    os.symlink("libpnt.so.0.3.0", tmp_path / "libpnt.so.2")
     rc, out = run_python("""
         import ctypes
         import numpy as np
         import pnt
         from pnt import _lib
-        assert pnt.ABI_VERSION == 1, pnt.ABI_VERSION
+        assert pnt.ABI_VERSION == 2, pnt.ABI_VERSION
         assert ctypes.sizeof(_lib.PassStats) == 80
         g = pnt.Grid(resolution=(4, 4, 4))
         s = g.end_pass_dense(np.ones(64, np.float32),
@@ -60,7 +60,7 @@ def test_abi_version_comes_from_the_library_not_its_file_name(tmp_path):
                                   initial_path_length=1.0))
         assert s.initial_path_fraction == 0.5, s
         print("ok")
-        """, PNT_LIBRARY=str(tmp_path / "libpnt.so.1"))
+        """, PNT_LIBRARY=str(tmp_path / "libpnt.so.2"))
     assert rc == 0 and "ok" in out, out
 
 
