@@ -13,7 +13,7 @@
 #    undefined), plus the replay binaries and make_seeds.
 #
 # Targets: grid_api (the C API driven by bytes), deserialize (the majorant
-# file loader), pbrt_parser (pnt-render's scene parser, when it exists),
+# file loader), schedule_state (the schedule's saved-state loader), pbrt_parser (pnt-render's scene parser, when it exists),
 # checkpoint (pnt-render's checkpoint reader), cli (its option parser),
 # nanovdb (adapters/vdb's .nvdb reader, when the NanoVDB headers exist). A new
 # target is one pnt_add_fuzz_target() call, a corpus/<name>/ folder of small
@@ -97,6 +97,7 @@ endfunction()
 
 pnt_add_fuzz_target(grid_api SOURCES ${PNT_FUZZ_DIR}/fuzz_grid_api.c)
 pnt_add_fuzz_target(deserialize SOURCES ${PNT_FUZZ_DIR}/fuzz_deserialize.c)
+pnt_add_fuzz_target(schedule_state SOURCES ${PNT_FUZZ_DIR}/fuzz_schedule_state.c)
 # pnt-render's pbrt-v4 subset scene parser: three C++ files (standard
 # library and POSIX only), compiled in directly so that neither OpenVDB nor
 # the renderer's other dependencies are needed here.

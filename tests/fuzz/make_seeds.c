@@ -2,8 +2,10 @@
 /* make_seeds.c — writes the seed corpora of the fuzz targets with pnt's own
  * saver (no hand-made binaries):
  *   OUT/deserialize/  grid files of a few shapes, policies and pass counts;
- *   OUT/grid_api/     byte programs from a fixed-seed generator.
- * Usage: make_seeds OUT   (OUT/deserialize and OUT/grid_api must exist).
+ *   OUT/grid_api/     byte programs from a fixed-seed generator;
+ *   OUT/schedule_state/ pnt_schedule_save states of a few renders.
+ * Usage: make_seeds OUT   (OUT/deserialize, OUT/grid_api and
+ * OUT/schedule_state must exist).
  * The committed corpus/ folders were made by this tool; rerun it after a
  * file-format change. */
 #include <pnt/pnt.h>
@@ -38,6 +40,49 @@ static int save(const char *dir, const char *name, const pnt_grid_desc *desc,
   return 0;
 }
 
+static pnt_pass_stats record(uint64_t evals, uint64_t clamps, double fraction) {
+  pnt_pass_stats st;
+  memset(&st, 0, sizeof st);
+  st.evaluations = evals;
+  st.clamps = clamps;
+  st.path_length = 1.0;
+  st.initial_path_length = fraction;
+  st.initial_path_fraction = fraction;
+  return st;
+}
+
+/* The state of a schedule of n passes after `rounds` discovery rounds and
+ * `passes` passes whose indicator falls from 0.9 by `fall` per record. */
+static int save_schedule(const char *dir, const char *name, int warmup, uint64_t n, int rounds,
+                         int passes, double fall) {
+  pnt_schedule_desc d;
+  pnt_schedule_desc_init(&d);
+  d.discovery_budget = 1e6;
+  d.warmup = warmup;
+  pnt_schedule *s = NULL;
+  if (pnt_schedule_create(&d, n, &s) != PNT_OK) return 1;
+  double f = 0.9;
+  for (int r = 0; r < rounds && pnt_schedule_discovering(s); ++r, f *= fall) {
+    const pnt_pass_stats st = record(1000u << r, 100, f);
+    pnt_schedule_end_round(s, &st);
+  }
+  for (int p = 0; p < passes; ++p, f *= fall) {
+    const pnt_pass_stats st = record(10000, (uint64_t)(500 * f), f);
+    if (pnt_schedule_end_pass(s, &st, 2.0) != PNT_OK) return 1;
+  }
+  unsigned char buf[4096];
+  uint64_t written = 0;
+  char path[4096];
+  snprintf(path, sizeof path, "%s/schedule_state/%s", dir, name);
+  FILE *out = fopen(path, "wb");
+  const int bad = pnt_schedule_save(s, buf, sizeof buf, &written) != PNT_OK || !out ||
+                  fwrite(buf, 1, (size_t)written, out) != written;
+  if (out) fclose(out);
+  pnt_schedule_destroy(s);
+  if (bad) fprintf(stderr, "make_seeds: cannot write %s\n", path);
+  return bad;
+}
+
 int main(int argc, char **argv) {
   if (argc != 2) {
     fprintf(stderr, "usage: make_seeds OUT\n");
@@ -67,6 +112,14 @@ int main(int argc, char **argv) {
   d.resolution[0] = 16, d.resolution[1] = 1, d.resolution[2] = 4;
   d.initial_majorant = 1e-30f;
   bad |= save(out, "tiny_majorants_16x1x4.pntgrid", &d, 1, 1e20f);
+
+  bad |= save_schedule(out, "fresh_64.bin", 1, 64, 0, 0, 1.0);
+  bad |= save_schedule(out, "discovering_64.bin", 1, 64, 2, 0, 0.7);
+  bad |= save_schedule(out, "warming_64.bin", 1, 64, 4, 3, 0.7);
+  bad |= save_schedule(out, "settled_64.bin", 1, 64, 4, 12, 0.99);
+  bad |= save_schedule(out, "at_cap_16.bin", 1, 16, 1, 6, 0.5);
+  bad |= save_schedule(out, "open_ended.bin", 1, 0, 3, 10, 0.8);
+  bad |= save_schedule(out, "no_warmup_8.bin", 0, 8, 2, 4, 0.8);
 
   /* Byte programs for fuzz_grid_api: deterministic xorshift noise. */
   uint64_t x = 0x9E3779B97F4A7C15ull;
