@@ -4,7 +4,7 @@
 #
 # What an install holds (prefix-relative, GNUInstallDirs layout):
 #   include/pnt/*.h                      the public C API
-#   lib/libpnt.so.1 (-> .so.0.2.0), .so  shared, SONAME libpnt.so.<ABI>, only pnt_* exported
+#   lib/libpnt.so.2 (-> .so.0.3.0), .so  shared, SONAME libpnt.so.<ABI>, only pnt_* exported
 #   lib/libpnt.a                         static
 #   lib/cmake/pnt/pnt{Config,ConfigVersion,Targets*}.cmake
 #   lib/pkgconfig/pnt.pc
