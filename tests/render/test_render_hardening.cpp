@@ -3,6 +3,7 @@
 // it (rows in tests/README.md's pnt-render table). Command-line cases run
 // the parser directly or the pnt-render binary; renderer cases use the
 // analytic media of render_test_util.h.
+#include "checkpoint_io.h"
 #include "options.h"
 #include "render.h"
 #include "render_test_util.h"
@@ -339,6 +340,51 @@ TEST(Hardening3, CheckpointMutantsWithRecomputedChecksumNeverGiveNaN) {
   }
   std::printf("checkpoint mutants: %d of 1500 accepted, %d of them non-finite\n", accepted, bad);
   EXPECT_EQ(0, bad) << "of " << accepted << " accepted mutants";
+}
+
+namespace {
+
+// d with its trailing crc32 recomputed (the checkpoint's own checksum).
+std::string with_checkpoint_crc(std::string d) {
+  const uint32_t crc = checkpoint_crc(d.data(), d.size() - 4);
+  std::memcpy(&d[d.size() - 4], &crc, 4);
+  return d;
+}
+
+}  // namespace
+
+// Issue 19: checkpoints dumped the public pnt_schedule struct field by field,
+// so any change to the schedule's bookkeeping broke them silently. Format 6
+// holds the schedule's own versioned, checksummed state (pnt_schedule_save):
+// it decodes to the renderer's schedule, a damaged state inside an intact
+// checkpoint is refused by the core's checks, and a version-5 file is
+// refused with a message that says why.
+TEST(Hardening3, CheckpointStoresTheScheduleThroughItsOwnVersionedState) {
+  const std::string good = good_checkpoint();
+  ASSERT_GT(good.size(), 64u);
+  CheckpointData c;
+  std::string err;
+  ASSERT_TRUE(decode_checkpoint(good, "good.ckpt", CheckpointExpect(), &c, &err)) << err;
+  ASSERT_EQ(c.schedule.substr(0, 8), "PNTSCHED");
+  pnt_schedule *s = nullptr;
+  ASSERT_EQ(pnt_schedule_load(c.schedule.data(), c.schedule.size(), &s), PNT_OK);
+  EXPECT_EQ(pnt_schedule_passes(s), 3u);  // good_checkpoint renders 3 passes
+  EXPECT_EQ(pnt_schedule_image_passes(s), 16u);
+  pnt_schedule_destroy(s);
+  // a flipped byte in the schedule's state, the checkpoint's crc made right
+  const size_t at = good.find("PNTSCHED");
+  ASSERT_NE(at, std::string::npos);
+  std::string d = good;
+  d[at + 16 + 68] = char(d[at + 16 + 68] ^ 1);  // its pass count (payload offset 68)
+  EXPECT_FALSE(decode_checkpoint(with_checkpoint_crc(d), "bad.ckpt", CheckpointExpect(), &c, &err));
+  EXPECT_NE(err.find("schedule"), std::string::npos) << err;
+  // a version-5 checkpoint (the raw struct)
+  d = good;
+  const uint32_t v5 = 5;
+  std::memcpy(&d[8], &v5, 4);
+  EXPECT_FALSE(decode_checkpoint(with_checkpoint_crc(d), "old.ckpt", CheckpointExpect(), &c, &err));
+  EXPECT_NE(err.find("version 5 is of an older pnt-render"), std::string::npos) << err;
+  EXPECT_NE(err.find("reads version 6"), std::string::npos) << err;
 }
 
 namespace {
