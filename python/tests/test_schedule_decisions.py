@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """The schedule's decisions on fixed pass statistics (issue 19).
 
-tests/core/data/schedule_decisions.txt holds 39 sequences of discovery-round
+tests/core/data/schedule_decisions.txt holds 51 sequences of discovery-round
 and pass statistics with the decisions the C schedule took on them,
 recorded before it became opaque (tests/core/schedule_decisions_gen.c;
 replayed in C by Schedule.DecisionsEqualTheRecordedOnes). Here:
@@ -70,7 +70,7 @@ def recorded_cases():
                     points=int(w[8]), weight=float(w[9]), done=bool(int(w[10])),
                     after=(int(w[12]), int(w[13]), int(w[14]), int(w[15]),
                            float(w[16]), bool(int(w[17])))))
-    assert len(cases) == 39
+    assert len(cases) == 51
     return cases
 
 
@@ -196,4 +196,4 @@ def test_mitsuba_helper_warmup_decisions_equal_the_c_schedules():
         assert len(record.discovery) == c.rounds, name
         assert not integ._steps, name
         checked += 1
-    assert checked == 34
+    assert checked == 46

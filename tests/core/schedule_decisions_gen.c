@@ -152,6 +152,25 @@ int main(void) {
   d.discovery_budget = 1e12;
   run_case("many_rounds", &d, 8, 1.0, &falling, 15);
 
+  /* the settling test at its edges: few clamps, the indicator falling by
+   * about settle_fraction_change per record, noise of the order of the
+   * absolute margin (1e-3) and of the relative term */
+  d = base;
+  d.warmup_max_share = 0.5;
+  const shape edge_fine = {1e5, 2e4, 1e-3, 1.0, 0.0, 0.5, 0.9, 0.0, 0.004, -1};
+  const shape edge_coarse = {1e5, 2e4, 1e-3, 1.0, 0.0, 0.5, 0.9, 0.0, 0.02, -1};
+  const shape edge_clamps = {1e5, 2e4, 0.0101, 1.0, 0.0, 0.3, 1.0, 0.3, 1e-4, -1};
+  for (int k = 0; k < 4; ++k) {
+    d.discovery_rounds = k % 2 ? 4u : 0u; /* without discovery the passes decide */
+    char name[32];
+    snprintf(name, sizeof name, "edge_fraction_fine_%d", k);
+    run_case(name, &d, 64, 1.0, &edge_fine, 200u + (uint64_t)k);
+    snprintf(name, sizeof name, "edge_fraction_coarse_%d", k);
+    run_case(name, &d, 64, 1.0, &edge_coarse, 300u + (uint64_t)k);
+    snprintf(name, sizeof name, "edge_clamp_rate_%d", k);
+    run_case(name, &d, 64, 1.0, &edge_clamps, 400u + (uint64_t)k);
+  }
+
   /* random settings and shapes */
   lcg r = {2026};
   for (int k = 0; k < 24; ++k) {

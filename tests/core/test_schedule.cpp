@@ -322,11 +322,11 @@ void replay(const Case &c, bool restore) {
 }
 
 // Issue 19: the schedule became opaque (ABI 2) as a pure refactor. Its
-// decisions and counters on 39 fixed sequences of pass statistics equal
+// decisions and counters on 51 fixed sequences of pass statistics equal
 // those recorded with the public-struct schedule before the change.
 TEST(Schedule, DecisionsEqualTheRecordedOnes) {
   const std::vector<Case> cases = recorded_cases();
-  ASSERT_EQ(cases.size(), 39u);
+  ASSERT_EQ(cases.size(), 51u);
   for (const Case &c : cases) replay(c, false);
 }
 
