@@ -1,14 +1,11 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* schedule.c — discovery rounds, the warm-up rule and pass weights
  * (pnt_schedule.h). */
-#include "pnt_internal.h"
-
 #include "schedule_internal.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-
 
 void pnt_schedule_desc_init(pnt_schedule_desc *desc) {
   if (!desc) return;
