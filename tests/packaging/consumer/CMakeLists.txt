@@ -7,7 +7,7 @@ set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS OFF)
 
-find_package(pnt 0.2 CONFIG REQUIRED)
+find_package(pnt 0.3 CONFIG REQUIRED)
 message(STATUS "pnt ${pnt_VERSION} (ABI ${pnt_ABI_VERSION}) from ${pnt_DIR}")
 
 add_executable(consumer consumer.c)
