@@ -3,7 +3,7 @@
 if(NOT TARGET pnt_opencl)
   return()
 endif()
-add_executable(pnt_opencl_tests test_cl_record.cpp test_cl_tracker.cpp)
+add_executable(pnt_opencl_tests test_cl_record.cpp test_cl_tracker.cpp test_cl_golden.cpp)
 target_link_libraries(pnt_opencl_tests PRIVATE pnt::opencl GTest::gtest_main)
 target_include_directories(pnt_opencl_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/shared)
 if(TARGET pnt_trackers AND TARGET pnt_media)

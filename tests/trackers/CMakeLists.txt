@@ -3,8 +3,9 @@
 # properties of every estimator (unbiasedness, variance law, clamped media,
 # progressive convergence, adaptive ratio tracking's cost x variance).
 add_executable(pnt_trackers_unit_tests test_media.cpp test_rng.cpp test_tracker_api.cpp
-  test_probes.cpp test_degenerate.cpp test_discover.cpp)
+  test_probes.cpp test_degenerate.cpp test_discover.cpp test_golden.cpp)
 target_link_libraries(pnt_trackers_unit_tests PRIVATE pnt::media pnt::trackers GTest::gtest_main)
+target_include_directories(pnt_trackers_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/shared)
 target_compile_options(pnt_trackers_unit_tests PRIVATE ${PNT_WARNINGS})
 gtest_discover_tests(pnt_trackers_unit_tests DISCOVERY_MODE PRE_TEST)
 

@@ -1,0 +1,6 @@
+{0x6e82cbe483ee07bbull, 0xc3915b2755da9e05ull, 0x79d69676c017502bull, },
+{0xd45fe008597cd414ull, 0x8fde80e42940eee7ull, 0x5ad75f636347d35eull, },
+{0x0cf6ceac85f7faabull, 0x973e7755d7c21af7ull, 0xa965f69d971005b9ull, },
+{0xe16005c821c926b2ull, 0x9b6939a49b819aadull, 0xf87d4d60f05a3ac4ull, },
+{0xb0811ee21f7eccf1ull, 0x56d4e88d2e688ff6ull, 0x2ab99e54785bf11eull, },
+{0x9fc9a6a46f4d05a7ull, 0x112221773a0b78aeull, 0x38841d61498e7183ull, },

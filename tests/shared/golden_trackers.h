@@ -1,0 +1,71 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+// Golden digests of tracker outputs (scalar, SIMD, OpenCL): a refactor of
+// the tracking maths that is meant to change nothing must leave every
+// estimate, collision, random stream, count and learned majorant
+// bit-identical. The cases are fixed (seeds, media, grids); a digest is
+// FNV-1a 64 over the raw bytes. Run a golden test with
+// PNT_GOLDEN_PRINT=1 to print the digests it computes (to re-record them
+// after a change that is MEANT to change results, and say so).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include <pnt/pnt_trackers.h>
+
+struct GoldenHash {
+  uint64_t h = 1469598103934665603ull;
+  void Bytes(const void *p, size_t n) {
+    const unsigned char *b = static_cast<const unsigned char *>(p);
+    for (size_t i = 0; i < n; ++i) {
+      h ^= b[i];
+      h *= 1099511628211ull;
+    }
+  }
+  template <class T> void Add(const T &v) { Bytes(&v, sizeof v); }
+  template <class T> void AddAll(const std::vector<T> &v) {
+    if (!v.empty()) Bytes(v.data(), v.size() * sizeof(T));
+  }
+  void Counts(const pnt_tracker_counts &c) {
+    Add(c.evaluations);
+    Add(c.exceeded);
+    Add(c.invalid);
+    Add(c.segments);
+    Add(c.calls);
+    Add(c.probes);
+    Add(c.probe_exceeded);
+    Add(c.path_length);
+    Add(c.initial_path_length);
+  }
+  void Collision(const pnt_collision &c) {
+    Add(c.collided);
+    Add(c.clamped);
+    Add(c.t);
+    Bytes(c.point, sizeof c.point);
+    Add(c.weight);
+    Add(c.density);
+    Add(c.majorant);
+    Add(c.cell);
+  }
+};
+
+// A density with invalid values mixed in, so the sanitising rules are part
+// of the digest: at points whose position hashes to 1 of 61 it returns NaN,
+// 2: -1, 3: +Inf, else the medium's density.
+struct GoldenDensity {
+  pnt_density_fn inner;
+  void *inner_user;
+};
+
+inline float GoldenDensityFn(void *user, const float p[3]) {
+  const GoldenDensity *g = static_cast<const GoldenDensity *>(user);
+  uint32_t bits[3];
+  std::memcpy(bits, p, sizeof bits);
+  const uint32_t k = pnt_k_hash32(bits[0] ^ pnt_k_hash32(bits[1] ^ pnt_k_hash32(bits[2]))) % 61u;
+  if (k == 1) return NAN;
+  if (k == 2) return -1.0f;
+  if (k == 3) return INFINITY;
+  return g->inner(g->inner_user, p);
+}
