@@ -11,7 +11,7 @@ add_library(pnt_media STATIC
 )
 target_include_directories(pnt_media PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(pnt_media PUBLIC pnt::pnt m)
+target_link_libraries(pnt_media PUBLIC pnt::pnt pnt::kernel m)
 target_compile_options(pnt_media PRIVATE ${PNT_WARNINGS})
 set_target_properties(pnt_media PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(pnt::media ALIAS pnt_media)

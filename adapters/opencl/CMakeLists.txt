@@ -15,7 +15,7 @@ if(PNT_PNANOVDB_HEADER)
   set(pnanovdb_input "${kdir}/pnt_cl_pnanovdb_prelude.cl+${PNT_PNANOVDB_HEADER}")
   set(pnanovdb_depends ${PNT_PNANOVDB_HEADER})
 endif()
-set(kernel_header ${PROJECT_SOURCE_DIR}/include/pnt/pnt_kernel.h)
+set(kernel_header ${PROJECT_SOURCE_DIR}/adapters/kernel/include/pnt/pnt_kernel.h)
 set(kernel_files ${kernel_header} ${kdir}/pnt_cl_record.cl ${kdir}/pnt_cl_rng.cl
     ${kdir}/pnt_cl_media.cl ${kdir}/pnt_cl_tracker.cl
     ${kdir}/pnt_cl_pnanovdb_prelude.cl ${kdir}/pnt_cl_user.cl)

@@ -10,7 +10,7 @@ add_library(pnt_trackers STATIC
 )
 target_include_directories(pnt_trackers PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(pnt_trackers PUBLIC pnt::pnt PRIVATE m)
+target_link_libraries(pnt_trackers PUBLIC pnt::pnt pnt::kernel PRIVATE m)
 target_compile_options(pnt_trackers PRIVATE ${PNT_WARNINGS})
 set_target_properties(pnt_trackers PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(pnt::trackers ALIAS pnt_trackers)

@@ -1,7 +1,6 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* The public headers compile as strict C11 and work from C. */
 #include <pnt/pnt.h>
-#include <pnt/pnt_kernel.h> /* the portable kernel header compiles as strict C11 too */
 
 #include <stdio.h>
 

@@ -5,7 +5,7 @@
 # fails the build here. The headers are globbed, so a new one is covered.
 set(_pnt_header_roots ${PROJECT_SOURCE_DIR}/include)
 set(_pnt_header_targets pnt::pnt)
-foreach(part cpp media trackers simd opencl mpi vdb render pbrt)
+foreach(part kernel cpp media trackers simd opencl mpi vdb render pbrt)
   if(TARGET pnt::${part})
     list(APPEND _pnt_header_roots ${PROJECT_SOURCE_DIR}/adapters/${part}/include)
     list(APPEND _pnt_header_targets pnt::${part})

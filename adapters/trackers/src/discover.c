@@ -11,7 +11,7 @@ static float probe_at(pnt_tracker *tr, pnt_tr_walk *walk, const pnt_segment *seg
   int exceeded = 0;
   tr->counts.evaluations += 1;
   tr->counts.probes += 1;
-  if (!(raw >= 0.0f) || raw == INFINITY) {
+  if (pnt_k_sanitize(raw, seg->majorant).invalid) {
     tr->counts.invalid += 1;
   } else if (raw > seg->majorant) {
     tr->counts.probe_exceeded += 1;
@@ -29,23 +29,31 @@ static float probe_at(pnt_tracker *tr, pnt_tr_walk *walk, const pnt_segment *seg
 static void probe_segment(pnt_tracker *tr, pnt_tr_walk *walk, const pnt_segment *seg,
                           uint32_t k, uint32_t n, pnt_rng *rng) {
   const float u = ((float)k + pnt_rng_next_float(rng)) / (float)n;
-  float t = seg->t0 + u * (seg->t1 - seg->t0);
-  if (!(t < seg->t1)) t = seg->t0; /* keep the point inside this cell */
-  (void)probe_at(tr, walk, seg, t);
+  (void)probe_at(tr, walk, seg, pnt_k_probe_point(seg->t0, seg->t1, u));
+}
+
+/* The checks and walk start both discovery calls share; the walk probes
+ * every segment itself (no pnt_tracker.probe_rate probes). */
+static pnt_status discover_begin(pnt_tracker *tracker, pnt_tr_walk *walk, const float origin[3],
+                                 const float direction[3], float t_min, float t_max,
+                                 uint32_t points, pnt_rng *rng) {
+  if (points < 1u || points > 65536u)
+    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery points must be in 1..65536");
+  if (tracker && tracker->mode != PNT_MAJORANT_PROGRESSIVE)
+    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery needs progressive mode");
+  const pnt_status st = pnt_tr_begin(tracker, walk, origin, direction, t_min, t_max, rng);
+  if (st == PNT_OK) walk->probe_probability = 0.0f;
+  return st;
 }
 
 pnt_status pnt_tracker_discover(pnt_tracker *tracker, const float origin[3],
                                 const float direction[3], float t_min, float t_max,
                                 uint32_t points, pnt_rng *rng, uint64_t *evaluations) {
   if (evaluations) *evaluations = 0;
-  if (points < 1u || points > 65536u)
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery points must be in 1..65536");
-  if (tracker && tracker->mode != PNT_MAJORANT_PROGRESSIVE)
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery needs progressive mode");
   pnt_tr_walk walk;
-  pnt_status st = pnt_tr_begin(tracker, &walk, origin, direction, t_min, t_max, rng);
+  const pnt_status st =
+      discover_begin(tracker, &walk, origin, direction, t_min, t_max, points, rng);
   if (st != PNT_OK) return st;
-  walk.probe_probability = 0.0f; /* the walk probes every segment itself */
   const uint64_t before = tracker->counts.evaluations;
   pnt_segment seg;
   while (pnt_tr_next_segment(tracker, &walk, &seg))
@@ -62,14 +70,10 @@ pnt_status pnt_tracker_discover_points(pnt_tracker *tracker, const float origin[
                                        uint64_t *evaluations) {
   if (evaluations) *evaluations = 0;
   if (t_pick) *t_pick = INFINITY;
-  if (points < 1u || points > 65536u)
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery points must be in 1..65536");
-  if (tracker && tracker->mode != PNT_MAJORANT_PROGRESSIVE)
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery needs progressive mode");
   pnt_tr_walk walk;
-  pnt_status st = pnt_tr_begin(tracker, &walk, origin, direction, t_min, t_max, rng);
+  const pnt_status st =
+      discover_begin(tracker, &walk, origin, direction, t_min, t_max, points, rng);
   if (st != PNT_OK) return st;
-  walk.probe_probability = 0.0f;
   float c0, c1; /* the strata tile the part of the ray inside the grid */
   if (!pnt_grid_clip_ray(tracker->grid, origin, direction, t_min, t_max, &c0, &c1)) {
     pnt_tr_finish(tracker, &walk, INFINITY);

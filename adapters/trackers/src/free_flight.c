@@ -36,7 +36,7 @@ pnt_status pnt_sample_free_flight(pnt_tracker *tracker,
   if (!out) return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "collision is NULL");
   memset(out, 0, sizeof *out);
   out->t = t_max;
-  if (method != PNT_FREE_FLIGHT_DELTA && method != PNT_FREE_FLIGHT_WEIGHTED_DELTA)
+  if (!((int)method >= 0 && (int)method < PNT_K_FF_COUNT))
     return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown free-flight method");
   pnt_tr_walk walk;
   pnt_status st = pnt_tr_begin(tracker, &walk, origin, direction, t_min, t_max, rng);
@@ -50,7 +50,7 @@ pnt_status pnt_sample_free_flight(pnt_tracker *tracker,
     const float u = pnt_rng_next_float(rng);
     if (method == PNT_FREE_FLIGHT_DELTA || s.mu <= m) {
       /* probability min(1, mu/m), weight unchanged */
-      if (u * m < s.mu) {
+      if (pnt_k_track_length_collides(u, s.mu, m)) {
         collide(out, origin, direction, t, &p.seg, s, w);
         pnt_tr_finish(tracker, &walk, t);
         return PNT_OK;

@@ -31,8 +31,7 @@ pnt_status pnt_tracker_validate(const pnt_tracker *tracker) {
     return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no grid");
   if (!tracker->density)
     return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no density callback");
-  if (tracker->mode != PNT_MAJORANT_FIXED && tracker->mode != PNT_MAJORANT_CLAMPED &&
-      tracker->mode != PNT_MAJORANT_PROGRESSIVE)
+  if (!((int)tracker->mode >= 0 && (int)tracker->mode < PNT_K_MODE_COUNT))
     return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
   if (!(tracker->adaptive_floor > 0.0f && tracker->adaptive_floor <= 1.0f))
     return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
@@ -114,45 +113,35 @@ pnt_status pnt_tr_over_budget(void) {
 void pnt_tr_probe(pnt_tracker *tr, pnt_tr_walk *walk, const pnt_segment *seg) {
   if (!pnt_tr_unobserved(walk, seg)) return; /* already raised or observed */
   if (walk->probe_probability < 1.0f &&
-      !(pnt_rng_next_float(&walk->probe_rng) < walk->probe_probability))
+      !pnt_k_probe_taken(walk->probe_probability, pnt_rng_next_float(&walk->probe_rng)))
     return;
-  float t = seg->t0 + pnt_rng_next_float(&walk->probe_rng) * (seg->t1 - seg->t0);
-  if (!(t < seg->t1)) t = seg->t0; /* keep the point inside this cell */
+  const float t = pnt_k_probe_point(seg->t0, seg->t1, pnt_rng_next_float(&walk->probe_rng));
   const float *o = walk->origin, *d = walk->direction;
   const float p[3] = {o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]};
   const float raw = tr->density(tr->density_user, p);
   tr->counts.evaluations += 1;
   tr->counts.probes += 1;
-  if (!(raw >= 0.0f) || raw == INFINITY) tr->counts.invalid += 1;
+  if (pnt_k_sanitize(raw, seg->majorant).invalid) tr->counts.invalid += 1;
   else if (raw > seg->majorant) tr->counts.probe_exceeded += 1;
   /* same invalid-value rules as pnt_clamp: NaN/Inf are never recorded */
   pnt_recorder_record(tr->recorder, seg->cell, raw);
   pnt_recorder_observe(tr->recorder, seg->cell, raw);
 }
 
+/* Names from the kernel header's lists (one entry per estimator / mode). */
 const char *pnt_estimator_name(pnt_transmittance_estimator est) {
-  switch (est) {
-  case PNT_ESTIMATOR_RATIO: return "ratio";
-  case PNT_ESTIMATOR_TRACK_LENGTH: return "track-length";
-  case PNT_ESTIMATOR_RESIDUAL_RATIO: return "residual-ratio";
-  case PNT_ESTIMATOR_ADAPTIVE_RATIO: return "adaptive-ratio";
-  }
-  return "unknown";
+  return pnt_k_estimator_name((int)est);
 }
 
-const char *pnt_majorant_mode_name(pnt_majorant_mode mode) {
-  switch (mode) {
-  case PNT_MAJORANT_FIXED: return "fixed";
-  case PNT_MAJORANT_CLAMPED: return "clamped";
-  case PNT_MAJORANT_PROGRESSIVE: return "progressive";
-  }
-  return "unknown";
+int pnt_estimator_parse(const char *name, pnt_transmittance_estimator *out) {
+  const int id = pnt_k_estimator_parse(name);
+  if (id < 0 || !out) return 0;
+  *out = (pnt_transmittance_estimator)id;
+  return 1;
 }
+
+const char *pnt_majorant_mode_name(pnt_majorant_mode mode) { return pnt_k_mode_name((int)mode); }
 
 const char *pnt_free_flight_name(pnt_free_flight_method method) {
-  switch (method) {
-  case PNT_FREE_FLIGHT_DELTA: return "delta";
-  case PNT_FREE_FLIGHT_WEIGHTED_DELTA: return "weighted-delta";
-  }
-  return "unknown";
+  return pnt_k_free_flight_name((int)method);
 }

@@ -112,21 +112,16 @@ static inline pnt_tr_sample pnt_tr_density(pnt_tracker *tr,
   float p[3] = {origin[0] + t * direction[0], origin[1] + t * direction[1],
                 origin[2] + t * direction[2]};
   float raw = tr->density(tr->density_user, p);
-  float value = raw;
+  const pnt_k_density k = pnt_k_sanitize(raw, seg->majorant);
+  const float value = k.value;
   pnt_tr_sample s;
   tr->counts.evaluations += 1;
-  if (!(raw >= 0.0f)) { /* NaN or negative */
-    value = 0.0f;
-    tr->counts.invalid += 1;
-  } else if (raw == INFINITY) {
-    value = seg->majorant;
-    tr->counts.invalid += 1;
-  }
+  tr->counts.invalid += (uint64_t)k.invalid;
   s.exceeded = value > seg->majorant;
   tr->counts.exceeded += (uint64_t)s.exceeded;
   switch (tr->mode) {
   case PNT_MAJORANT_CLAMPED:
-    s.mu = s.exceeded ? seg->majorant : value;
+    s.mu = pnt_k_clamp_to(value, seg->majorant);
     break;
   case PNT_MAJORANT_PROGRESSIVE:
     /* pnt_clamp applies the same invalid-value rules and records. */

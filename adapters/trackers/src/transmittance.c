@@ -10,7 +10,7 @@ static float ratio_tracking(pnt_tracker *tr, pnt_tr_walk *walk,
   float w = 1.0f;
   pnt_tr_point p = {0};
   while (pnt_tr_next_point(tr, walk, o, d, rng, &p)) {
-    w *= 1.0f - p.s.mu / p.seg.majorant;
+    w = pnt_k_ratio_update(w, p.s.mu, p.seg.majorant);
     if (w == 0.0f && !tr->walk_on) { pnt_tr_finish(tr, walk, p.t); return 0.0f; }
   }
   pnt_tr_finish(tr, walk, INFINITY);
@@ -22,7 +22,7 @@ static float track_length(pnt_tracker *tr, pnt_tr_walk *walk,
                           const float o[3], const float d[3], pnt_rng *rng) {
   pnt_tr_point p = {0};
   while (pnt_tr_next_point(tr, walk, o, d, rng, &p)) {
-    if (pnt_rng_next_float(rng) * p.seg.majorant < p.s.mu) {
+    if (pnt_k_track_length_collides(pnt_rng_next_float(rng), p.s.mu, p.seg.majorant)) {
       pnt_tr_finish(tr, walk, p.t);
       return 0.0f;
     }
@@ -50,7 +50,7 @@ static float residual_ratio(pnt_tracker *tr, pnt_tr_walk *walk,
   while (pnt_tr_next_segment(tr, walk, &seg)) {
     const float m = seg.majorant;
     const float c = control_density(tr, &seg);
-    const float r = fmaxf(m - c, c);
+    const float r = pnt_k_residual_rate(m, c);
     w *= expf(-c * (seg.t1 - seg.t0));
     if (!(r > 0.0f)) continue; /* c = 0 = m cannot happen (m > 0) */
     float t = seg.t0;
@@ -58,7 +58,7 @@ static float residual_ratio(pnt_tracker *tr, pnt_tr_walk *walk,
       t = pnt_tr_advance(t, pnt_tr_step(rng, r));
       if (t >= seg.t1) break;
       pnt_tr_sample s = pnt_tr_density(tr, &seg, o, d, t);
-      w *= 1.0f - (s.mu - c) / r;
+      w = pnt_k_residual_update(w, s.mu, c, r);
       if (w == 0.0f && !tr->walk_on) { pnt_tr_finish(tr, walk, t); return 0.0f; }
     }
   }
@@ -80,7 +80,7 @@ static float adaptive_ratio(pnt_tracker *tr, pnt_tr_walk *walk,
   pnt_segment seg;
   while (pnt_tr_next_segment(tr, walk, &seg)) {
     const float m = seg.majorant;
-    float lambda = have_mu ? fmaxf(m - mu_last, f * m) : m;
+    float lambda = have_mu ? pnt_k_adaptive_rate(m, mu_last, f) : m;
     float t = seg.t0;
     for (;;) {
       float next = pnt_tr_advance(t, pnt_tr_step(rng, lambda));
@@ -91,10 +91,10 @@ static float adaptive_ratio(pnt_tracker *tr, pnt_tr_walk *walk,
       w *= expf(-(m - lambda) * (next - t));
       t = next;
       pnt_tr_sample s = pnt_tr_density(tr, &seg, o, d, t);
-      w *= (m - s.mu) / lambda;
+      w = pnt_k_adaptive_update(w, s.mu, m, lambda);
       mu_last = s.mu;
       have_mu = 1;
-      lambda = fmaxf(m - s.mu, f * m);
+      lambda = pnt_k_adaptive_rate(m, s.mu, f);
       if (w == 0.0f && !tr->walk_on) { pnt_tr_finish(tr, walk, t); return 0.0f; }
     }
   }
@@ -111,7 +111,7 @@ pnt_status pnt_estimate_transmittance(pnt_tracker *tracker,
   if (!estimate)
     return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "estimate is NULL");
   *estimate = 0.0f;
-  if (estimator < PNT_ESTIMATOR_RATIO || estimator > PNT_ESTIMATOR_ADAPTIVE_RATIO)
+  if (!((int)estimator >= 0 && (int)estimator < PNT_ESTIMATOR_COUNT))
     return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown transmittance estimator");
   pnt_tr_walk walk;
   pnt_status st = pnt_tr_begin(tracker, &walk, origin, direction, t_min, t_max, rng);

@@ -115,19 +115,18 @@ typedef float (*pnt_density_fn)(void *user, const float point[3]);
  * NULL in the tracker means: half the segment's majorant. */
 typedef float (*pnt_control_fn)(void *user, const pnt_segment *segment);
 
-typedef enum pnt_majorant_mode {
-  /* The grid's majorants are used as they are and the density is not
-   * clamped: what renderers do today. With a non-bounding grid ratio
-   * tracking stays unbiased with exploding variance, delta tracking is
-   * biased: it accepts with probability min(1, mu/m), an implicit clamp. */
-  PNT_MAJORANT_FIXED = 0,
-  /* Every density becomes min(density, majorant of its segment): every
-   * estimator is exact for that clamped medium. Nothing is recorded. */
-  PNT_MAJORANT_CLAMPED = 1,
-  /* Clamped through pnt_clamp(tracker->recorder, ...), which records the
-   * excess; the caller raises the grid with pnt_grid_end_pass. */
-  PNT_MAJORANT_PROGRESSIVE = 2
-} pnt_majorant_mode;
+/* The modes (ids and names: PNT_K_MODES in pnt_kernel.h).
+ * FIXED: the grid's majorants are used as they are and the density is not
+ *   clamped: what renderers do today. With a non-bounding grid ratio
+ *   tracking stays unbiased with exploding variance, delta tracking is
+ *   biased: it accepts with probability min(1, mu/m), an implicit clamp.
+ * CLAMPED: every density becomes min(density, majorant of its segment):
+ *   every estimator is exact for that clamped medium. Nothing is recorded.
+ * PROGRESSIVE: clamped through pnt_clamp(tracker->recorder, ...), which
+ *   records the excess; the caller raises the grid with pnt_grid_end_pass. */
+#define PNT_MAJORANT_ID_(id, name) PNT_MAJORANT_##id = PNT_K_MODE_##id,
+typedef enum pnt_majorant_mode { PNT_K_MODES(PNT_MAJORANT_ID_) } pnt_majorant_mode;
+#undef PNT_MAJORANT_ID_
 
 /* What the tracker calls cost, since the last pnt_tracker_reset_counts. */
 typedef struct pnt_tracker_counts {
@@ -277,16 +276,19 @@ PNT_API void pnt_tracker_reset_counts(pnt_tracker *tracker);
  * hours. The actual count is Poisson-like around the expectation.
  */
 #define PNT_TRACKER_MAX_EXPECTED_STEPS 16777216.0 /* 2^24 per call */
+/* The estimators (ids and names: PNT_K_ESTIMATORS in pnt_kernel.h). */
+#define PNT_ESTIMATOR_ID_(id, name) PNT_ESTIMATOR_##id = PNT_K_EST_##id,
 typedef enum pnt_transmittance_estimator {
-  PNT_ESTIMATOR_RATIO = 0,
-  PNT_ESTIMATOR_TRACK_LENGTH = 1,
-  PNT_ESTIMATOR_RESIDUAL_RATIO = 2,
-  PNT_ESTIMATOR_ADAPTIVE_RATIO = 3
+  PNT_K_ESTIMATORS(PNT_ESTIMATOR_ID_)
 } pnt_transmittance_estimator;
-#define PNT_ESTIMATOR_COUNT 4
+#undef PNT_ESTIMATOR_ID_
+#define PNT_ESTIMATOR_COUNT ((int)PNT_K_EST_COUNT)
 
 /* Short constant name ("ratio", "track-length", ...), "unknown" else. */
 PNT_API const char *pnt_estimator_name(pnt_transmittance_estimator est);
+/* The estimator of a name pnt_estimator_name gives: 1 and *out, or 0 (and
+ * *out unchanged) for any other string or NULL. */
+PNT_API int pnt_estimator_parse(const char *name, pnt_transmittance_estimator *out);
 /* "fixed", "clamped", "progressive", "unknown". */
 PNT_API const char *pnt_majorant_mode_name(pnt_majorant_mode mode);
 
@@ -314,10 +316,12 @@ PNT_API pnt_status pnt_estimate_transmittance(
  * at a real collision with its albedo (pnt keeps the albedo; the clamped
  * extinction scales both).
  */
+/* Ids and names: PNT_K_FREE_FLIGHTS in pnt_kernel.h. */
+#define PNT_FREE_FLIGHT_ID_(id, name) PNT_FREE_FLIGHT_##id = PNT_K_FF_##id,
 typedef enum pnt_free_flight_method {
-  PNT_FREE_FLIGHT_DELTA = 0,
-  PNT_FREE_FLIGHT_WEIGHTED_DELTA = 1
+  PNT_K_FREE_FLIGHTS(PNT_FREE_FLIGHT_ID_)
 } pnt_free_flight_method;
+#undef PNT_FREE_FLIGHT_ID_
 
 typedef struct pnt_collision {
   int collided;     /* 1: real collision at t; 0: escaped to t_max         */
