@@ -65,10 +65,9 @@ bool parse_mode(const char *v, RenderSettings *rs) {
 }
 
 bool parse_free_flight(const char *v, RenderSettings *rs) {
-  std::string s = v;
-  if (s == "delta") rs->free_flight = PNT_FREE_FLIGHT_DELTA;
-  else if (s == "weighted-delta") rs->free_flight = PNT_FREE_FLIGHT_WEIGHTED_DELTA;
-  else return false;
+  const int id = pnt_k_free_flight_parse(v); // the kernel header's list
+  if (id < 0) return false;
+  rs->free_flight = (pnt_free_flight_method)id;
   return true;
 }
 
@@ -82,13 +81,18 @@ bool parse_tracker(const char *v, RenderSettings *rs) {
 }
 
 bool parse_nee(const char *v, RenderSettings *rs) {
-  std::string s = v;
-  if (s == "ratio") rs->nee = PNT_ESTIMATOR_RATIO;
-  else if (s == "adaptive-ratio") rs->nee = PNT_ESTIMATOR_ADAPTIVE_RATIO;
-  else if (s == "track-length") rs->nee = PNT_ESTIMATOR_TRACK_LENGTH;
-  else if (s == "residual-ratio") rs->nee = PNT_ESTIMATOR_RESIDUAL_RATIO;
-  else return false;
-  return true;
+  return pnt_estimator_parse(v, &rs->nee) != 0; // the kernel header's list
+}
+
+// "a (default) | b | c" from one of the kernel header's name functions.
+std::string choices(const char *(*name)(int), int count, int dflt) {
+  std::string out;
+  for (int i = 0; i < count; ++i) {
+    if (i) out += " | ";
+    out += name(i);
+    if (i == dflt) out += " (default)";
+  }
+  return out;
 }
 
 std::string num(double v) {
@@ -175,9 +179,9 @@ const std::vector<Option> kOptions = {
     {"trackers", "--tracker", "T", "simd (default: batched through the SIMD tracker) | scalar |\n"
      "opencl (not wired to the path tracer yet)",
      [](O &o, const char *v) { return parse_tracker(v, &o.rs); }},
-    {"", "--free-flight", "F", "delta (default) | weighted-delta",
+    {"", "--free-flight", "F", choices(pnt_k_free_flight_name, PNT_K_FF_COUNT, d.rs.free_flight),
      [](O &o, const char *v) { return parse_free_flight(v, &o.rs); }},
-    {"", "--nee", "E", "ratio (default) | adaptive-ratio | track-length | residual-ratio",
+    {"", "--nee", "E", choices(pnt_k_estimator_name, PNT_K_EST_COUNT, d.rs.nee),
      [](O &o, const char *v) { return parse_nee(v, &o.rs); }},
     {"", "--no-walk-on", "", "stop ratio tracking once its weight is 0",
      [](O &o, const char *) { o.rs.walk_on = false; return true; }},
