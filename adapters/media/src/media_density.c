@@ -255,17 +255,7 @@ static pnt_status validate_cloud_lattice(const pnt_medium *m) {
   return PNT_OK;
 }
 
-const char *pnt_medium_kind_name(pnt_medium_kind kind) {
-  switch (kind) {
-  case PNT_MEDIUM_CONSTANT: return "constant";
-  case PNT_MEDIUM_RAMP: return "ramp";
-  case PNT_MEDIUM_GAUSSIANS: return "gaussians";
-  case PNT_MEDIUM_SINE: return "sine";
-  case PNT_MEDIUM_VOXELS: return "voxels";
-  case PNT_MEDIUM_CLOUD: return "cloud";
-  }
-  return "unknown";
-}
+const char *pnt_medium_kind_name(pnt_medium_kind kind) { return pnt_k_medium_name((int)kind); }
 
 /* ---- Double-precision twin of the cloud, for the quadrature reference ----
  * Same lattice hashing and gradients; only the arithmetic is double, so the

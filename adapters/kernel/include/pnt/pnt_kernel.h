@@ -123,15 +123,27 @@ PNT_K_FN float pnt_k_advance(float t, float dt) {
   X(DELTA, "delta")                      \
   X(WEIGHTED_DELTA, "weighted-delta")
 
+/* The test media's kinds (pnt_media.h: PNT_MEDIUM_<ID>, pnt_medium_kind_name). */
+#define PNT_K_MEDIA(X)                   \
+  X(CONSTANT, "constant")                \
+  X(RAMP, "ramp")                        \
+  X(GAUSSIANS, "gaussians")              \
+  X(SINE, "sine")                        \
+  X(VOXELS, "voxels")                    \
+  X(CLOUD, "cloud")
+
 #define PNT_K_EST_ID_(id, name) PNT_K_EST_##id,
 #define PNT_K_MODE_ID_(id, name) PNT_K_MODE_##id,
 #define PNT_K_FF_ID_(id, name) PNT_K_FF_##id,
+#define PNT_K_MEDIUM_ID_(id, name) PNT_K_MEDIUM_##id,
 enum pnt_k_estimator_id { PNT_K_ESTIMATORS(PNT_K_EST_ID_) PNT_K_EST_COUNT };
 enum pnt_k_mode_id { PNT_K_MODES(PNT_K_MODE_ID_) PNT_K_MODE_COUNT };
 enum pnt_k_free_flight_id { PNT_K_FREE_FLIGHTS(PNT_K_FF_ID_) PNT_K_FF_COUNT };
+enum pnt_k_medium_id { PNT_K_MEDIA(PNT_K_MEDIUM_ID_) PNT_K_MEDIUM_COUNT };
 #undef PNT_K_EST_ID_
 #undef PNT_K_MODE_ID_
 #undef PNT_K_FF_ID_
+#undef PNT_K_MEDIUM_ID_
 
 /* Host-side names (OpenCL C has no generic char pointers): the entry's
  * name, "unknown" outside the list; parse: the id of a name, -1 if none. */
@@ -155,6 +167,7 @@ PNT_K_NAMES_FN_(pnt_k_estimator_name, pnt_k_estimator_parse, PNT_K_ESTIMATORS, P
 PNT_K_NAMES_FN_(pnt_k_mode_name, pnt_k_mode_parse, PNT_K_MODES, PNT_K_MODE_COUNT)
 PNT_K_NAMES_FN_(pnt_k_free_flight_name, pnt_k_free_flight_parse, PNT_K_FREE_FLIGHTS,
                 PNT_K_FF_COUNT)
+PNT_K_NAMES_FN_(pnt_k_medium_name, pnt_k_medium_parse, PNT_K_MEDIA, PNT_K_MEDIUM_COUNT)
 #undef PNT_K_NAMES_FN_
 #undef PNT_K_NAME_IF_
 #endif

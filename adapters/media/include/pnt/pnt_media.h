@@ -49,6 +49,7 @@
 #define PNT_MEDIA_H
 
 #include <pnt/pnt.h>
+#include <pnt/pnt_kernel.h>
 
 #include <stdint.h>
 
@@ -56,14 +57,10 @@
 extern "C" {
 #endif
 
-typedef enum pnt_medium_kind {
-  PNT_MEDIUM_CONSTANT = 0,
-  PNT_MEDIUM_RAMP = 1,
-  PNT_MEDIUM_GAUSSIANS = 2,
-  PNT_MEDIUM_SINE = 3,
-  PNT_MEDIUM_VOXELS = 4,
-  PNT_MEDIUM_CLOUD = 5
-} pnt_medium_kind;
+/* The kinds (ids and names: PNT_K_MEDIA in pnt_kernel.h). */
+#define PNT_MEDIUM_ID_(id, name) PNT_MEDIUM_##id = PNT_K_MEDIUM_##id,
+typedef enum pnt_medium_kind { PNT_K_MEDIA(PNT_MEDIUM_ID_) } pnt_medium_kind;
+#undef PNT_MEDIUM_ID_
 
 #define PNT_MEDIUM_MAX_GAUSSIANS 16
 
