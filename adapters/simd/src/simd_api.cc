@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -48,22 +49,6 @@ void BuildView(const pnt_grid *grid, GridView *view, FaceTable *table) {
   for (int a = 0; a < 3; ++a) view->faces[a] = view->all_faces + view->face_offset[a];
   view->majorants = pnt_grid_majorants(grid);
   view->cell_count = pnt_grid_cell_count(grid);
-}
-
-// pnt_medium_validate scans every voxel value of a VOXELS medium (262k for
-// a 64^3 grid): far too slow for every packet a renderer traces. The last
-// medium that passed is remembered per thread (its struct bytes); the same
-// struct again is not re-scanned. Voxel values changed in place afterwards
-// are still safe: the kernels treat NaN/negative/Inf densities like the
-// scalar tracker (0 / majorant, counted invalid).
-bool MediumIsValid(const pnt_medium *m) {
-  thread_local pnt_medium last;
-  thread_local bool have_last = false;
-  if (have_last && std::memcmp(&last, m, sizeof last) == 0) return true;
-  if (pnt_medium_validate(m) != PNT_OK) return false;
-  std::memcpy(&last, m, sizeof last);
-  have_last = true;
-  return true;
 }
 
 // A NanoVDB float grid in memory: aligned, the magic number, float values.
@@ -112,27 +97,21 @@ template <typename Enum> int EnumBits(const Enum *field) {
   return v;
 }
 
-bool ModeIsValid(const pnt_simd_tracker *tr) {
-  const int mode = EnumBits(&tr->mode);
-  return mode == PNT_MAJORANT_FIXED || mode == PNT_MAJORANT_CLAMPED ||
-         mode == PNT_MAJORANT_PROGRESSIVE;
+bool ModeIsValid(const pnt_majorant_mode *mode) {
+  const int m = EnumBits(mode);
+  return m >= 0 && m < PNT_K_MODE_COUNT; // the kernel header's list
 }
 
 int RayIsValid(const float o[3], const float d[3], float t_min, float t_max) {
-  for (int a = 0; a < 3; ++a)
-    if (!std::isfinite(o[a]) || !std::isfinite(d[a])) return 0;
-  return std::isfinite(t_min) && !std::isnan(t_max) && t_max >= t_min;
+  return pnt_k_ray_valid(o[0], o[1], o[2], d[0], d[1], d[2], t_min, t_max);
 }
 
-pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
-                   pnt_rng *rngs, void *out, Job *job, FaceTable *table,
-                   std::vector<uint8_t> *valid) {
-  if (!tr || !rays || !rngs || !out)
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
+// The tracker's settings and its one density source, checked in full (a
+// VOXELS medium's values are scanned): at commit, or on every call of the
+// struct entry points.
+pnt_status Validate(const pnt_simd_tracker *tr) {
   if (!tr->grid || (!tr->density.evaluate && !tr->medium && !tr->nanovdb_grid))
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no grid or density");
-  if (rays->count && (!rays->origins || !rays->directions))
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "ray batch without origins/directions");
   if (tr->density.evaluate) {
     if (!DensityIsUsable(tr->density))
       return Fail(PNT_ERROR_INVALID_ARGUMENT,
@@ -140,10 +119,10 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
   } else if (tr->nanovdb_grid) {
     pnt_status st = CheckNanoVdb(tr->nanovdb_grid);
     if (st != PNT_OK) return st;
-  } else if (!MediumIsValid(tr->medium)) {
+  } else if (pnt_medium_validate(tr->medium) != PNT_OK) {
     return Fail(PNT_ERROR_INVALID_ARGUMENT, pnt_last_error_message());
   }
-  if (!ModeIsValid(tr))
+  if (!ModeIsValid(&tr->mode))
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
   if (!(tr->adaptive_floor > 0.0f && tr->adaptive_floor <= 1.0f))
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
@@ -152,6 +131,17 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
   if (!(tr->probe_rate >= 0.0f && tr->probe_rate < INFINITY) ||
       !(tr->probe_decay >= 0.0f && tr->probe_decay < INFINITY))
     return Fail(PNT_ERROR_INVALID_ARGUMENT, "probe_rate and probe_decay must be finite, >= 0");
+  return PNT_OK;
+}
+
+// One call's job from validated settings `tr` (its recorder and per-ray
+// outputs are the call's), the grid view, and the rays (checked here).
+pnt_status Setup(const pnt_simd_tracker *tr, const GridView &view, const pnt_ray_batch *rays,
+                 pnt_rng *rngs, void *out, Job *job, std::vector<uint8_t> *valid) {
+  if (!rays || !rngs || !out)
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
+  if (rays->count && (!rays->origins || !rays->directions))
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "ray batch without origins/directions");
   if (tr->mode == PNT_MAJORANT_PROGRESSIVE) {
     if (!tr->recorder)
       return Fail(PNT_ERROR_INVALID_ARGUMENT, "progressive mode needs the thread's recorder");
@@ -171,19 +161,17 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
   } else {
     job->density = pnt_simd_medium_packet(tr->medium);
   }
-  if (tr->mode == PNT_MAJORANT_PROGRESSIVE && tr->probe_rate > 0.0f) {
-    // The scalar tracker's probe probability, to the bit (pnt_tr_begin).
-    const double n = (double)pnt_grid_pass_count(tr->grid);
-    const double p = (double)tr->probe_rate / std::pow(1.0 + n, (double)tr->probe_decay);
-    job->probe_probability = p < 1.0 ? (float)p : 1.0f;
-  }
+  if (tr->mode == PNT_MAJORANT_PROGRESSIVE && tr->probe_rate > 0.0f)
+    job->probe_probability = pnt_k_probe_probability(
+        tr->probe_rate, tr->probe_decay, (double)pnt_grid_pass_count(tr->grid));
   // Cells still at it: probed, and counted in the indicator (every mode).
   job->initial_majorant = pnt_grid_initial_majorant(tr->grid);
   job->cell_flags = pnt_grid_cell_flags(tr->grid);
   pnt_learn_desc learn;
   pnt_grid_get_learning(tr->grid, &learn);
   job->observe = tr->mode == PNT_MAJORANT_PROGRESSIVE && (learn.flags & PNT_LEARN_OBSERVE);
-  BuildView(tr->grid, &job->grid, table);
+  job->grid = view;
+  job->grid.majorants = pnt_grid_majorants(tr->grid); // read at call time
   job->rays = rays;
   job->rngs = rngs;
   valid->assign(rays->count, 1);
@@ -207,16 +195,16 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
   return st;
 }
 
-void AddCounts(pnt_simd_tracker *tr, const Job &job, size_t calls) {
-  tr->counts.evaluations += job.counts.evaluations;
-  tr->counts.exceeded += job.counts.exceeded;
-  tr->counts.invalid += job.counts.invalid;
-  tr->counts.segments += job.counts.segments;
-  tr->counts.probes += job.counts.probes;
-  tr->counts.probe_exceeded += job.counts.probe_exceeded;
-  tr->counts.path_length += job.counts.path_length;
-  tr->counts.initial_path_length += job.counts.initial_path_length;
-  tr->counts.calls += calls;
+void AddCounts(pnt_tracker_counts *to, const Job &job, size_t calls) {
+  to->evaluations += job.counts.evaluations;
+  to->exceeded += job.counts.exceeded;
+  to->invalid += job.counts.invalid;
+  to->segments += job.counts.segments;
+  to->probes += job.counts.probes;
+  to->probe_exceeded += job.counts.probe_exceeded;
+  to->path_length += job.counts.path_length;
+  to->initial_path_length += job.counts.initial_path_length;
+  to->calls += calls;
 }
 
 // The scalar trackers' work-bound error, when a ray of the call passed it.
@@ -246,6 +234,53 @@ pnt_status OverflowError(size_t overflowed) {
   return pnt_set_error(PNT_ERROR_OUT_OF_RANGE,
                        "transmittance weight overflowed on %zu ray(s) (densities far above "
                        "the fixed majorant): estimate set to 0", overflowed);
+}
+
+// The two calls over validated settings and a grid view; counts gain the
+// call's counts.
+pnt_status Transmittance(const pnt_simd_tracker *tr, const GridView &view,
+                         pnt_tracker_counts *counts, pnt_transmittance_estimator est,
+                         const pnt_ray_batch *rays, pnt_rng *rngs, float *estimates) {
+  const int est_id = EnumBits(&est);
+  if (!(est_id >= 0 && est_id < PNT_ESTIMATOR_COUNT)) // the kernel header's list
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "unknown transmittance estimator");
+  Job job;
+  std::vector<uint8_t> valid;
+  pnt_status st = Setup(tr, view, rays, rngs, estimates, &job, &valid);
+  if (st != PNT_OK && valid.empty()) return st;
+  for (size_t i = 0; i < rays->count; ++i)
+    if (!valid[i]) estimates[i] = 0.0f;
+  job.task = kTransmittance;
+  job.estimator = est;
+  job.estimates = estimates;
+  RunJob(&job);
+  AddCounts(counts, job, rays->count);
+  // Every ray's estimate is set; one status per call, the first that
+  // applies: an invalid ray, the work bound, an overflowed weight.
+  const size_t overflowed = ZeroOverflowed(rays->count, estimates);
+  if (st != PNT_OK) return st;
+  st = OverBudget(job);
+  return st != PNT_OK ? st : OverflowError(overflowed);
+}
+
+pnt_status FreeFlight(const pnt_simd_tracker *tr, const GridView &view,
+                      pnt_tracker_counts *counts, const pnt_ray_batch *rays, pnt_rng *rngs,
+                      pnt_collision *out) {
+  Job job;
+  std::vector<uint8_t> valid;
+  pnt_status st = Setup(tr, view, rays, rngs, out, &job, &valid);
+  if (st != PNT_OK && valid.empty()) return st;
+  for (size_t i = 0; i < rays->count; ++i)
+    if (!valid[i]) {
+      std::memset(&out[i], 0, sizeof out[i]);
+      out[i].t = rays->t_max ? rays->t_max[i] : INFINITY;
+    }
+  job.task = kFreeFlight;
+  job.estimator = PNT_ESTIMATOR_TRACK_LENGTH;
+  job.collisions = out;
+  RunJob(&job);
+  AddCounts(counts, job, rays->count);
+  return st != PNT_OK ? st : OverBudget(job);
 }
 
 }  // namespace
@@ -345,48 +380,185 @@ pnt_status pnt_simd_estimate_transmittance(pnt_simd_tracker *tracker,
                                            pnt_transmittance_estimator est,
                                            const pnt_ray_batch *rays,
                                            pnt_rng *rngs, float *estimates) {
-  const int est_id = EnumBits(&est);
-  if (est_id < PNT_ESTIMATOR_RATIO || est_id > PNT_ESTIMATOR_ADAPTIVE_RATIO)
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "unknown transmittance estimator");
-  Job job;
+  if (!tracker) return Fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
+  GridView view;
   FaceTable table;
-  std::vector<uint8_t> valid;
-  pnt_status st = Prepare(tracker, rays, rngs, estimates, &job, &table, &valid);
-  if (st != PNT_OK && valid.empty()) return st;
-  for (size_t i = 0; i < rays->count; ++i)
-    if (!valid[i]) estimates[i] = 0.0f;
-  job.task = kTransmittance;
-  job.estimator = est;
-  job.estimates = estimates;
-  RunJob(&job);
-  AddCounts(tracker, job, rays->count);
-  // Every ray's estimate is set; one status per call, the first that
-  // applies: an invalid ray, the work bound, an overflowed weight.
-  const size_t overflowed = ZeroOverflowed(rays->count, estimates);
+  pnt_status st = Validate(tracker);
   if (st != PNT_OK) return st;
-  st = OverBudget(job);
-  return st != PNT_OK ? st : OverflowError(overflowed);
+  BuildView(tracker->grid, &view, &table);
+  return Transmittance(tracker, view, &tracker->counts, est, rays, rngs, estimates);
 }
 
 pnt_status pnt_simd_sample_free_flight(pnt_simd_tracker *tracker,
                                        const pnt_ray_batch *rays,
                                        pnt_rng *rngs, pnt_collision *out) {
-  Job job;
+  if (!tracker) return Fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
+  GridView view;
   FaceTable table;
-  std::vector<uint8_t> valid;
-  pnt_status st = Prepare(tracker, rays, rngs, out, &job, &table, &valid);
-  if (st != PNT_OK && valid.empty()) return st;
-  for (size_t i = 0; i < rays->count; ++i)
-    if (!valid[i]) {
-      std::memset(&out[i], 0, sizeof out[i]);
-      out[i].t = rays->t_max ? rays->t_max[i] : INFINITY;
-    }
-  job.task = kFreeFlight;
-  job.estimator = PNT_ESTIMATOR_TRACK_LENGTH;
-  job.collisions = out;
-  RunJob(&job);
-  AddCounts(tracker, job, rays->count);
-  return st != PNT_OK ? st : OverBudget(job);
+  pnt_status st = Validate(tracker);
+  if (st != PNT_OK) return st;
+  BuildView(tracker->grid, &view, &table);
+  return FreeFlight(tracker, view, &tracker->counts, rays, rngs, out);
+}
+
+}  // extern "C"
+
+// The committed tracker: the settings as a pnt_simd_tracker (recorder and
+// per-ray outputs unused: they are each call's), how many density sources
+// were set, and after commit the grid view with its face tables.
+struct pnt_simd_object {
+  pnt_simd_tracker settings;
+  int sources = 0;
+  bool committed = false;
+  GridView view{};
+  FaceTable table;
+};
+
+namespace {
+
+// A setter's common checks: an object that can still change.
+pnt_status Settable(const pnt_simd_object *obj) {
+  if (!obj) return Fail(PNT_ERROR_INVALID_ARGUMENT, "SIMD tracker object is NULL");
+  if (obj->committed)
+    return Fail(PNT_ERROR_INVALID_ARGUMENT,
+                "SIMD tracker object is committed (read-only): create another one");
+  return PNT_OK;
+}
+
+// The one density source: a second one is refused, the first is kept.
+pnt_status AddSource(pnt_simd_object *obj, const void *what) {
+  pnt_status st = Settable(obj);
+  if (st != PNT_OK) return st;
+  if (!what) return Fail(PNT_ERROR_INVALID_ARGUMENT, "density source is NULL");
+  if (obj->sources)
+    return Fail(PNT_ERROR_INVALID_ARGUMENT,
+                "SIMD tracker object already has a density source (one per object)");
+  obj->sources = 1;
+  return PNT_OK;
+}
+
+// The calls' common checks: a committed object and a call state.
+pnt_status Usable(const pnt_simd_object *obj, const pnt_simd_call *call) {
+  if (!obj || !call) return Fail(PNT_ERROR_INVALID_ARGUMENT, "NULL SIMD tracker object or call");
+  if (!obj->committed)
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "SIMD tracker object is not committed");
+  return PNT_OK;
+}
+
+// The object's settings with this call's recorder and per-ray outputs.
+pnt_simd_tracker ForCall(const pnt_simd_object *obj, const pnt_simd_call *call) {
+  pnt_simd_tracker tr = obj->settings;
+  tr.recorder = call->recorder;
+  tr.ray_path_lengths = call->ray_path_lengths;
+  tr.ray_initial_path_lengths = call->ray_initial_path_lengths;
+  return tr;
+}
+
+}  // namespace
+
+extern "C" {
+
+pnt_status pnt_simd_object_create(const pnt_grid *grid, pnt_simd_object **out) {
+  if (!out) return Fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
+  *out = nullptr;
+  if (!grid) return Fail(PNT_ERROR_INVALID_ARGUMENT, "grid is NULL");
+  pnt_simd_object *obj = new (std::nothrow) pnt_simd_object;
+  if (!obj) return Fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate the SIMD tracker object");
+  pnt_simd_tracker_init(&obj->settings, grid, nullptr);
+  *out = obj;
+  return PNT_OK;
+}
+
+void pnt_simd_object_destroy(pnt_simd_object *obj) { delete obj; }
+
+pnt_status pnt_simd_object_set_medium(pnt_simd_object *obj, const pnt_medium *medium) {
+  pnt_status st = AddSource(obj, medium);
+  if (st == PNT_OK) obj->settings.medium = medium;
+  return st;
+}
+
+pnt_status pnt_simd_object_set_nanovdb(pnt_simd_object *obj, const void *nanovdb_grid) {
+  pnt_status st = AddSource(obj, nanovdb_grid);
+  if (st == PNT_OK) obj->settings.nanovdb_grid = nanovdb_grid;
+  return st;
+}
+
+pnt_status pnt_simd_object_set_density(pnt_simd_object *obj, pnt_packet_density density) {
+  pnt_status st = AddSource(obj, (const void *)density.evaluate);
+  if (st == PNT_OK) obj->settings.density = density;
+  return st;
+}
+
+pnt_status pnt_simd_object_set_density_scale(pnt_simd_object *obj, float scale) {
+  pnt_status st = Settable(obj);
+  if (st != PNT_OK) return st;
+  if (!(scale >= 0.0f && scale < INFINITY))
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "density_scale must be finite and >= 0");
+  obj->settings.density_scale = scale;
+  return PNT_OK;
+}
+
+pnt_status pnt_simd_object_set_mode(pnt_simd_object *obj, pnt_majorant_mode mode) {
+  pnt_status st = Settable(obj);
+  if (st != PNT_OK) return st;
+  if (!ModeIsValid(&mode)) return Fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
+  obj->settings.mode = mode;
+  return PNT_OK;
+}
+
+pnt_status pnt_simd_object_set_walk_on(pnt_simd_object *obj, int walk_on) {
+  pnt_status st = Settable(obj);
+  if (st == PNT_OK) obj->settings.walk_on = walk_on ? 1 : 0;
+  return st;
+}
+
+pnt_status pnt_simd_object_set_adaptive_floor(pnt_simd_object *obj, float floor) {
+  pnt_status st = Settable(obj);
+  if (st != PNT_OK) return st;
+  if (!(floor > 0.0f && floor <= 1.0f))
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
+  obj->settings.adaptive_floor = floor;
+  return PNT_OK;
+}
+
+pnt_status pnt_simd_object_set_probes(pnt_simd_object *obj, float rate, float decay) {
+  pnt_status st = Settable(obj);
+  if (st != PNT_OK) return st;
+  if (!(rate >= 0.0f && rate < INFINITY) || !(decay >= 0.0f && decay < INFINITY))
+    return Fail(PNT_ERROR_INVALID_ARGUMENT, "probe_rate and probe_decay must be finite, >= 0");
+  obj->settings.probe_rate = rate;
+  obj->settings.probe_decay = decay;
+  return PNT_OK;
+}
+
+pnt_status pnt_simd_object_commit(pnt_simd_object *obj) {
+  pnt_status st = Settable(obj);
+  if (st != PNT_OK) return st;
+  st = Validate(&obj->settings);
+  if (st != PNT_OK) return st;
+  BuildView(obj->settings.grid, &obj->view, &obj->table);
+  obj->committed = true;
+  return PNT_OK;
+}
+
+pnt_status pnt_simd_object_estimate_transmittance(const pnt_simd_object *obj,
+                                                  pnt_simd_call *call,
+                                                  pnt_transmittance_estimator est,
+                                                  const pnt_ray_batch *rays, pnt_rng *rngs,
+                                                  float *estimates) {
+  pnt_status st = Usable(obj, call);
+  if (st != PNT_OK) return st;
+  const pnt_simd_tracker tr = ForCall(obj, call);
+  return Transmittance(&tr, obj->view, &call->counts, est, rays, rngs, estimates);
+}
+
+pnt_status pnt_simd_object_sample_free_flight(const pnt_simd_object *obj, pnt_simd_call *call,
+                                              const pnt_ray_batch *rays, pnt_rng *rngs,
+                                              pnt_collision *out) {
+  pnt_status st = Usable(obj, call);
+  if (st != PNT_OK) return st;
+  const pnt_simd_tracker tr = ForCall(obj, call);
+  return FreeFlight(&tr, obj->view, &call->counts, rays, rngs, out);
 }
 
 const char *pnt_simd_compiled_targets(void) {

@@ -77,9 +77,8 @@ pnt_status pnt_tr_begin(pnt_tracker *tracker, pnt_tr_walk *walk,
   walk->work = 0.0f;
   walk->over_budget = 0;
   if (tracker->mode == PNT_MAJORANT_PROGRESSIVE && tracker->probe_rate > 0.0f) {
-    const double n = (double)pnt_grid_pass_count(tracker->grid);
-    const double p = (double)tracker->probe_rate / pow(1.0 + n, (double)tracker->probe_decay);
-    walk->probe_probability = p < 1.0 ? (float)p : 1.0f;
+    walk->probe_probability = pnt_k_probe_probability(
+        tracker->probe_rate, tracker->probe_decay, (double)pnt_grid_pass_count(tracker->grid));
     pnt_tracker_probe_rng(rng, &walk->probe_rng);
   }
   tracker->counts.calls += 1;

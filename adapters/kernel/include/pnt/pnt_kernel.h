@@ -228,6 +228,15 @@ PNT_K_FN float pnt_k_clamp_to(float value, float majorant) {
  * per call by the host (double pow; OpenCL has no double). */
 PNT_K_FN int pnt_k_probe_taken(float probability, float u) { return u < probability; }
 
+#if !defined(__OPENCL_VERSION__)
+/* The per-call probability on the host, to the bit the same in every
+ * tracker: rate / (1 + passes)^decay in double, rounded once, capped at 1. */
+PNT_K_FN float pnt_k_probe_probability(float rate, float decay, double passes) {
+  const double p = (double)rate / pow(1.0 + passes, (double)decay);
+  return p < 1.0 ? (float)p : 1.0f;
+}
+#endif
+
 PNT_K_FN float pnt_k_probe_point(float t0, float t1, float u) {
   const float t = t0 + u * (t1 - t0);
   return t < t1 ? t : t0;

@@ -56,14 +56,15 @@ typedef struct pnt_ray_batch {
   size_t count;
 } pnt_ray_batch;
 
-/* The SIMD tracker of one thread. Fill with pnt_simd_tracker_init. */
+/* The SIMD tracker of one thread as a plain struct (the older way; the
+ * committed object below is the one to use: validated once, one density
+ * source, shareable). Fill with pnt_simd_tracker_init. Every call checks
+ * the whole struct again (a VOXELS medium's values included) and takes
+ * the first set of density, nanovdb_grid, medium. */
 typedef struct pnt_simd_tracker {
   const pnt_grid *grid;
-  const pnt_medium *medium;  /* checked with pnt_medium_validate; the
-                                last valid medium of each thread is not
-                                re-scanned while its struct is unchanged
-                                (voxel values edited in place: NaN/<0/Inf
-                                are sanitised and counted invalid)     */
+  const pnt_medium *medium;  /* checked with pnt_medium_validate on
+                                every call                             */
   pnt_majorant_mode mode;    /* default FIXED                            */
   pnt_recorder *recorder;    /* PROGRESSIVE: this thread's recorder      */
   int walk_on;               /* as pnt_tracker.walk_on, default 1        */
@@ -137,6 +138,75 @@ pnt_status pnt_simd_estimate_transmittance(pnt_simd_tracker *tracker,
 pnt_status pnt_simd_sample_free_flight(pnt_simd_tracker *tracker,
                                        const pnt_ray_batch *rays,
                                        pnt_rng *rngs, pnt_collision *out);
+
+/* ---- The committed tracker: create, set, commit, use from any thread ------
+ * The way to set up a SIMD tracker (Open VKL style). An object holds one
+ * tracker configuration: its grid, ONE density source, the mode and the
+ * estimators' settings.
+ *
+ *   pnt_simd_object *obj;
+ *   pnt_simd_object_create(grid, &obj);
+ *   pnt_simd_object_set_medium(obj, &medium);    // or _set_nanovdb / _set_density
+ *   pnt_simd_object_set_mode(obj, PNT_MAJORANT_PROGRESSIVE);
+ *   pnt_simd_object_commit(obj);                 // validated here, once
+ *   // any thread, at the same time:
+ *   pnt_simd_call call = {0};  call.recorder = this_threads_recorder;
+ *   pnt_simd_object_estimate_transmittance(obj, &call, PNT_ESTIMATOR_RATIO, &rays, rngs, T);
+ *
+ * Setters check their value and change nothing on error; a second density
+ * source is INVALID_ARGUMENT (the first stays). Defaults: FIXED, walk_on 1,
+ * adaptive_floor 0.1, no probes, density_scale 1 (the one way to scale
+ * any source: every density x scale before use, exactly like the scalar
+ * tracker's callback computing scale x density). Commit validates the
+ * configuration in full, once (a VOXELS medium's values are scanned here,
+ * never per call: values edited in place later are sanitised like any
+ * density, NaN/<0 -> 0, +inf -> majorant, counted invalid) and builds the
+ * grid's face tables; it fails with the messages of
+ * pnt_simd_estimate_transmittance (no density source, a NanoVDB grid that
+ * is not one, ...) and the object stays settable. After commit the object
+ * is read-only: setters return INVALID_ARGUMENT, and any number of threads
+ * may call it at once, each with its own pnt_simd_call. The grid (its
+ * majorants are read at each call), the medium, NanoVDB bytes and packet
+ * density user data are the caller's and must outlive the object.
+ * Errors of the calls: those of pnt_simd_estimate_transmittance /
+ * pnt_simd_sample_free_flight, and INVALID_ARGUMENT for a NULL or
+ * uncommitted object or a NULL call. */
+typedef struct pnt_simd_object pnt_simd_object;
+
+/* One thread's part of a call: zero-initialise it. recorder: PROGRESSIVE
+ * mode's recorder of this thread (on the object's grid); counts: gains
+ * every call's counts; ray_path_lengths / ray_initial_path_lengths: as
+ * pnt_simd_tracker's (optional, `count` doubles each). */
+typedef struct pnt_simd_call {
+  pnt_recorder *recorder;
+  pnt_tracker_counts counts;
+  double *ray_path_lengths;
+  double *ray_initial_path_lengths;
+} pnt_simd_call;
+
+pnt_status pnt_simd_object_create(const pnt_grid *grid, pnt_simd_object **out);
+void pnt_simd_object_destroy(pnt_simd_object *obj); /* NULL: nothing */
+/* The density source, one of the three (see pnt_simd_tracker's fields). */
+pnt_status pnt_simd_object_set_medium(pnt_simd_object *obj, const pnt_medium *medium);
+pnt_status pnt_simd_object_set_nanovdb(pnt_simd_object *obj, const void *nanovdb_grid);
+pnt_status pnt_simd_object_set_density(pnt_simd_object *obj, pnt_packet_density density);
+pnt_status pnt_simd_object_set_density_scale(pnt_simd_object *obj, float scale);
+pnt_status pnt_simd_object_set_mode(pnt_simd_object *obj, pnt_majorant_mode mode);
+pnt_status pnt_simd_object_set_walk_on(pnt_simd_object *obj, int walk_on);
+pnt_status pnt_simd_object_set_adaptive_floor(pnt_simd_object *obj, float floor);
+/* Discovery probes, as pnt_simd_tracker.probe_rate / probe_decay. */
+pnt_status pnt_simd_object_set_probes(pnt_simd_object *obj, float rate, float decay);
+pnt_status pnt_simd_object_commit(pnt_simd_object *obj);
+/* pnt_simd_estimate_transmittance / pnt_simd_sample_free_flight with the
+ * object's settings and the call's recorder, counts and outputs. */
+pnt_status pnt_simd_object_estimate_transmittance(const pnt_simd_object *obj,
+                                                  pnt_simd_call *call,
+                                                  pnt_transmittance_estimator est,
+                                                  const pnt_ray_batch *rays, pnt_rng *rngs,
+                                                  float *estimates);
+pnt_status pnt_simd_object_sample_free_flight(const pnt_simd_object *obj, pnt_simd_call *call,
+                                              const pnt_ray_batch *rays, pnt_rng *rngs,
+                                              pnt_collision *out);
 
 /* ---- pnt's own densities as packet densities -----------------------------*/
 
