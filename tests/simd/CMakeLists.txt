@@ -3,7 +3,7 @@
 if(NOT TARGET pnt_simd)
   return()
 endif()
-add_executable(pnt_simd_tests test_simd_tracker.cpp test_simd_path.cpp test_simd_golden.cpp
+add_executable(pnt_simd_tests test_simd_tracker.cpp test_simd_path.cpp test_simd_golden.cpp test_simd_object.cpp
   test_simd_bad_input.cpp c_callers.c)
 target_link_libraries(pnt_simd_tests PRIVATE pnt::simd GTest::gtest_main)
 target_include_directories(pnt_simd_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/shared)

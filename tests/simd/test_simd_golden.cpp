@@ -36,9 +36,42 @@ struct GoldenMedium {
   }
 };
 
+// The same calls through the committed object (pnt_simd_object) or the
+// plain struct (pnt_simd_tracker): both must give the recorded digests.
+struct Tracker {
+  bool object;
+  pnt_simd_tracker tr;
+  pnt_simd_object *obj = nullptr;
+  pnt_simd_call call{};
+  Tracker(bool use_object, const pnt_simd_tracker &settings) : object(use_object), tr(settings) {
+    if (!object) return;
+    EXPECT_EQ(pnt_simd_object_create(tr.grid, &obj), PNT_OK);
+    if (tr.density.evaluate) EXPECT_EQ(pnt_simd_object_set_density(obj, tr.density), PNT_OK);
+    else EXPECT_EQ(pnt_simd_object_set_medium(obj, tr.medium), PNT_OK);
+    EXPECT_EQ(pnt_simd_object_set_mode(obj, tr.mode), PNT_OK);
+    EXPECT_EQ(pnt_simd_object_set_walk_on(obj, tr.walk_on), PNT_OK);
+    EXPECT_EQ(pnt_simd_object_set_probes(obj, tr.probe_rate, tr.probe_decay), PNT_OK);
+    EXPECT_EQ(pnt_simd_object_commit(obj), PNT_OK) << pnt_last_error_message();
+    call.recorder = tr.recorder;
+    call.ray_path_lengths = tr.ray_path_lengths;
+    call.ray_initial_path_lengths = tr.ray_initial_path_lengths;
+  }
+  ~Tracker() { pnt_simd_object_destroy(obj); }
+  pnt_status Estimate(int e, const pnt_ray_batch *b, pnt_rng *rngs, float *out) {
+    const auto est = (pnt_transmittance_estimator)e;
+    return object ? pnt_simd_object_estimate_transmittance(obj, &call, est, b, rngs, out)
+                  : pnt_simd_estimate_transmittance(&tr, est, b, rngs, out);
+  }
+  pnt_status FreeFlight(const pnt_ray_batch *b, pnt_rng *rngs, pnt_collision *out) {
+    return object ? pnt_simd_object_sample_free_flight(obj, &call, b, rngs, out)
+                  : pnt_simd_sample_free_flight(&tr, b, rngs, out);
+  }
+  const pnt_tracker_counts &Counts() const { return object ? call.counts : tr.counts; }
+};
+
 // One (medium, mode) case, density source 0: the medium, 1: the scalar
 // density with invalid values.
-uint64_t SimdDigest(int medium_index, pnt_majorant_mode mode, int source) {
+uint64_t SimdDigest(int medium_index, pnt_majorant_mode mode, int source, bool object) {
   GoldenMedium med(medium_index);
   GoldenDensity gd{pnt_medium_density_fn, &med.m};
   pnt_scalar_density sd{GoldenDensityFn, &gd};
@@ -60,8 +93,9 @@ uint64_t SimdDigest(int medium_index, pnt_majorant_mode mode, int source) {
   pnt_ray_batch batch{rays.o.data(), rays.d.data(), nullptr, t_max.data(), rays.n};
   GoldenHash h;
   for (int pass = 0; pass < 2; ++pass) {
-    pnt_simd_tracker tr;
-    pnt_simd_tracker_init(&tr, grid, source == 0 ? &med.m : nullptr);
+    pnt_simd_tracker settings;
+    pnt_simd_tracker_init(&settings, grid, source == 0 ? &med.m : nullptr);
+    pnt_simd_tracker &tr = settings;
     if (source == 1) {
       tr.density.evaluate = pnt_simd_scalar_density;
       tr.density.user = &sd;
@@ -74,23 +108,23 @@ uint64_t SimdDigest(int medium_index, pnt_majorant_mode mode, int source) {
       tr.recorder = rec;
       tr.probe_rate = 0.5f;
     }
+    Tracker t(object, settings);
     std::vector<float> est(rays.n);
     for (int e = 0; e < PNT_ESTIMATOR_COUNT; ++e) {
-      h.Add(pnt_simd_estimate_transmittance(&tr, (pnt_transmittance_estimator)e, &batch,
-                                            rays.rngs.data(), est.data()));
+      h.Add(t.Estimate(e, &batch, rays.rngs.data(), est.data()));
       h.AddAll(est);
       h.AddAll(path);
       h.AddAll(initial);
     }
     std::vector<pnt_collision> out(rays.n);
-    h.Add(pnt_simd_sample_free_flight(&tr, &batch, rays.rngs.data(), out.data()));
+    h.Add(t.FreeFlight(&batch, rays.rngs.data(), out.data()));
     for (const pnt_collision &c : out) h.Collision(c);
     if (mode == PNT_MAJORANT_PROGRESSIVE) {
       pnt_pass_stats stats;
       EXPECT_EQ(pnt_grid_end_pass(grid, &rec, 1, &stats), PNT_OK);
       h.Bytes(pnt_grid_majorants(grid), sizeof(float) * pnt_grid_cell_count(grid));
     }
-    h.Counts(tr.counts);
+    h.Counts(t.Counts());
   }
   h.AddAll(rays.rngs);
   pnt_recorder_destroy(rec);
@@ -131,10 +165,12 @@ TEST(SimdGolden, OutputsBitIdenticalToRecordedOnEveryTarget) {
       for (int mode = 0; mode < 3; ++mode) {
         table += "{";
         for (int source = 0; source < 2; ++source) {
-          const uint64_t d = SimdDigest(m, (pnt_majorant_mode)mode, source);
+          const uint64_t d = SimdDigest(m, (pnt_majorant_mode)mode, source, false);
+          const uint64_t d_object = SimdDigest(m, (pnt_majorant_mode)mode, source, true);
           char hex[32];
           std::snprintf(hex, sizeof hex, "0x%016" PRIx64 "ull, ", d);
           table += hex;
+          EXPECT_EQ(d_object, d) << target << " medium " << m << " mode " << mode;
           if (golden) {
             EXPECT_EQ(d, golden->digest[m][mode][source])
                 << target << " medium " << m << " mode " << mode << " source " << source;
