@@ -27,6 +27,9 @@ if(PNT_SANITIZE)
 endif()
 
 set(PNT_WARNINGS -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion)
+# Internal headers the core shares with the adapters (pnt_fail.h): never
+# installed, added PRIVATE by each adapter.
+set(PNT_INTERNAL_INCLUDE_DIR ${PROJECT_SOURCE_DIR}/lib/internal)
 
 add_subdirectory(lib)
 if(PNT_BUILD_ADAPTERS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/adapters/CMakeLists.txt")

@@ -22,6 +22,7 @@ const char *pnt_status_string(pnt_status status) {
   case PNT_ERROR_UNSUPPORTED_VERSION: return "unsupported version";
   case PNT_ERROR_MISMATCH: return "mismatch";
   case PNT_ERROR_OUT_OF_RANGE: return "out of range";
+  case PNT_ERROR_CANCELLED: return "cancelled";
   }
   return "unknown status";
 }

@@ -60,8 +60,8 @@ struct pnt_recorder {
   uint32_t obs_page_count;
 };
 
-/* The core's own name for the public pnt_set_error (pnt_common.h). */
-#define pnt_fail pnt_set_error
+/* pnt_fail: the one internal name for pnt_set_error (internal/pnt_fail.h). */
+#include "internal/pnt_fail.h"
 
 /* Excess map operations shared by recorders and the merge. */
 /* Keeps max(density) for cell; returns 0 when it could not grow. */

@@ -10,7 +10,7 @@ add_library(pnt_media STATIC
   src/media_max.c
 )
 target_include_directories(pnt_media PUBLIC
-  ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${PNT_INTERNAL_INCLUDE_DIR})
 target_link_libraries(pnt_media PUBLIC pnt::pnt m)
 target_compile_options(pnt_media PRIVATE ${PNT_WARNINGS})
 set_target_properties(pnt_media PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -16,7 +16,8 @@ if(NOT MPI_C_FOUND OR NOT PNT_WITH_MPI)
 endif()
 message(STATUS "pnt: MPI found (${MPI_C_LIBRARIES}) -> pnt_mpi")
 add_library(pnt_mpi STATIC src/pnt_mpi.c)
-target_include_directories(pnt_mpi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(pnt_mpi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           PRIVATE ${PNT_INTERNAL_INCLUDE_DIR})
 target_link_libraries(pnt_mpi PUBLIC pnt::pnt MPI::MPI_C)
 # C++ users (pnt-render) take the C API only, not MPI's old C++ bindings.
 target_compile_definitions(pnt_mpi PUBLIC OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)

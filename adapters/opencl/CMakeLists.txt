@@ -17,14 +17,14 @@ if(PNT_PNANOVDB_HEADER)
 endif()
 set(kernel_header ${PROJECT_SOURCE_DIR}/include/pnt/pnt_kernel.h)
 set(kernel_files ${kernel_header} ${kdir}/pnt_cl_record.cl ${kdir}/pnt_cl_rng.cl
-    ${kdir}/pnt_cl_media.cl ${kdir}/pnt_cl_tracker.cl
+    ${kdir}/pnt_cl_media.cl ${kdir}/pnt_cl_trace_params.h ${kdir}/pnt_cl_tracker.cl
     ${kdir}/pnt_cl_pnanovdb_prelude.cl ${kdir}/pnt_cl_user.cl)
 set(embedded ${CMAKE_CURRENT_BINARY_DIR}/pnt_cl_sources.c)
 add_custom_command(
   OUTPUT ${embedded}
   COMMAND ${CMAKE_COMMAND} -DOUTPUT=${embedded}
     "-DNAMES=pnt_cl_source_kernel_header\;pnt_cl_source_record\;pnt_cl_source_rng\;pnt_cl_source_media\;pnt_cl_source_tracker\;pnt_cl_source_pnanovdb\;pnt_cl_source_user"
-    "-DINPUTS=${kernel_header}\;${kdir}/pnt_cl_record.cl\;${kdir}/pnt_cl_rng.cl\;${kdir}/pnt_cl_media.cl\;${kdir}/pnt_cl_tracker.cl\;${pnanovdb_input}\;${kdir}/pnt_cl_user.cl"
+    "-DINPUTS=${kernel_header}\;${kdir}/pnt_cl_record.cl\;${kdir}/pnt_cl_rng.cl\;${kdir}/pnt_cl_media.cl\;${kdir}/pnt_cl_trace_params.h+${kdir}/pnt_cl_tracker.cl\;${pnanovdb_input}\;${kdir}/pnt_cl_user.cl"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_sources.cmake
   DEPENDS ${kernel_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_sources.cmake ${pnanovdb_depends}
   COMMENT "Embedding OpenCL kernel sources")
@@ -37,7 +37,7 @@ add_library(pnt_opencl STATIC
   src/cl_wait.c
   ${embedded})
 target_include_directories(pnt_opencl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${kdir} ${PNT_INTERNAL_INCLUDE_DIR})
 target_compile_definitions(pnt_opencl PUBLIC CL_TARGET_OPENCL_VERSION=120)
 target_link_libraries(pnt_opencl PUBLIC pnt::pnt pnt::trackers pnt::media OpenCL::OpenCL PRIVATE m)
 target_compile_options(pnt_opencl PRIVATE ${PNT_WARNINGS})

@@ -9,7 +9,7 @@ if(NOT hwy_FOUND OR NOT TARGET pnt_trackers OR NOT TARGET pnt_media)
 endif()
 add_library(pnt_simd STATIC src/simd_api.cc src/simd_kernels.cc)
 target_include_directories(pnt_simd PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PNT_INTERNAL_INCLUDE_DIR})
 target_link_libraries(pnt_simd PUBLIC pnt::pnt pnt::trackers pnt::media
   PRIVATE hwy::hwy)
 # NanoVDB (header-only) for the nanovdb_grid density, when found.

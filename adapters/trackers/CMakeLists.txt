@@ -9,7 +9,7 @@ add_library(pnt_trackers STATIC
   src/discover.c
 )
 target_include_directories(pnt_trackers PUBLIC
-  ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${PNT_INTERNAL_INCLUDE_DIR})
 target_link_libraries(pnt_trackers PUBLIC pnt::pnt PRIVATE m)
 target_compile_options(pnt_trackers PRIVATE ${PNT_WARNINGS})
 set_target_properties(pnt_trackers PROPERTIES POSITION_INDEPENDENT_CODE ON)

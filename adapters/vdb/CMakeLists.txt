@@ -30,7 +30,8 @@ option(PNT_WITH_OPENVDB "Read .vdb files with OpenVDB and build pnt-make-volumes
 
 add_library(pnt_vdb STATIC src/vdb_volume.cpp src/nvdb_reader.cpp)
 target_include_directories(pnt_vdb PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                                   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PNT_NANOVDB_INCLUDE_DIR})
+                                   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PNT_NANOVDB_INCLUDE_DIR}
+                                           ${PNT_INTERNAL_INCLUDE_DIR})
 set_target_properties(pnt_vdb PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(pnt_vdb PUBLIC pnt::pnt)
 add_library(pnt::vdb ALIAS pnt_vdb)

@@ -65,7 +65,9 @@ typedef enum pnt_status {
   PNT_ERROR_UNSUPPORTED_VERSION = 6, /* file written by a newer format       */
   PNT_ERROR_MISMATCH = 7,         /* objects that must match do not (grids,
                                      recorders, array lengths)               */
-  PNT_ERROR_OUT_OF_RANGE = 8      /* a point or cell outside the grid        */
+  PNT_ERROR_OUT_OF_RANGE = 8,     /* a point or cell outside the grid        */
+  PNT_ERROR_CANCELLED = 9         /* the caller asked to stop (a flag, a
+                                     signal); the work was not finished    */
 } pnt_status;
 
 /* A short constant description of a status ("invalid argument", ...); never

@@ -9,7 +9,8 @@ as exceptions. The Mitsuba 3 integrator lives in :mod:`pnt.mitsuba`.
 from ._lib import ABI_VERSION, PATH as LIBRARY_PATH, lib as _clib
 from .errors import (PntError, InvalidArgumentError, OutOfMemoryError,
                      TooLargeError, PntIOError, CorruptDataError,
-                     UnsupportedVersionError, MismatchError, OutOfRangeError)
+                     UnsupportedVersionError, MismatchError, OutOfRangeError,
+                     CancelledError)
 from .grid import Grid, GridDesc, PassStats
 
 __version__ = _clib.pnt_version_string().decode()
@@ -17,4 +18,5 @@ __version__ = _clib.pnt_version_string().decode()
 __all__ = ["Grid", "GridDesc", "PassStats", "PntError",
            "InvalidArgumentError", "OutOfMemoryError", "TooLargeError",
            "PntIOError", "CorruptDataError", "UnsupportedVersionError",
-           "MismatchError", "OutOfRangeError", "ABI_VERSION", "LIBRARY_PATH"]
+           "MismatchError", "OutOfRangeError", "CancelledError",
+           "ABI_VERSION", "LIBRARY_PATH"]

@@ -51,10 +51,14 @@ class OutOfRangeError(PntError, IndexError):
     status = 8
 
 
+class CancelledError(PntError):
+    status = 9
+
+
 _BY_STATUS = {cls.status: cls for cls in (
     InvalidArgumentError, OutOfMemoryError, TooLargeError, PntIOError,
     CorruptDataError, UnsupportedVersionError, MismatchError,
-    OutOfRangeError)}
+    OutOfRangeError, CancelledError)}
 
 
 def check(status):

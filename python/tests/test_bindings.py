@@ -161,3 +161,19 @@ def test_descriptor_defaults_are_the_cores():
     assert g.describe() == d
     assert d.resolution == (64, 64, 64) and d.initial_majorant == \
         pytest.approx(0.01)
+
+
+def test_every_status_of_the_library_has_its_exception():
+    # A status the bindings do not know would raise the bare PntError: every
+    # code up to the first the library calls "unknown status" has a class,
+    # PNT_ERROR_CANCELLED (9) included.
+    from pnt.errors import _BY_STATUS, check
+    code = 1
+    while lib.pnt_status_string(code).decode() != "unknown status":
+        assert code in _BY_STATUS, "status %d (%s) has no exception class" % (
+            code, lib.pnt_status_string(code).decode())
+        with pytest.raises(_BY_STATUS[code]):
+            check(code)
+        code += 1
+    assert code - 1 == max(_BY_STATUS)
+    assert pnt.CancelledError.status == 9

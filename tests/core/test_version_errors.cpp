@@ -25,11 +25,19 @@ TEST(Status, EveryCodeHasADistinctString) {
                             PNT_ERROR_CORRUPT_DATA,
                             PNT_ERROR_UNSUPPORTED_VERSION,
                             PNT_ERROR_MISMATCH,
-                            PNT_ERROR_OUT_OF_RANGE};
+                            PNT_ERROR_OUT_OF_RANGE,
+                            PNT_ERROR_CANCELLED};
   for (size_t i = 0; i < sizeof all / sizeof all[0]; ++i)
     for (size_t j = 0; j < i; ++j)
       EXPECT_STRNE(pnt_status_string(all[i]), pnt_status_string(all[j]));
   EXPECT_STREQ("unknown status", pnt_status_string(static_cast<pnt_status>(999)));
+}
+
+// PNT_ERROR_CANCELLED (9) is additive: its value and name are fixed (the
+// Python bindings and pnt-render rely on them).
+TEST(Status, CancelledIsNineAndNamed) {
+  EXPECT_EQ(9, static_cast<int>(PNT_ERROR_CANCELLED));
+  EXPECT_STREQ("cancelled", pnt_status_string(PNT_ERROR_CANCELLED));
 }
 
 TEST(Errors, MessageIsPerThread) {

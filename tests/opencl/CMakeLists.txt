@@ -20,6 +20,19 @@ file(MAKE_DIRECTORY ${pocl_cache})
 gtest_discover_tests(pnt_opencl_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache};ASAN_OPTIONS=detect_leaks=0" LABELS opencl)
 
+# The adapter's error mapping and argument checks, and the transmittance
+# kernel's scalar struct on the device (internal headers: not the public API).
+add_executable(pnt_opencl_error_tests test_cl_errors.cpp)
+target_link_libraries(pnt_opencl_error_tests PRIVATE pnt::opencl GTest::gtest_main)
+target_include_directories(pnt_opencl_error_tests PRIVATE
+  ${PROJECT_SOURCE_DIR}/adapters/opencl/src ${PROJECT_SOURCE_DIR}/adapters/opencl/kernels
+  ${PNT_INTERNAL_INCLUDE_DIR})
+target_compile_definitions(pnt_opencl_error_tests PRIVATE
+  PNT_TEST_TRACE_PARAMS_H="${PROJECT_SOURCE_DIR}/adapters/opencl/kernels/pnt_cl_trace_params.h")
+target_compile_options(pnt_opencl_error_tests PRIVATE -Wall -Wextra)
+gtest_discover_tests(pnt_opencl_error_tests DISCOVERY_MODE PRE_TEST
+  PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache};ASAN_OPTIONS=detect_leaks=0" LABELS opencl)
+
 # A renderer-owned density in OpenCL C against the scalar tracker with the
 # same density in plain C (shared with tests/simd).
 if(TARGET pnt_trackers AND TARGET pnt_media)

@@ -8,10 +8,6 @@
 #include <math.h>
 #include <string.h>
 
-pnt_status pnt_medium_fail(pnt_status status, const char *message) {
-  return pnt_set_error(status, "%s", message);
-}
-
 /* The 12 edge directions of a cube, the first four repeated (Perlin 2002),
  * so h & 15 picks one without a modulo. */
 const float pnt_medium_gradients[16][3] = {
@@ -167,20 +163,20 @@ static int finite3(const float v[3]) {
 static pnt_status validate_cloud_lattice(const pnt_medium *m);
 
 pnt_status pnt_medium_validate(const pnt_medium *m) {
-  if (!m) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "medium is NULL");
+  if (!m) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "medium is NULL");
   if (!finite3(m->box_min) || !finite3(m->box_max))
-    return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "medium box is not finite");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "medium box is not finite");
   for (int k = 0; k < 3; ++k)
     if (!(m->box_min[k] < m->box_max[k]))
-      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "medium box is empty");
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "medium box is empty");
   switch (m->kind) {
   case PNT_MEDIUM_CONSTANT:
     if (!(m->constant >= 0.0f && isfinite(m->constant)))
-      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "constant must be finite and >= 0");
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "constant must be finite and >= 0");
     return PNT_OK;
   case PNT_MEDIUM_RAMP: {
     if (!isfinite(m->ramp_base) || !finite3(m->ramp_gradient))
-      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "ramp is not finite");
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "ramp is not finite");
     /* minimum over the box is at the corner picking the low side of every
      * positive gradient component */
     double lowest = m->ramp_base;
@@ -188,53 +184,53 @@ pnt_status pnt_medium_validate(const pnt_medium *m) {
       if (m->ramp_gradient[k] < 0.0f)
         lowest += (double)m->ramp_gradient[k] * (m->box_max[k] - m->box_min[k]);
     if (lowest < 0.0)
-      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "ramp is negative somewhere in its box");
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "ramp is negative somewhere in its box");
     return PNT_OK;
   }
   case PNT_MEDIUM_GAUSSIANS:
     if (m->gaussian_count > PNT_MEDIUM_MAX_GAUSSIANS)
-      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "too many gaussians");
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "too many gaussians");
     for (uint32_t j = 0; j < m->gaussian_count; ++j) {
       const pnt_gaussian *g = &m->gaussians[j];
       if (!finite3(g->center) || !(g->sigma > 0.0f && isfinite(g->sigma)) ||
           !(g->amplitude >= 0.0f && isfinite(g->amplitude)))
-        return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT,
+        return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                               "gaussian needs finite center, sigma > 0, amplitude >= 0");
     }
     return PNT_OK;
   case PNT_MEDIUM_SINE:
     if (!isfinite(m->sine_mean) || !isfinite(m->sine_amplitude) ||
         !finite3(m->sine_wavevector) || !isfinite(m->sine_phase))
-      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "sine is not finite");
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "sine is not finite");
     if (m->sine_mean < fabsf(m->sine_amplitude))
-      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "sine needs mean >= |amplitude|");
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "sine needs mean >= |amplitude|");
     return PNT_OK;
   case PNT_MEDIUM_VOXELS: {
-    if (!m->voxels) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "voxels is NULL");
+    if (!m->voxels) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "voxels is NULL");
     uint64_t count = 1;
     for (int k = 0; k < 3; ++k) {
       if (m->voxel_res[k] < 2u || m->voxel_res[k] > 4096u)
-        return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "voxel_res must be in 2..4096");
+        return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "voxel_res must be in 2..4096");
       count *= m->voxel_res[k];
     }
     if (count > (1ull << 30))
-      return pnt_medium_fail(PNT_ERROR_TOO_LARGE, "too many voxels");
+      return pnt_fail(PNT_ERROR_TOO_LARGE, "too many voxels");
     for (uint64_t i = 0; i < count; ++i)
       if (!(m->voxels[i] >= 0.0f && isfinite(m->voxels[i])))
-        return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "voxel values must be finite and >= 0");
+        return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "voxel values must be finite and >= 0");
     return PNT_OK;
   }
   case PNT_MEDIUM_CLOUD:
     if (!(m->cloud_scale >= 0.0f && isfinite(m->cloud_scale)) ||
         !(m->cloud_frequency > 0.0f && isfinite(m->cloud_frequency)) ||
         !isfinite(m->cloud_threshold) || !isfinite(m->cloud_noise_amplitude))
-      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT,
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                             "cloud needs scale >= 0, frequency > 0, finite parameters");
     if (m->cloud_octaves < 1u || m->cloud_octaves > 12u)
-      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "cloud octaves must be 1..12");
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "cloud octaves must be 1..12");
     return validate_cloud_lattice(m);
   }
-  return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown medium kind");
+  return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown medium kind");
 }
 
 /* The finest octave's lattice coordinate must stay below 2^22 inside the
@@ -249,7 +245,7 @@ static pnt_status validate_cloud_lattice(const pnt_medium *m) {
   const double finest = (double)m->cloud_frequency * extent *
                         ldexp(1.0, (int)m->cloud_octaves - 1);
   if (!(finest <= 4194304.0))
-    return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT,
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                           "cloud frequency too large for its box: frequency x box size x "
                           "2^(octaves-1) must be <= 2^22 (float noise has no detail beyond)");
   return PNT_OK;

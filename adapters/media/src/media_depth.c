@@ -265,21 +265,21 @@ static double cloud_integrand(void *user, double t) {
 static pnt_status depth(const pnt_medium *m, const float origin[3],
                         const float direction[3], double t0, double t1,
                         double cap, double *tau, pnt_medium_accuracy *how_out) {
-  if (!tau) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "tau is NULL");
+  if (!tau) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "tau is NULL");
   *tau = 0.0;
   pnt_status st = pnt_medium_validate(m);
   if (st != PNT_OK) return st;
   if (!origin || !direction)
-    return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL origin or direction");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL origin or direction");
   ray_d r;
   for (int k = 0; k < 3; ++k) {
     if (!isfinite(origin[k]) || !isfinite(direction[k]))
-      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "ray is not finite");
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "ray is not finite");
     r.o[k] = origin[k];
     r.d[k] = direction[k];
   }
   if (isnan(t0) || isnan(t1) || t1 < t0 || t0 == INFINITY)
-    return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "bad t range");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "bad t range");
   pnt_medium_accuracy how = PNT_MEDIUM_EXACT;
   if (how_out) *how_out = how;
   if (!pnt_medium_clip(m->box_min, m->box_max, r.o, r.d, &t0, &t1)) return PNT_OK;
@@ -337,7 +337,7 @@ pnt_status pnt_medium_clamped_depth(const pnt_medium *m, const float origin[3],
                                     double cap, double *tau, pnt_medium_accuracy *how) {
   if (!(cap >= 0.0) || isinf(cap)) {
     if (tau) *tau = 0.0;
-    return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "cap must be finite and >= 0");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "cap must be finite and >= 0");
   }
   return depth(m, origin, direction, t0, t1, cap, tau, how);
 }
@@ -346,13 +346,13 @@ pnt_status pnt_medium_grid_clamped_depth(const pnt_medium *m, const pnt_grid *gr
                                          const float origin[3], const float direction[3],
                                          float t_min, float t_max, double *tau,
                                          pnt_medium_accuracy *how) {
-  if (!tau) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "tau is NULL");
+  if (!tau) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "tau is NULL");
   *tau = 0.0;
   if (how) *how = PNT_MEDIUM_EXACT;
-  if (!grid) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "grid is NULL");
+  if (!grid) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "grid is NULL");
   pnt_segment_iterator it;
   pnt_status st = pnt_segment_iterator_init(&it, grid, origin, direction, t_min, t_max);
-  if (st != PNT_OK) return pnt_medium_fail(st, "invalid ray for the grid");
+  if (st != PNT_OK) return pnt_fail(st, "invalid ray for the grid");
   pnt_segment s;
   double sum = 0.0;
   pnt_medium_accuracy worst = PNT_MEDIUM_EXACT;

@@ -48,14 +48,14 @@ static const pnt_gaussian hard_peaks[6] = {
 };
 
 pnt_status pnt_medium_hard(uint32_t index, pnt_medium *out, float *voxel_storage) {
-  if (!out) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
+  if (!out) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
   memset(out, 0, sizeof *out);
   for (int k = 0; k < 3; ++k) {
     out->box_min[k] = 0.0f;
     out->box_max[k] = 1.0f;
   }
   if (index != 1 && index < PNT_MEDIUM_HARD_COUNT && !voxel_storage)
-    return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT,
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                           "the shell and core media need PNT_MEDIUM_HARD_VOXEL_COUNT floats");
   switch (index) {
   case 0:
@@ -76,7 +76,7 @@ pnt_status pnt_medium_hard(uint32_t index, pnt_medium *out, float *voxel_storage
     out->voxel_res[0] = out->voxel_res[1] = out->voxel_res[2] = PNT_MEDIUM_HARD_CORE_RES;
     return PNT_OK;
   }
-  return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "hard medium index out of range");
+  return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "hard medium index out of range");
 }
 
 const char *pnt_medium_hard_name(uint32_t index) {

@@ -5,8 +5,7 @@
 
 #include <pnt/pnt_media.h>
 
-/* Records the thread's message and returns status. */
-pnt_status pnt_medium_fail(pnt_status status, const char *message);
+#include "pnt_fail.h" /* errors: pnt_fail, the core's one channel */
 
 /* Clips [*t0, *t1] of origin + t direction to the closed box; 0 if the
  * overlap is empty (or a single point). */

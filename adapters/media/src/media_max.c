@@ -222,16 +222,16 @@ static double sampled_max(const pnt_medium *m, const double lo[3], const double 
 pnt_status pnt_medium_box_max(const pnt_medium *m, const float lo_in[3],
                               const float hi_in[3], float *max,
                               pnt_medium_accuracy *how) {
-  if (!max) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "max is NULL");
+  if (!max) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "max is NULL");
   *max = 0.0f;
   if (how) *how = PNT_MEDIUM_EXACT;
   pnt_status st = pnt_medium_validate(m);
   if (st != PNT_OK) return st;
-  if (!lo_in || !hi_in) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL box");
+  if (!lo_in || !hi_in) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL box");
   double lo[3], hi[3];
   for (int k = 0; k < 3; ++k) {
     if (!isfinite(lo_in[k]) || !isfinite(hi_in[k]) || lo_in[k] > hi_in[k])
-      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "box must be finite with lo <= hi");
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "box must be finite with lo <= hi");
     lo[k] = fmax((double)lo_in[k], (double)m->box_min[k]);
     hi[k] = fmin((double)hi_in[k], (double)m->box_max[k]);
     if (lo[k] > hi[k]) return PNT_OK; /* no overlap with the support */
@@ -257,7 +257,7 @@ pnt_status pnt_medium_box_max(const pnt_medium *m, const float lo_in[3],
     break;
   case PNT_MEDIUM_VOXELS:
     v = voxel_max(m, lo, hi);
-    if (v < 0.0) return pnt_medium_fail(PNT_ERROR_OUT_OF_MEMORY, "out of memory");
+    if (v < 0.0) return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "out of memory");
     break;
   case PNT_MEDIUM_CLOUD:
     v = sampled_max(m, lo, hi);
@@ -276,16 +276,16 @@ pnt_status pnt_medium_fill_oracle_grid(const pnt_medium *m, pnt_grid *grid,
                                        float relative_margin, float floor_value,
                                        pnt_medium_accuracy *how) {
   if (how) *how = PNT_MEDIUM_EXACT;
-  if (!grid) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "grid is NULL");
+  if (!grid) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "grid is NULL");
   if (!(relative_margin >= 0.0f && isfinite(relative_margin)) ||
       !(floor_value > 0.0f && isfinite(floor_value)))
-    return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT,
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                           "need a finite margin >= 0 and a finite floor > 0");
   pnt_status st = pnt_medium_validate(m);
   if (st != PNT_OK) return st;
   const uint32_t n = pnt_grid_cell_count(grid);
   float *values = (float *)malloc(sizeof(float) * (size_t)n);
-  if (!values) return pnt_medium_fail(PNT_ERROR_OUT_OF_MEMORY, "out of memory");
+  if (!values) return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "out of memory");
   pnt_medium_accuracy worst = PNT_MEDIUM_EXACT;
   for (uint32_t c = 0; c < n; ++c) {
     float lo[3], hi[3], v;
@@ -302,7 +302,7 @@ pnt_status pnt_medium_fill_oracle_grid(const pnt_medium *m, pnt_grid *grid,
   }
   st = pnt_grid_set_majorants(grid, values, n);
   free(values);
-  if (st != PNT_OK) return pnt_medium_fail(st, "pnt_grid_set_majorants failed");
+  if (st != PNT_OK) return pnt_fail(st, "pnt_grid_set_majorants failed");
   if (how) *how = worst;
   return PNT_OK;
 }

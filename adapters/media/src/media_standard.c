@@ -25,7 +25,7 @@ static void fill_standard_voxels(float *v) {
 }
 
 pnt_status pnt_medium_standard(uint32_t index, pnt_medium *out, float *voxel_storage) {
-  if (!out) return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
+  if (!out) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
   memset(out, 0, sizeof *out);
   for (int k = 0; k < 3; ++k) {
     out->box_min[k] = 0.0f;
@@ -65,7 +65,7 @@ pnt_status pnt_medium_standard(uint32_t index, pnt_medium *out, float *voxel_sto
     return PNT_OK;
   case 4:
     if (!voxel_storage)
-      return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT,
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                             "the voxel medium needs PNT_MEDIUM_STANDARD_VOXEL_COUNT floats");
     fill_standard_voxels(voxel_storage);
     out->kind = PNT_MEDIUM_VOXELS;
@@ -82,5 +82,5 @@ pnt_status pnt_medium_standard(uint32_t index, pnt_medium *out, float *voxel_sto
     out->cloud_seed = 7;
     return PNT_OK;
   }
-  return pnt_medium_fail(PNT_ERROR_INVALID_ARGUMENT, "standard medium index out of range");
+  return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "standard medium index out of range");
 }

@@ -2,6 +2,8 @@
 /* The multi-process pass boundary: agree, max-reduce, sum, end the pass. */
 #include <pnt/pnt_mpi.h>
 
+#include "pnt_fail.h"
+
 #include <stdint.h>
 #include <stdlib.h>
 
@@ -11,7 +13,7 @@ static pnt_status mpi_fail(int code, const char *what) {
   int len = 0;
   if (MPI_Error_string(code, text, &len) != MPI_SUCCESS) len = 0;
   text[len] = '\0';
-  return pnt_set_error(PNT_ERROR_IO, "pnt_mpi_end_pass: %s failed: %s", what,
+  return pnt_fail(PNT_ERROR_IO, "pnt_mpi_end_pass: %s failed: %s", what,
                        len ? text : "unknown MPI error");
 }
 
@@ -31,13 +33,13 @@ static pnt_status agree(const pnt_grid *grid, pnt_status local, MPI_Comm comm) {
   if (rc != MPI_SUCCESS) return mpi_fail(rc, "MPI_Allreduce (agreement)");
   if (all[0] != PNT_OK) {
     if (local != PNT_OK) return local; /* keep this rank's own message */
-    return pnt_set_error((pnt_status)all[0],
+    return pnt_fail((pnt_status)all[0],
                          "pnt_mpi_end_pass: rank %llu failed (%s); no rank changed anything",
                          (unsigned long long)(all[1] - 1u),
                          pnt_status_string((pnt_status)all[0]));
   }
   if (all[2] != ~all[3] || all[4] != ~all[5])
-    return pnt_set_error(PNT_ERROR_MISMATCH,
+    return pnt_fail(PNT_ERROR_MISMATCH,
                          "pnt_mpi_end_pass: the ranks' grids differ (pass counts %llu..%llu, "
                          "cell counts %llu..%llu); start every rank from the same grid",
                          (unsigned long long)~all[3], (unsigned long long)all[2],
@@ -54,7 +56,7 @@ static pnt_status sum_paths(const pnt_recorder_counts *local, MPI_Comm comm,
   if (rc != MPI_SUCCESS) return mpi_fail(rc, "MPI_Comm_size");
   double *pairs = (double *)malloc(2u * (size_t)size * sizeof *pairs);
   if (!pairs)
-    return pnt_set_error(PNT_ERROR_OUT_OF_MEMORY, "pnt_mpi_end_pass: cannot allocate %d ranks' path lengths", size);
+    return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "pnt_mpi_end_pass: cannot allocate %d ranks' path lengths", size);
   const double mine[2] = {local->path_length, local->initial_path_length};
   rc = MPI_Allgather(mine, 2, MPI_DOUBLE, pairs, 2, MPI_DOUBLE, comm);
   if (rc != MPI_SUCCESS) {
@@ -94,9 +96,9 @@ pnt_status pnt_mpi_end_pass_dense(pnt_grid *grid, float *max_density, uint64_t n
                                   MPI_Comm comm, pnt_pass_stats *stats) {
   pnt_status local = local_status;
   if (local == PNT_OK && (!grid || !max_density))
-    local = pnt_set_error(PNT_ERROR_INVALID_ARGUMENT, "pnt_mpi_end_pass: NULL grid or array");
+    local = pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "pnt_mpi_end_pass: NULL grid or array");
   if (local == PNT_OK && n_cells != pnt_grid_cell_count(grid))
-    local = pnt_set_error(PNT_ERROR_MISMATCH, "pnt_mpi_end_pass: %llu cells given, grid has %u",
+    local = pnt_fail(PNT_ERROR_MISMATCH, "pnt_mpi_end_pass: %llu cells given, grid has %u",
                           (unsigned long long)n_cells, pnt_grid_cell_count(grid));
   pnt_status status = agree(local == PNT_OK ? grid : NULL, local, comm);
   if (status != PNT_OK) return status;
@@ -141,23 +143,23 @@ static int grid_learns(const pnt_grid *grid) {
 static pnt_status export_local(pnt_grid *grid, pnt_recorder *const *recorders, size_t n,
                                float **dense, pnt_recorder_counts *sum) {
   pnt_recorder_counts_init(sum);
-  if (!grid) return pnt_set_error(PNT_ERROR_INVALID_ARGUMENT, "pnt_mpi_end_pass: grid is NULL");
+  if (!grid) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "pnt_mpi_end_pass: grid is NULL");
   if (n > 0 && !recorders)
-    return pnt_set_error(PNT_ERROR_INVALID_ARGUMENT, "pnt_mpi_end_pass: recorder array is NULL");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "pnt_mpi_end_pass: recorder array is NULL");
   for (size_t i = 0; i < n; ++i) {
     if (!recorders[i])
-      return pnt_set_error(PNT_ERROR_INVALID_ARGUMENT, "pnt_mpi_end_pass: recorder %zu is NULL", i);
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "pnt_mpi_end_pass: recorder %zu is NULL", i);
     if (pnt_recorder_grid(recorders[i]) != grid)
-      return pnt_set_error(PNT_ERROR_MISMATCH, "pnt_mpi_end_pass: recorder %zu belongs to another grid", i);
+      return pnt_fail(PNT_ERROR_MISMATCH, "pnt_mpi_end_pass: recorder %zu belongs to another grid", i);
     for (size_t j = 0; j < i; ++j)
       if (recorders[j] == recorders[i])
-        return pnt_set_error(PNT_ERROR_INVALID_ARGUMENT,
+        return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                              "pnt_mpi_end_pass: recorder %zu is given twice (also at %zu)", i, j);
   }
   const uint32_t cells = pnt_grid_cell_count(grid);
   *dense = (float *)calloc(cells, sizeof **dense);
   if (!*dense)
-    return pnt_set_error(PNT_ERROR_OUT_OF_MEMORY, "pnt_mpi_end_pass: cannot allocate %u cells", cells);
+    return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "pnt_mpi_end_pass: cannot allocate %u cells", cells);
   for (size_t i = 0; i < n; ++i) {
     pnt_recorder_counts c;
     (void)pnt_recorder_export_dense(recorders[i], *dense, cells); /* checked above */
@@ -184,7 +186,7 @@ pnt_status pnt_mpi_end_pass(pnt_grid *grid, pnt_recorder *const *recorders, size
     float *seen_max = (float *)calloc(cells ? cells : 1, sizeof *seen_max);
     uint64_t *seen_count = (uint64_t *)calloc(cells ? cells : 1, sizeof *seen_count);
     if (!seen_max || !seen_count)
-      local = pnt_set_error(PNT_ERROR_OUT_OF_MEMORY, "pnt_mpi_end_pass: observations");
+      local = pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "pnt_mpi_end_pass: observations");
     for (size_t i = 0; local == PNT_OK && i < n_recorders; ++i)
       (void)pnt_recorder_export_observations(recorders[i], seen_max, seen_count, cells);
     pnt_status status = agree(local == PNT_OK ? grid : NULL, local, comm);

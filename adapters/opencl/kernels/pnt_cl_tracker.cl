@@ -59,37 +59,42 @@ int pnt_cl_start(const pnt_cl_grid *g, const float o[3], const float d[3],
   return 1;
 }
 
+/* The buffers are arguments (OpenCL 1.2 struct arguments hold no
+ * pointers); every scalar is in `P` (pnt_cl_trace_params.h). */
 __kernel void pnt_cl_transmittance(
     __global const float *origins, __global const float *directions,
     __global const float *t_range, /* 2 per ray: t_min, t_max */
-    uint n, __global uint *rng_state, /* 3 per ray, in/out */
-    __global float *estimates, int estimator, int mode, int walk_on,
-    float adaptive_floor, __global const uint *params, __global const float *data,
-    float4 box_min, float4 box_max, int4 res, __global const float *majorants,
-    uint cell_count, __global const float *faces,
-    __global volatile uint *max_bits, __global uint *group_counts, float initial_majorant,
-    float max_work) {
+    __global uint *rng_state,      /* 3 per ray, in/out */
+    __global float *estimates, __global const uint *params, __global const float *data,
+    __global const float *majorants, __global const float *faces,
+    __global volatile uint *max_bits, __global uint *group_counts,
+    const pnt_cl_trace_params P) {
+  const uint n = P.n;
+  const int estimator = P.estimator, mode = P.mode, walk_on = P.walk_on;
+  const float initial_majorant = P.initial_majorant, max_work = P.max_work;
   __local volatile uint keys[PNT_CL_TABLE_SIZE];
   __local volatile uint values[PNT_CL_TABLE_SIZE];
   __local volatile uint counts[3];
   pnt_cl_recorder rec;
-  pnt_cl_recorder_begin(&rec, keys, values, counts, max_bits, cell_count);
+  pnt_cl_recorder_begin(&rec, keys, values, counts, max_bits, P.cell_count);
   const uint ray = (uint)get_global_id(0);
   if (ray < n) {
     pnt_cl_grid g;
-    g.box_min[0] = box_min.x; g.box_min[1] = box_min.y; g.box_min[2] = box_min.z;
-    g.box_max[0] = box_max.x; g.box_max[1] = box_max.y; g.box_max[2] = box_max.z;
-    g.res[0] = res.x; g.res[1] = res.y; g.res[2] = res.z;
+    for (int a = 0; a < 3; ++a) {
+      g.box_min[a] = P.box_min[a];
+      g.box_max[a] = P.box_max[a];
+      g.res[a] = P.res[a];
+    }
     g.majorants = majorants;
     g.faces[0] = faces;
-    g.faces[1] = faces + res.x + 1;
-    g.faces[2] = faces + res.x + 1 + res.y + 1;
+    g.faces[1] = faces + P.res[0] + 1;
+    g.faces[2] = faces + P.res[0] + 1 + P.res[1] + 1;
     const float o[3] = {origins[3 * ray], origins[3 * ray + 1], origins[3 * ray + 2]};
     const float d[3] = {directions[3 * ray], directions[3 * ray + 1], directions[3 * ray + 2]};
     pnt_cl_rng rng = {rng_state[3 * ray], rng_state[3 * ray + 1], rng_state[3 * ray + 2]};
     float w = 1.0f, t_dda, t_end, inv[3], next_t[3];
     int cell[3], step[3];
-    const float f = adaptive_floor;
+    const float f = P.adaptive_floor;
 #ifdef PNT_CL_USER_DENSITY /* a renderer's density: its buffers start past the header */
     __global const uint *density_params = params + PNT_CL_BUFFER_HEADER;
     __global const float *density_data = data + PNT_CL_BUFFER_HEADER;

@@ -24,7 +24,7 @@ static pnt_status pick_device(const pnt_cl_context_desc *desc,
   cl_uint n_platforms = 0;
   cl_int err = clGetPlatformIDs(0, NULL, &n_platforms);
   if (err != CL_SUCCESS || n_platforms == 0)
-    return pnt_cl_fail(PNT_ERROR_UNSUPPORTED_VERSION,
+    return pnt_fail(PNT_ERROR_UNSUPPORTED_VERSION,
                        "no OpenCL platform (%s); install an ICD such as "
                        "pocl-opencl-icd", pnt_cl_error_string(err));
   cl_platform_id platforms[16];
@@ -60,7 +60,7 @@ static pnt_status pick_device(const pnt_cl_context_desc *desc,
     }
   }
   if (!found)
-    return pnt_cl_fail(PNT_ERROR_UNSUPPORTED_VERSION,
+    return pnt_fail(PNT_ERROR_UNSUPPORTED_VERSION,
                        "no OpenCL device matches platform '%s' device '%s'",
                        desc->platform_contains ? desc->platform_contains : "*",
                        desc->device_contains ? desc->device_contains : "*");
@@ -69,7 +69,7 @@ static pnt_status pick_device(const pnt_cl_context_desc *desc,
 
 pnt_status pnt_cl_context_create(const pnt_cl_context_desc *desc,
                                  pnt_cl_context **out) {
-  if (!out) return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
+  if (!out) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
   *out = NULL;
   pnt_cl_context_desc defaults;
   if (!desc) {
@@ -77,7 +77,7 @@ pnt_status pnt_cl_context_create(const pnt_cl_context_desc *desc,
     desc = &defaults;
   }
   pnt_cl_context *ctx = (pnt_cl_context *)calloc(1, sizeof *ctx);
-  if (!ctx) return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate context");
+  if (!ctx) return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate context");
   pnt_status st = pick_device(desc, ctx);
   if (st != PNT_OK) {
     free(ctx);
@@ -89,8 +89,7 @@ pnt_status pnt_cl_context_create(const pnt_cl_context_desc *desc,
     ctx->queue = clCreateCommandQueue(ctx->context, ctx->device, 0, &err);
   if (err != CL_SUCCESS) {
     pnt_cl_context_destroy(ctx);
-    return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot create an OpenCL "
-                       "context/queue: %s", pnt_cl_error_string(err));
+    return pnt_cl_report(err, "cannot create an OpenCL context/queue");
   }
   ctx->deadline_s = PNT_CL_DEFAULT_DEADLINE_S;
   clGetDeviceInfo(ctx->device, CL_DEVICE_MAX_WORK_GROUP_SIZE,
@@ -100,7 +99,7 @@ pnt_status pnt_cl_context_create(const pnt_cl_context_desc *desc,
     ctx->build_options = (char *)malloc(strlen(desc->build_options) + 1);
     if (!ctx->build_options) {
       pnt_cl_context_destroy(ctx);
-      return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot copy build options");
+      return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot copy build options");
     }
     strcpy(ctx->build_options, desc->build_options);
   }
@@ -168,8 +167,7 @@ static pnt_status build_program(pnt_cl_context *ctx, const char **sources,
   cl_program program =
       clCreateProgramWithSource(ctx->context, n_sources, sources, NULL, &err);
   if (err != CL_SUCCESS)
-    return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "clCreateProgramWithSource: %s",
-                       pnt_cl_error_string(err));
+    return pnt_cl_report(err, "clCreateProgramWithSource");
   /* Allocated to fit: options of any length reach the compiler whole (a
    * fixed buffer cut them, dropping a late -D without a word). */
   if (!options) options = "";
@@ -179,7 +177,7 @@ static pnt_status build_program(pnt_cl_context *ctx, const char **sources,
   char *all_options = (char *)malloc(size);
   if (!all_options) {
     clReleaseProgram(program);
-    return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate %zu bytes of build options",
+    return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate %zu bytes of build options",
                        size);
   }
   snprintf(all_options, size, "%s %s %s", std_option, options, extra);
@@ -196,7 +194,7 @@ static pnt_status build_program(pnt_cl_context *ctx, const char **sources,
       clGetProgramBuildInfo(program, ctx->device, CL_PROGRAM_BUILD_LOG,
                             log_size, ctx->build_log, NULL);
     clReleaseProgram(program);
-    return pnt_cl_fail(PNT_ERROR_CORRUPT_DATA,
+    return pnt_fail(PNT_ERROR_CORRUPT_DATA,
                        "OpenCL program build failed (%s); see "
                        "pnt_cl_context_build_log(): %.200s",
                        pnt_cl_error_string(err),
@@ -209,7 +207,7 @@ static pnt_status build_program(pnt_cl_context *ctx, const char **sources,
 pnt_status pnt_cl_context_check_source(pnt_cl_context *ctx, const char *source,
                                        const char *options) {
   if (!ctx || !source)
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "context or source is NULL");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "context or source is NULL");
   cl_program program;
   pnt_status st = build_program(ctx, &source, 1, options, &program);
   if (st == PNT_OK) clReleaseProgram(program);
@@ -238,14 +236,14 @@ pnt_status pnt_cl_get_program(pnt_cl_context *ctx, pnt_cl_program_id id,
     sources[n++] = pnt_cl_source_rng;
     if (id == PNT_CL_PROGRAM_TRACKER_NANOVDB) {
       if (!pnt_cl_source_pnanovdb[0])
-        return pnt_cl_fail(PNT_ERROR_UNSUPPORTED_VERSION,
+        return pnt_fail(PNT_ERROR_UNSUPPORTED_VERSION,
                            "pnt_opencl was built without NanoVDB's PNanoVDB.h");
       sources[n++] = pnt_cl_source_pnanovdb;
     }
     sources[n++] = pnt_cl_source_media;
     sources[n++] = pnt_cl_source_tracker;
   } else {
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "bad program id %d", (int)id);
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "bad program id %d", (int)id);
   }
   pnt_status st = build_program(ctx, sources, n, options, &ctx->programs[id]);
   *out = ctx->programs[id];
@@ -283,7 +281,7 @@ pnt_status pnt_cl_get_user_program(pnt_cl_context *ctx, const char *source,
     free(src_copy);
     free(opt_copy);
     clReleaseProgram(program);
-    return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot cache the density program");
+    return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot cache the density program");
   }
   pnt_cl_user_program *u = &ctx->user_programs[ctx->user_count++];
   u->source = src_copy;

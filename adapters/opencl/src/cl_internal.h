@@ -9,6 +9,7 @@
 #include <CL/cl.h>
 
 #include "pnt/pnt_opencl.h"
+#include "pnt_fail.h" /* errors: pnt_fail, the core's one channel */
 
 /* The programs a context may build; each is built at most once. */
 typedef enum pnt_cl_program_id {
@@ -75,15 +76,37 @@ extern const char pnt_cl_source_tracker[];
 extern const char pnt_cl_source_pnanovdb[]; /* "" if NanoVDB was not found */
 extern const char pnt_cl_source_user[];     /* before a renderer's density  */
 
-/* Sets the thread's message (printf-style) and returns status. */
-pnt_status pnt_cl_fail(pnt_status status, const char *format, ...)
+
+/* A readable name for an OpenCL error code ("CL_OUT_OF_RESOURCES"). */
+const char *pnt_cl_error_string(cl_int err);
+
+/* The pnt_status of an OpenCL error code (cl_error.c's table): memory ->
+ * OUT_OF_MEMORY, bad handles/arguments/kernels -> INVALID_ARGUMENT, sizes
+ * past the device's limits -> TOO_LARGE, build failures -> CORRUPT_DATA,
+ * no device/compiler -> UNSUPPORTED_VERSION, anything else -> IO. */
+pnt_status pnt_cl_status(cl_int err);
+
+/* Reports a failed OpenCL call: pnt_fail with pnt_cl_status(err) (IO for
+ * CL_SUCCESS, never OK) and "<what>: <CL name> (<code>)", what printf-style. */
+pnt_status pnt_cl_report(cl_int err, const char *format, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 2, 3)))
 #endif
     ;
 
-/* A readable name for an OpenCL error code. */
-const char *pnt_cl_error_string(cl_int err);
+/* A kernel's arguments, set in order by pnt_cl_arg; the first failing
+ * clSetKernelArg is kept (its index and code), so no result is ignored. */
+typedef struct pnt_cl_args {
+  cl_kernel kernel;
+  cl_uint next;   /* index of the next argument          */
+  cl_uint failed; /* index of the first failing argument */
+  cl_int err;     /* its error; CL_SUCCESS: none failed  */
+} pnt_cl_args;
+void pnt_cl_args_begin(pnt_cl_args *args, cl_kernel kernel);
+void pnt_cl_arg(pnt_cl_args *args, size_t size, const void *value);
+/* PNT_OK, or pnt_cl_report of the first failure naming the kernel and the
+ * argument. */
+pnt_status pnt_cl_args_status(const pnt_cl_args *args, const char *kernel_name);
 
 /* The cached program `id`, built on first use. */
 pnt_status pnt_cl_get_program(pnt_cl_context *ctx, pnt_cl_program_id id,

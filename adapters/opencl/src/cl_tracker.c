@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cl_internal.h"
+#include "pnt_cl_trace_params.h" /* kernels/: the kernel's scalar arguments */
 
 #ifdef PNT_CL_HAVE_PNANOVDB
 #define PNANOVDB_C
@@ -72,15 +73,15 @@ static void pack_medium(const pnt_medium *m, cl_uint pm[PM_COUNT]) {
 
 pnt_status pnt_cl_medium_create(pnt_cl_context *ctx, const pnt_medium *medium,
                                 pnt_cl_medium **out) {
-  if (!out) return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
+  if (!out) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
   *out = NULL;
   if (!ctx || !medium)
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "context or medium is NULL");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "context or medium is NULL");
   if (pnt_medium_validate(medium) != PNT_OK)
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "invalid medium: %s",
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "invalid medium: %s",
                        pnt_last_error_message());
   pnt_cl_medium *m = (pnt_cl_medium *)calloc(1, sizeof *m);
-  if (!m) return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate medium");
+  if (!m) return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate medium");
   m->ctx = ctx;
   m->kind = medium->kind;
   cl_uint pm[PM_COUNT];
@@ -101,8 +102,7 @@ pnt_status pnt_cl_medium_create(pnt_cl_context *ctx, const pnt_medium *medium,
   }
   if (err != CL_SUCCESS) {
     pnt_cl_medium_destroy(m);
-    return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "uploading the medium: %s",
-                       pnt_cl_error_string(err));
+    return pnt_cl_report(err, "uploading the medium");
   }
   *out = m;
   return PNT_OK;
@@ -110,27 +110,27 @@ pnt_status pnt_cl_medium_create(pnt_cl_context *ctx, const pnt_medium *medium,
 
 pnt_status pnt_cl_medium_create_nanovdb(pnt_cl_context *ctx, const void *grid,
                                         uint64_t size, pnt_cl_medium **out) {
-  if (!out) return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
+  if (!out) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
   *out = NULL;
   if (!ctx || !grid)
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "context or grid is NULL");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "context or grid is NULL");
 #ifdef PNT_CL_HAVE_PNANOVDB
   if ((uintptr_t)grid % 4u != 0 || size < PNANOVDB_GRID_SIZE + PNANOVDB_TREE_SIZE)
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT,
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                        "NanoVDB grid: misaligned or smaller than its header");
   pnanovdb_buf_t buf = pnanovdb_make_buf((uint32_t *)grid, size / 4u);
   pnanovdb_grid_handle_t g = {{0}};
   if (pnanovdb_grid_get_magic(buf, g) != PNANOVDB_MAGIC_NUMBER)
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "not a NanoVDB grid (bad magic)");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "not a NanoVDB grid (bad magic)");
   if (pnanovdb_grid_get_grid_type(buf, g) != PNANOVDB_GRID_TYPE_FLOAT)
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "NanoVDB grid: not a float grid");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NanoVDB grid: not a float grid");
   const uint64_t grid_size = pnanovdb_grid_get_grid_size(buf, g);
   if (grid_size > size)
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT,
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                        "NanoVDB grid: %llu bytes given, the grid says %llu",
                        (unsigned long long)size, (unsigned long long)grid_size);
   pnt_cl_medium *m = (pnt_cl_medium *)calloc(1, sizeof *m);
-  if (!m) return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate medium");
+  if (!m) return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate medium");
   m->ctx = ctx;
   m->nanovdb = 1;
   cl_uint pm[PM_COUNT];
@@ -143,14 +143,13 @@ pnt_status pnt_cl_medium_create_nanovdb(pnt_cl_context *ctx, const void *grid,
                                (size_t)grid_size, (void *)grid, &err);
   if (err != CL_SUCCESS) {
     pnt_cl_medium_destroy(m);
-    return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "uploading the NanoVDB grid: %s",
-                       pnt_cl_error_string(err));
+    return pnt_cl_report(err, "uploading the NanoVDB grid");
   }
   *out = m;
   return PNT_OK;
 #else
   (void)size;
-  return pnt_cl_fail(PNT_ERROR_UNSUPPORTED_VERSION,
+  return pnt_fail(PNT_ERROR_UNSUPPORTED_VERSION,
                      "pnt_opencl was built without NanoVDB's PNanoVDB.h");
 #endif
 }
@@ -184,21 +183,21 @@ static cl_mem upload(pnt_cl_context *ctx, const void *bytes, size_t size, cl_int
 pnt_status pnt_cl_medium_create_source(pnt_cl_context *ctx,
                                        const pnt_cl_density_source *density,
                                        pnt_cl_medium **out) {
-  if (!out) return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
+  if (!out) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
   *out = NULL;
   if (!ctx || !density || !density->source || !*density->source)
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "context or density source is NULL");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "context or density source is NULL");
   if ((density->params_bytes && !density->params) || (density->data_bytes && !density->data))
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "density buffer size without data");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "density buffer size without data");
   if (density->params_bytes % 4u || density->data_bytes % 4u)
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT,
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                        "density buffers must be whole 32-bit words");
   cl_program program;
   pnt_status st = pnt_cl_get_user_program(ctx, density->source, density->build_options,
                                           &program);
   if (st != PNT_OK) return st;
   pnt_cl_medium *m = (pnt_cl_medium *)calloc(1, sizeof *m);
-  if (!m) return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate medium");
+  if (!m) return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate medium");
   m->ctx = ctx;
   m->program = program;
   cl_int err;
@@ -206,8 +205,7 @@ pnt_status pnt_cl_medium_create_source(pnt_cl_context *ctx,
   if (err == CL_SUCCESS) m->voxels = upload(ctx, density->data, density->data_bytes, &err);
   if (err != CL_SUCCESS) {
     pnt_cl_medium_destroy(m);
-    return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "uploading the density buffers: %s",
-                       pnt_cl_error_string(err));
+    return pnt_cl_report(err, "uploading the density buffers");
   }
   *out = m;
   return PNT_OK;
@@ -314,14 +312,14 @@ static size_t zero_overflowed(size_t n, float *estimates) {
 static pnt_status check_call(const pnt_cl_recorder *rec, const pnt_cl_medium *medium,
                              const pnt_cl_trace_desc *desc, size_t n) {
   if (medium->ctx != rec->ctx)
-    return pnt_cl_fail(PNT_ERROR_MISMATCH, "medium and recorder use different contexts");
+    return pnt_fail(PNT_ERROR_MISMATCH, "medium and recorder use different contexts");
   if ((int)desc->estimator < 0 || desc->estimator > PNT_ESTIMATOR_ADAPTIVE_RATIO)
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown estimator");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown estimator");
   if ((int)desc->mode < 0 || desc->mode > PNT_MAJORANT_PROGRESSIVE)
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
   if (!(desc->adaptive_floor > 0.0f && desc->adaptive_floor <= 1.0f))
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
-  if (n > 0x7fffffffu) return pnt_cl_fail(PNT_ERROR_TOO_LARGE, "too many rays");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
+  if (n > 0x7fffffffu) return pnt_fail(PNT_ERROR_TOO_LARGE, "too many rays");
   return n ? pnt_cl_context_ready(rec->ctx) : PNT_OK;
 }
 
@@ -334,61 +332,66 @@ static pnt_status rays_status(size_t n, int bad_ray, const float *over_flags,
   for (size_t i = 0; i < n; ++i) over_budget += over_flags[i] != 0.0f;
   const size_t overflowed = zero_overflowed(n, estimates);
   if (bad_ray)
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT,
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                        "invalid ray (NaN/Inf origin or direction, or bad t range)");
   if (over_budget)
-    return pnt_cl_fail(PNT_ERROR_TOO_LARGE,
+    return pnt_fail(PNT_ERROR_TOO_LARGE,
                        "%zu ray(s) need more than PNT_TRACKER_MAX_EXPECTED_STEPS expected "
                        "tentative steps (zero or tiny direction with an infinite or huge t "
                        "range, or an outlier majorant): stopped, estimate 0", over_budget);
   if (overflowed)
-    return pnt_cl_fail(PNT_ERROR_OUT_OF_RANGE,
+    return pnt_fail(PNT_ERROR_OUT_OF_RANGE,
                        "transmittance weight overflowed on %zu ray(s) (densities far above "
                        "the fixed majorant): estimate set to 0", overflowed);
   return PNT_OK;
 }
 
-/* The transmittance kernel's arguments (order of pnt_cl_tracker.cl):
- * rays = origins, directions, t ranges, rng states. */
-static cl_int set_tracker_args(cl_kernel kernel, const cl_mem rays[4], cl_mem b_est,
-                               cl_mem b_faces, cl_uint n32, const pnt_cl_recorder *rec,
-                               const pnt_cl_medium *medium, const pnt_cl_trace_desc *desc) {
+/* The transmittance kernel's scalars (pnt_cl_trace_params.h). */
+static pnt_cl_trace_params trace_params(cl_uint n32, const pnt_cl_recorder *rec,
+                                        const pnt_cl_trace_desc *desc) {
   pnt_grid_desc gd;
   pnt_grid_get_desc(rec->grid, &gd);
-  const cl_float4 bmin = {{gd.box_min[0], gd.box_min[1], gd.box_min[2], 0.0f}};
-  const cl_float4 bmax = {{gd.box_max[0], gd.box_max[1], gd.box_max[2], 0.0f}};
-  const cl_int4 res = {{(cl_int)gd.resolution[0], (cl_int)gd.resolution[1],
-                        (cl_int)gd.resolution[2], 0}};
-  const cl_uint cells = rec->cell_count;
-  const cl_int est = (cl_int)desc->estimator, mode = (cl_int)desc->mode,
-               walk_on = desc->walk_on ? 1 : 0;
-  const cl_float floor_f = desc->adaptive_floor;
-  cl_uint a = 0;
-  clSetKernelArg(kernel, a++, sizeof(cl_mem), &rays[0]);
-  clSetKernelArg(kernel, a++, sizeof(cl_mem), &rays[1]);
-  clSetKernelArg(kernel, a++, sizeof(cl_mem), &rays[2]);
-  clSetKernelArg(kernel, a++, sizeof n32, &n32);
-  clSetKernelArg(kernel, a++, sizeof(cl_mem), &rays[3]);
-  clSetKernelArg(kernel, a++, sizeof(cl_mem), &b_est);
-  clSetKernelArg(kernel, a++, sizeof est, &est);
-  clSetKernelArg(kernel, a++, sizeof mode, &mode);
-  clSetKernelArg(kernel, a++, sizeof walk_on, &walk_on);
-  clSetKernelArg(kernel, a++, sizeof floor_f, &floor_f);
-  clSetKernelArg(kernel, a++, sizeof(cl_mem), &medium->params);
-  clSetKernelArg(kernel, a++, sizeof(cl_mem), &medium->voxels);
-  clSetKernelArg(kernel, a++, sizeof bmin, &bmin);
-  clSetKernelArg(kernel, a++, sizeof bmax, &bmax);
-  clSetKernelArg(kernel, a++, sizeof res, &res);
-  clSetKernelArg(kernel, a++, sizeof(cl_mem), &rec->majorants);
-  clSetKernelArg(kernel, a++, sizeof cells, &cells);
-  clSetKernelArg(kernel, a++, sizeof(cl_mem), &b_faces);
-  clSetKernelArg(kernel, a++, sizeof(cl_mem), &rec->max_bits);
-  clSetKernelArg(kernel, a++, sizeof(cl_mem), &rec->group_counts);
-  const cl_float initial = pnt_grid_initial_majorant(rec->grid);
-  clSetKernelArg(kernel, a++, sizeof initial, &initial);
+  pnt_cl_trace_params p;
+  memset(&p, 0, sizeof p);
+  for (int a = 0; a < 3; ++a) {
+    p.box_min[a] = gd.box_min[a];
+    p.box_max[a] = gd.box_max[a];
+    p.res[a] = (pnt_cl_i32)gd.resolution[a];
+  }
+  p.n = n32;
+  p.cell_count = rec->cell_count;
+  p.estimator = (pnt_cl_i32)desc->estimator;
+  p.mode = (pnt_cl_i32)desc->mode;
+  p.walk_on = desc->walk_on ? 1 : 0;
+  p.adaptive_floor = desc->adaptive_floor;
+  p.initial_majorant = pnt_grid_initial_majorant(rec->grid);
   /* The scalar trackers' work bound, compared in float as they do. */
-  const cl_float max_work = (float)PNT_TRACKER_MAX_EXPECTED_STEPS;
-  return clSetKernelArg(kernel, a++, sizeof max_work, &max_work);
+  p.max_work = (float)PNT_TRACKER_MAX_EXPECTED_STEPS;
+  return p;
+}
+
+/* The transmittance kernel's arguments (order of pnt_cl_tracker.cl):
+ * rays = origins, directions, t ranges, rng states. Every clSetKernelArg
+ * is checked (pnt_cl_args): PNT_OK or the first failure's status. */
+static pnt_status set_tracker_args(cl_kernel kernel, const cl_mem rays[4], cl_mem b_est,
+                                   cl_mem b_faces, const pnt_cl_recorder *rec,
+                                   const pnt_cl_medium *medium,
+                                   const pnt_cl_trace_params *params) {
+  pnt_cl_args a;
+  pnt_cl_args_begin(&a, kernel);
+  pnt_cl_arg(&a, sizeof(cl_mem), &rays[0]);
+  pnt_cl_arg(&a, sizeof(cl_mem), &rays[1]);
+  pnt_cl_arg(&a, sizeof(cl_mem), &rays[2]);
+  pnt_cl_arg(&a, sizeof(cl_mem), &rays[3]);
+  pnt_cl_arg(&a, sizeof(cl_mem), &b_est);
+  pnt_cl_arg(&a, sizeof(cl_mem), &medium->params);
+  pnt_cl_arg(&a, sizeof(cl_mem), &medium->voxels);
+  pnt_cl_arg(&a, sizeof(cl_mem), &rec->majorants);
+  pnt_cl_arg(&a, sizeof(cl_mem), &b_faces);
+  pnt_cl_arg(&a, sizeof(cl_mem), &rec->max_bits);
+  pnt_cl_arg(&a, sizeof(cl_mem), &rec->group_counts);
+  pnt_cl_arg(&a, sizeof *params, params);
+  return pnt_cl_args_status(&a, "pnt_cl_transmittance");
 }
 
 /* The kernel's outputs back: estimates, then the two indicator lengths and
@@ -427,7 +430,7 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
                                          size_t n, pnt_rng *rngs,
                                          float *estimates) {
   if (!rec || !medium || !desc || (n && (!origins || !directions || !rngs || !estimates)))
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL argument");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL argument");
   pnt_status st = check_call(rec, medium, desc, n);
   if (st != PNT_OK || n == 0) return st;
   if (!rec->in_pass && (st = pnt_cl_recorder_begin_pass(rec)) != PNT_OK) return st;
@@ -449,7 +452,7 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
     free(t_range);
     free(rng_state);
     free(faces);
-    return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "staging buffers");
+    return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "staging buffers");
   }
   const int bad_ray = stage_rays(origins, directions, t_min, t_max, n, rngs, t_range,
                                  rng_state);
@@ -475,13 +478,14 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
                              n_faces * 4, faces, &err);
   if (err == CL_SUCCESS) {
     const cl_mem rays[4] = {b_o, b_d, b_t, b_rng};
-    err = set_tracker_args(kernel, rays, b_est, b_faces, (cl_uint)n, rec, medium, desc);
+    const pnt_cl_trace_params params = trace_params((cl_uint)n, rec, desc);
+    st = set_tracker_args(kernel, rays, b_est, b_faces, rec, medium, &params);
     const size_t global = groups * local;
     cl_event done = NULL;
-    if (err == CL_SUCCESS)
+    if (st == PNT_OK)
       err = clEnqueueNDRangeKernel(ctx->queue, kernel, 1, NULL, &global, &local, 0,
                                    NULL, &done);
-    if (err == CL_SUCCESS) {
+    if (st == PNT_OK && err == CL_SUCCESS) {
       /* At most the context's deadline: a renderer's pnt_density may not
        * return. Past it the context keeps the launch's kernel and buffers. */
       const cl_mem mems[6] = {b_o, b_d, b_t, b_rng, b_est, b_faces};
@@ -495,10 +499,9 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
       err = read_results(ctx->queue, b_est, b_rng, n, estimates, t_range + 2 * n, rng_state);
   }
   if (st != PNT_OK) {
-    /* past the deadline or failed on the device: pnt_cl_wait's message */
+    /* an argument, past the deadline or failed on the device: its message */
   } else if (err != CL_SUCCESS) {
-    st = pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "transmittance kernel: %s",
-                     pnt_cl_error_string(err));
+    st = pnt_cl_report(err, "transmittance kernel");
   } else {
     finish_rays(origins, directions, t_min, n, bad_ray, t_range, rng_state, rngs, estimates);
     st = pnt_cl_recorder_collect_counts(rec, groups);

@@ -25,9 +25,9 @@ static void sleep_seconds(double s) {
 }
 
 pnt_status pnt_cl_context_set_deadline(pnt_cl_context *ctx, double seconds) {
-  if (!ctx) return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT, "context is NULL");
+  if (!ctx) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "context is NULL");
   if (!(seconds > 0.0)) /* NaN, 0, negative; +INFINITY = no deadline */
-    return pnt_cl_fail(PNT_ERROR_INVALID_ARGUMENT,
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                        "deadline must be > 0 seconds (INFINITY: none), got %g", seconds);
   ctx->deadline_s = seconds;
   return PNT_OK;
@@ -53,7 +53,7 @@ static cl_int event_status(cl_event event) {
 pnt_status pnt_cl_context_ready(pnt_cl_context *ctx) {
   if (!ctx->stuck_event) return PNT_OK;
   if (event_status(ctx->stuck_event) > CL_COMPLETE)
-    return pnt_cl_fail(PNT_ERROR_TOO_LARGE,
+    return pnt_fail(PNT_ERROR_TOO_LARGE,
                        "a kernel of this OpenCL context passed its deadline and still runs "
                        "(an endless loop in pnt_density?): the context's queue is blocked "
                        "until it ends (pnt_cl_context_is_stuck)");
@@ -81,7 +81,7 @@ pnt_status pnt_cl_wait(pnt_cl_context *ctx, cl_event event, cl_kernel kernel,
       ctx->stuck_mem_count = 0;
       for (int i = 0; i < n_mems && i < PNT_CL_MAX_LAUNCH_BUFFERS; ++i)
         if (mems[i]) ctx->stuck_mems[ctx->stuck_mem_count++] = mems[i];
-      return pnt_cl_fail(PNT_ERROR_TOO_LARGE,
+      return pnt_fail(PNT_ERROR_TOO_LARGE,
                          "%s did not finish within the context's deadline of %g s "
                          "(pnt_cl_context_set_deadline; an endless loop in pnt_density?): "
                          "it may still run, and the context refuses device work until "
@@ -94,7 +94,6 @@ pnt_status pnt_cl_wait(pnt_cl_context *ctx, cl_event event, cl_kernel kernel,
   }
   clReleaseEvent(event);
   if (status < 0)
-    return pnt_cl_fail(PNT_ERROR_OUT_OF_MEMORY, "%s failed on the device: %s", what,
-                       pnt_cl_error_string(status));
+    return pnt_cl_report(status, "%s failed on the device", what);
   return PNT_OK;
 }

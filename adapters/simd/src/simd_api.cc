@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "pnt_fail.h"
 #include "simd_internal.h"
 
 #include <pnt/pnt_kernel.h>
@@ -19,10 +20,6 @@
 
 namespace pnt_simd {
 namespace {
-
-pnt_status Fail(pnt_status status, const char *message) {
-  return pnt_set_error(status, "%s", message);
-}
 
 // Face positions per axis, float, from the same formula as pnt's DDA.
 struct FaceTable {
@@ -70,16 +67,16 @@ bool MediumIsValid(const pnt_medium *m) {
 pnt_status CheckNanoVdb(const void *grid) {
 #ifdef PNT_SIMD_HAVE_NANOVDB
   if (reinterpret_cast<uintptr_t>(grid) % NANOVDB_DATA_ALIGNMENT != 0)
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "nanovdb_grid is not 32-byte aligned");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "nanovdb_grid is not 32-byte aligned");
   const auto *g = static_cast<const nanovdb::NanoGrid<float> *>(grid);
   if (!g->isValid())
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "nanovdb_grid: not a NanoVDB grid (bad magic)");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "nanovdb_grid: not a NanoVDB grid (bad magic)");
   if (g->gridType() != nanovdb::GridType::Float)
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "nanovdb_grid: not a float grid");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "nanovdb_grid: not a float grid");
   return PNT_OK;
 #else
   (void)grid;
-  return Fail(PNT_ERROR_UNSUPPORTED_VERSION, "pnt_simd was built without NanoVDB");
+  return pnt_fail(PNT_ERROR_UNSUPPORTED_VERSION, "pnt_simd was built without NanoVDB");
 #endif
 }
 
@@ -128,35 +125,35 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
                    pnt_rng *rngs, void *out, Job *job, FaceTable *table,
                    std::vector<uint8_t> *valid) {
   if (!tr || !rays || !rngs || !out)
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
   if (!tr->grid || (!tr->density.evaluate && !tr->medium && !tr->nanovdb_grid))
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no grid or density");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no grid or density");
   if (rays->count && (!rays->origins || !rays->directions))
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "ray batch without origins/directions");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "ray batch without origins/directions");
   if (tr->density.evaluate) {
     if (!DensityIsUsable(tr->density))
-      return Fail(PNT_ERROR_INVALID_ARGUMENT,
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                   "density.user is NULL, or its pnt_scalar_density has no density function");
   } else if (tr->nanovdb_grid) {
     pnt_status st = CheckNanoVdb(tr->nanovdb_grid);
     if (st != PNT_OK) return st;
   } else if (!MediumIsValid(tr->medium)) {
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, pnt_last_error_message());
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%s", pnt_last_error_message());
   }
   if (!ModeIsValid(tr))
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
   if (!(tr->adaptive_floor > 0.0f && tr->adaptive_floor <= 1.0f))
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
   if (!(tr->density_scale >= 0.0f && tr->density_scale < INFINITY))
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "density_scale must be finite and >= 0");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "density_scale must be finite and >= 0");
   if (!(tr->probe_rate >= 0.0f && tr->probe_rate < INFINITY) ||
       !(tr->probe_decay >= 0.0f && tr->probe_decay < INFINITY))
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "probe_rate and probe_decay must be finite, >= 0");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "probe_rate and probe_decay must be finite, >= 0");
   if (tr->mode == PNT_MAJORANT_PROGRESSIVE) {
     if (!tr->recorder)
-      return Fail(PNT_ERROR_INVALID_ARGUMENT, "progressive mode needs the thread's recorder");
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "progressive mode needs the thread's recorder");
     if (pnt_recorder_grid(tr->recorder) != tr->grid)
-      return Fail(PNT_ERROR_MISMATCH, "recorder is bound to another grid");
+      return pnt_fail(PNT_ERROR_MISMATCH, "recorder is bound to another grid");
   }
   std::memset(job, 0, sizeof *job);
   job->mode = tr->mode;
@@ -193,7 +190,7 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
     const float tmax = rays->t_max ? rays->t_max[i] : INFINITY;
     if (!RayIsValid(rays->origins + 3 * i, rays->directions + 3 * i, tmin, tmax)) {
       (*valid)[i] = 0;
-      st = Fail(PNT_ERROR_INVALID_ARGUMENT,
+      st = pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                 "invalid ray (NaN/Inf origin or direction, or bad t range)");
     }
   }
@@ -222,7 +219,7 @@ void AddCounts(pnt_simd_tracker *tr, const Job &job, size_t calls) {
 // The scalar trackers' work-bound error, when a ray of the call passed it.
 pnt_status OverBudget(const Job &job) {
   if (!job.over_budget) return PNT_OK;
-  return Fail(PNT_ERROR_TOO_LARGE,
+  return pnt_fail(PNT_ERROR_TOO_LARGE,
               "a ray needs more than PNT_TRACKER_MAX_EXPECTED_STEPS expected tentative "
               "steps (zero or tiny direction with an infinite or huge t range, or an "
               "outlier majorant): stopped, estimate 0 / escaped with weight 0");
@@ -243,7 +240,7 @@ size_t ZeroOverflowed(size_t n, float *estimates) {
 
 pnt_status OverflowError(size_t overflowed) {
   if (!overflowed) return PNT_OK;
-  return pnt_set_error(PNT_ERROR_OUT_OF_RANGE,
+  return pnt_fail(PNT_ERROR_OUT_OF_RANGE,
                        "transmittance weight overflowed on %zu ray(s) (densities far above "
                        "the fixed majorant): estimate set to 0", overflowed);
 }
@@ -347,7 +344,7 @@ pnt_status pnt_simd_estimate_transmittance(pnt_simd_tracker *tracker,
                                            pnt_rng *rngs, float *estimates) {
   const int est_id = EnumBits(&est);
   if (est_id < PNT_ESTIMATOR_RATIO || est_id > PNT_ESTIMATOR_ADAPTIVE_RATIO)
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "unknown transmittance estimator");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown transmittance estimator");
   Job job;
   FaceTable table;
   std::vector<uint8_t> valid;

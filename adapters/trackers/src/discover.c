@@ -39,9 +39,9 @@ pnt_status pnt_tracker_discover(pnt_tracker *tracker, const float origin[3],
                                 uint32_t points, pnt_rng *rng, uint64_t *evaluations) {
   if (evaluations) *evaluations = 0;
   if (points < 1u || points > 65536u)
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery points must be in 1..65536");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery points must be in 1..65536");
   if (tracker && tracker->mode != PNT_MAJORANT_PROGRESSIVE)
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery needs progressive mode");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery needs progressive mode");
   pnt_tr_walk walk;
   pnt_status st = pnt_tr_begin(tracker, &walk, origin, direction, t_min, t_max, rng);
   if (st != PNT_OK) return st;
@@ -63,9 +63,9 @@ pnt_status pnt_tracker_discover_points(pnt_tracker *tracker, const float origin[
   if (evaluations) *evaluations = 0;
   if (t_pick) *t_pick = INFINITY;
   if (points < 1u || points > 65536u)
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery points must be in 1..65536");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery points must be in 1..65536");
   if (tracker && tracker->mode != PNT_MAJORANT_PROGRESSIVE)
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery needs progressive mode");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery needs progressive mode");
   pnt_tr_walk walk;
   pnt_status st = pnt_tr_begin(tracker, &walk, origin, direction, t_min, t_max, rng);
   if (st != PNT_OK) return st;

@@ -22,7 +22,7 @@ static void collide(pnt_collision *out, const float o[3], const float d[3],
 /* FIXED mode with densities far above m: the signed weight overflowed. */
 static pnt_status weight_overflow(pnt_collision *out) {
   out->weight = 0.0f;
-  return pnt_tr_fail(PNT_ERROR_OUT_OF_RANGE,
+  return pnt_fail(PNT_ERROR_OUT_OF_RANGE,
                      "weighted-delta weight overflowed (densities far above the "
                      "fixed majorant): weight set to 0");
 }
@@ -33,11 +33,11 @@ pnt_status pnt_sample_free_flight(pnt_tracker *tracker,
                                   const float direction[3], float t_min,
                                   float t_max, pnt_rng *rng,
                                   pnt_collision *out) {
-  if (!out) return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "collision is NULL");
+  if (!out) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "collision is NULL");
   memset(out, 0, sizeof *out);
   out->t = t_max;
   if (method != PNT_FREE_FLIGHT_DELTA && method != PNT_FREE_FLIGHT_WEIGHTED_DELTA)
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown free-flight method");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown free-flight method");
   pnt_tr_walk walk;
   pnt_status st = pnt_tr_begin(tracker, &walk, origin, direction, t_min, t_max, rng);
   if (st != PNT_OK) return st;

@@ -4,10 +4,6 @@
 
 #include <string.h>
 
-pnt_status pnt_tr_fail(pnt_status status, const char *message) {
-  return pnt_set_error(status, "%s", message);
-}
-
 void pnt_tracker_init(pnt_tracker *tracker, const pnt_grid *grid,
                       pnt_density_fn density, void *density_user) {
   if (!tracker) return;
@@ -26,26 +22,26 @@ void pnt_tracker_init(pnt_tracker *tracker, const pnt_grid *grid,
 }
 
 pnt_status pnt_tracker_validate(const pnt_tracker *tracker) {
-  if (!tracker) return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "tracker is NULL");
+  if (!tracker) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "tracker is NULL");
   if (!tracker->grid)
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no grid");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no grid");
   if (!tracker->density)
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no density callback");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no density callback");
   if (tracker->mode != PNT_MAJORANT_FIXED && tracker->mode != PNT_MAJORANT_CLAMPED &&
       tracker->mode != PNT_MAJORANT_PROGRESSIVE)
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
   if (!(tracker->adaptive_floor > 0.0f && tracker->adaptive_floor <= 1.0f))
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
   if (!(tracker->probe_rate >= 0.0f && tracker->probe_rate < INFINITY))
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "probe_rate must be finite and >= 0");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "probe_rate must be finite and >= 0");
   if (!(tracker->probe_decay >= 0.0f && tracker->probe_decay < INFINITY))
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "probe_decay must be finite and >= 0");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "probe_decay must be finite and >= 0");
   if (tracker->mode == PNT_MAJORANT_PROGRESSIVE) {
     if (!tracker->recorder)
-      return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT,
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                          "progressive mode needs the thread's recorder");
     if (pnt_recorder_grid(tracker->recorder) != tracker->grid)
-      return pnt_tr_fail(PNT_ERROR_MISMATCH, "recorder is bound to another grid");
+      return pnt_fail(PNT_ERROR_MISMATCH, "recorder is bound to another grid");
   }
   return PNT_OK;
 }
@@ -60,10 +56,10 @@ pnt_status pnt_tr_begin(pnt_tracker *tracker, pnt_tr_walk *walk,
   pnt_status st = pnt_tracker_validate(tracker);
   if (st != PNT_OK) return st;
   if (!origin || !direction || !rng)
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL ray or rng");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL ray or rng");
   st = pnt_segment_iterator_init(&walk->it, tracker->grid, origin, direction, t_min, t_max);
   if (st != PNT_OK)
-    return pnt_tr_fail(st, "invalid ray (NaN/Inf origin or direction, or bad t range)");
+    return pnt_fail(st, "invalid ray (NaN/Inf origin or direction, or bad t range)");
   walk->origin = origin;
   walk->direction = direction;
   walk->probe_probability = 0.0f;
@@ -105,7 +101,7 @@ void pnt_tr_finish(pnt_tracker *tr, pnt_tr_walk *walk, float t_end) {
 }
 
 pnt_status pnt_tr_over_budget(void) {
-  return pnt_tr_fail(PNT_ERROR_TOO_LARGE,
+  return pnt_fail(PNT_ERROR_TOO_LARGE,
                      "ray needs more than PNT_TRACKER_MAX_EXPECTED_STEPS expected "
                      "tentative steps (zero or tiny direction with an infinite or huge "
                      "t range, or an outlier majorant): stopped");

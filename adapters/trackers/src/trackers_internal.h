@@ -8,8 +8,7 @@
 
 #include <math.h>
 
-/* Reports through the core's per-thread message (pnt_set_error). */
-pnt_status pnt_tr_fail(pnt_status status, const char *message);
+#include "pnt_fail.h" /* errors: pnt_fail, the core's one channel */
 
 /* One call's walk along its ray: the segment iterator, the ray, and the
  * discovery-probe state (pnt_tracker.probe_rate). */

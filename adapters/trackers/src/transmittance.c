@@ -109,10 +109,10 @@ pnt_status pnt_estimate_transmittance(pnt_tracker *tracker,
                                       float t_max, pnt_rng *rng,
                                       float *estimate) {
   if (!estimate)
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "estimate is NULL");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "estimate is NULL");
   *estimate = 0.0f;
   if (estimator < PNT_ESTIMATOR_RATIO || estimator > PNT_ESTIMATOR_ADAPTIVE_RATIO)
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown transmittance estimator");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown transmittance estimator");
   pnt_tr_walk walk;
   pnt_status st = pnt_tr_begin(tracker, &walk, origin, direction, t_min, t_max, rng);
   if (st != PNT_OK) return st;
@@ -136,7 +136,7 @@ pnt_status pnt_estimate_transmittance(pnt_tracker *tracker,
   }
   if (!isfinite(*estimate)) { /* FIXED mode, densities far above m */
     *estimate = 0.0f;
-    return pnt_tr_fail(PNT_ERROR_OUT_OF_RANGE,
+    return pnt_fail(PNT_ERROR_OUT_OF_RANGE,
                        "transmittance weight overflowed (densities far above the fixed "
                        "majorant): estimate set to 0");
   }

@@ -5,6 +5,7 @@
 #include <pnt/pnt_vdb.h>
 #include "nvdb_reader.h"
 #include "vdb_internal.h"
+#include "pnt_fail.h"
 
 #include <nanovdb/NanoVDB.h>
 #include <nanovdb/util/SampleFromVoxels.h>
@@ -30,11 +31,6 @@ struct pnt_vdb_volume {
 };
 
 namespace {
-
-// Reports through pnt's one per-thread error channel.
-pnt_status fail(pnt_status status, const std::string &msg) {
-  return pnt_set_error(status, "%s", msg.c_str());
-}
 
 bool ends_with(const std::string &s, const char *suffix) {
   size_t n = std::strlen(suffix);
@@ -112,13 +108,13 @@ pnt_status make_volume(nanovdb::GridHandle<nanovdb::HostBuffer> handle,
                        const pnt_vdb_detail::GridFacts &facts, const std::string &label,
                        pnt_vdb_volume **out) {
   const nanovdb::NanoGrid<float> *grid = handle.grid<float>();
-  if (!grid) return fail(PNT_ERROR_CORRUPT_DATA, label + ": the grid is not a float grid");
+  if (!grid) return pnt_fail(PNT_ERROR_CORRUPT_DATA, "%s: the grid is not a float grid", label.c_str());
   if (grid->isLevelSet())
-    return fail(PNT_ERROR_INVALID_ARGUMENT, label + ": the grid is a level set, not a fog volume");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%s: the grid is a level set, not a fog volume", label.c_str());
   if (facts.active_voxels == 0)
-    return fail(PNT_ERROR_INVALID_ARGUMENT, label + ": the grid has no active voxels");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%s: the grid has no active voxels", label.c_str());
   pnt_vdb_volume *v = new (std::nothrow) pnt_vdb_volume;
-  if (!v) return fail(PNT_ERROR_OUT_OF_MEMORY, label + ": out of memory");
+  if (!v) return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "%s: out of memory", label.c_str());
   v->handle = std::move(handle);
   v->grid = v->handle.grid<float>();
   v->active = facts.active;
@@ -133,8 +129,9 @@ pnt_status make_volume(nanovdb::GridHandle<nanovdb::HostBuffer> handle,
   for (int k = 0; k < 3; ++k)
     if (!std::isfinite(v->lo[k]) || !std::isfinite(v->hi[k]) || !(v->hi[k] > v->lo[k])) {
       delete v;
-      return fail(PNT_ERROR_CORRUPT_DATA,
-                  label + ": corrupt NanoVDB data: the map sends the active box to a non-finite or empty world box");
+      return pnt_fail(PNT_ERROR_CORRUPT_DATA,
+                      "%s: corrupt NanoVDB data: the map sends the active box to a non-finite or empty world box",
+                      label.c_str());
     }
   // the largest value any lookup returns, found by the check (the root's
   // statistics are only what the file claims)
@@ -153,10 +150,10 @@ pnt_status load_nanovdb_memory(const uint8_t *data, size_t size, const std::stri
   std::string msg;
   nanovdb::GridHandle<nanovdb::HostBuffer> handle;
   if (!parse_nvdb(data, size, grid_name, &handle, &msg))
-    return fail(PNT_ERROR_CORRUPT_DATA, label + ": " + msg);
+    return pnt_fail(PNT_ERROR_CORRUPT_DATA, "%s: %s", label.c_str(), msg.c_str());
   GridFacts facts;
   if (!check_float_grid(handle, true, &facts, &msg))
-    return fail(PNT_ERROR_CORRUPT_DATA, label + ": " + msg);
+    return pnt_fail(PNT_ERROR_CORRUPT_DATA, "%s: %s", label.c_str(), msg.c_str());
   return make_volume(std::move(handle), facts, label, out);
 }
 
@@ -164,24 +161,24 @@ pnt_status load_nanovdb_memory(const uint8_t *data, size_t size, const std::stri
 
 extern "C" pnt_status pnt_vdb_load(const char *path, const char *grid_name,
                                    pnt_vdb_volume **out) {
-  if (!out) return fail(PNT_ERROR_INVALID_ARGUMENT, "pnt_vdb_load: NULL output");
+  if (!out) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "pnt_vdb_load: NULL output");
   *out = nullptr;
-  if (!path) return fail(PNT_ERROR_INVALID_ARGUMENT, "pnt_vdb_load: NULL path");
+  if (!path) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "pnt_vdb_load: NULL path");
   std::string p(path), name(grid_name ? grid_name : ""), msg;
   if (ends_with(p, ".nvdb")) {
     std::vector<uint8_t> bytes;
-    if (!read_file(p, &bytes, &msg)) return fail(PNT_ERROR_IO, msg);
+    if (!read_file(p, &bytes, &msg)) return pnt_fail(PNT_ERROR_IO, "%s", msg.c_str());
     return pnt_vdb_detail::load_nanovdb_memory(bytes.data(), bytes.size(), name, p, out);
   }
   if (!ends_with(p, ".vdb"))
-    return fail(PNT_ERROR_IO, p + ": unknown volume format (expected .vdb or .nvdb)");
+    return pnt_fail(PNT_ERROR_IO, "%s: unknown volume format (expected .vdb or .nvdb)", path);
   nanovdb::GridHandle<nanovdb::HostBuffer> handle;
   if (!regular_file(p, &msg) || !pnt_vdb_detail::read_openvdb(p, name, &handle, &msg))
-    return fail(PNT_ERROR_IO, msg);
-  if (!handle.grid<float>()) return fail(PNT_ERROR_CORRUPT_DATA, p + ": the grid is not a float grid");
+    return pnt_fail(PNT_ERROR_IO, "%s", msg.c_str());
+  if (!handle.grid<float>()) return pnt_fail(PNT_ERROR_CORRUPT_DATA, "%s: the grid is not a float grid", path);
   pnt_vdb_detail::GridFacts facts;
   if (!pnt_vdb_detail::check_float_grid(handle, true, &facts, &msg))
-    return fail(PNT_ERROR_CORRUPT_DATA, p + ": " + msg);
+    return pnt_fail(PNT_ERROR_CORRUPT_DATA, "%s: %s", path, msg.c_str());
   return make_volume(std::move(handle), facts, p, out);
 }
 
@@ -223,10 +220,10 @@ pnt_status pnt_vdb_detail::cell_maxima_bounded(const pnt_vdb_volume *v, const fl
                                                const float hi[3], const uint32_t res[3],
                                                float *out, uint64_t kMaxReads) {
   if (!v || !lo || !hi || !res || !out)
-    return fail(PNT_ERROR_INVALID_ARGUMENT, "pnt_vdb_cell_maxima: NULL argument");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "pnt_vdb_cell_maxima: NULL argument");
   for (int k = 0; k < 3; ++k)
     if (!(hi[k] > lo[k]) || !std::isfinite(lo[k]) || !std::isfinite(hi[k]) || res[k] == 0)
-      return fail(PNT_ERROR_INVALID_ARGUMENT,
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                   "pnt_vdb_cell_maxima: empty or non-finite box, or resolution 0");
   auto acc = v->grid->getAccessor();
   const nanovdb::CoordBBox &ib = v->active;
