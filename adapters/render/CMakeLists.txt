@@ -43,7 +43,7 @@ add_library(pnt_render_core STATIC
 # tests that reach into the renderer's internals add it themselves.
 target_include_directories(pnt_render_core
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PNT_INTERNAL_INCLUDE_DIR})
 target_link_libraries(pnt_render_core PUBLIC pnt::cpp pnt::trackers pnt::media pnt::vdb pnt::pnt
                       Threads::Threads ZLIB::ZLIB)
 add_library(pnt::render ALIAS pnt_render_core)
@@ -81,6 +81,7 @@ else()
 endif()
 
 add_executable(pnt-render src/main.cpp)
-target_include_directories(pnt-render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(pnt-render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
+                           ${PNT_INTERNAL_INCLUDE_DIR})
 target_link_libraries(pnt-render PRIVATE pnt::render)
 target_compile_options(pnt-render PRIVATE ${PNT_WARNINGS})

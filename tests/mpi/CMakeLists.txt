@@ -15,7 +15,8 @@ gtest_discover_tests(pnt_grid_tool_tests DISCOVERY_MODE PRE_TEST)
 if(TARGET pnt-render)
   add_executable(pnt_render_mpi_stub_tests test_render_mpi_stub.cpp
                  ${PROJECT_SOURCE_DIR}/adapters/render/src/render_mpi_stub.cpp)
-  target_include_directories(pnt_render_mpi_stub_tests PRIVATE ${PNT_RENDER_PRIVATE_INCLUDE_DIR})
+  target_include_directories(pnt_render_mpi_stub_tests PRIVATE ${PNT_RENDER_PRIVATE_INCLUDE_DIR}
+                             ${PNT_INTERNAL_INCLUDE_DIR})
   target_link_libraries(pnt_render_mpi_stub_tests PRIVATE pnt::render GTest::gtest_main)
   gtest_discover_tests(pnt_render_mpi_stub_tests DISCOVERY_MODE PRE_TEST)
 endif()

@@ -12,8 +12,7 @@
 TEST(RenderMpiStub, OneProcessWithoutMpirun) {
   for (const char *v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"}) unsetenv(v);
   pntr::Cluster cl;
-  std::string err;
-  ASSERT_TRUE(cl.start(nullptr, nullptr, &err)) << err;
+  ASSERT_EQ(PNT_OK, cl.start(nullptr, nullptr)) << pnt_last_error_message();
   EXPECT_EQ(1, cl.size());
   EXPECT_TRUE(cl.root());
   EXPECT_EQ(nullptr, cl.exchange());
@@ -24,13 +23,13 @@ TEST(RenderMpiStub, OneProcessWithoutMpirun) {
 TEST(RenderMpiStub, RefusesMpirunWithSeveralProcesses) {
   setenv("OMPI_COMM_WORLD_SIZE", "3", 1);
   pntr::Cluster cl;
-  std::string err;
-  EXPECT_FALSE(cl.start(nullptr, nullptr, &err));
+  EXPECT_NE(PNT_OK, cl.start(nullptr, nullptr));
+  const std::string err = pnt_last_error_message();
   EXPECT_NE(std::string::npos, err.find("built without MPI")) << err;
   EXPECT_NE(std::string::npos, err.find("3 processes")) << err;
   setenv("OMPI_COMM_WORLD_SIZE", "1", 1);  // mpirun -np 1 is one process anyway
   pntr::Cluster one;
-  EXPECT_TRUE(one.start(nullptr, nullptr, &err));
+  EXPECT_EQ(PNT_OK, one.start(nullptr, nullptr));
   unsetenv("OMPI_COMM_WORLD_SIZE");
 }
 

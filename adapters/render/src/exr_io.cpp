@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // exr_io.cpp — OpenEXR output (float RGB + AOV channels) and input (tests).
 #include "image_io.h"
+#include "pnt_fail.h"
 #include "text_file.h"
 
 #include <ImfChannelList.h>
@@ -65,8 +66,8 @@ class MemoryIStream : public Imf::IStream {
 constexpr uint64_t kMaxExrBytes = uint64_t(8) << 30;
 }  // namespace
 
-bool write_exr(const std::string &path, int width, int height, const std::vector<float> &rgb,
-               const std::vector<Channel> &aovs, std::string *err) {
+pnt_status write_exr(const std::string &path, int width, int height, const std::vector<float> &rgb,
+                     const std::vector<Channel> &aovs) {
   MemoryStream stream;
   try {
     Imf::Header header(width, height);
@@ -87,17 +88,17 @@ bool write_exr(const std::string &path, int width, int height, const std::vector
     file.setFrameBuffer(fb);
     file.writePixels(height);
   } catch (const std::exception &e) {
-    *err = path + ": " + e.what();
-    return false;
+    return pnt_fail(PNT_ERROR_IO, "%s: %s", path.c_str(), e.what());
   }
-  return write_file_atomic(path, stream.data(), err);
+  return write_file_atomic(path, stream.data());
 }
 
-bool read_exr(const std::string &path, int *width, int *height, std::vector<float> *rgb,
-              const std::vector<std::string> &extra, std::vector<std::vector<float>> *extra_out,
-              std::string *err) {
-  std::string bytes;
-  if (!read_regular_file(path, kMaxExrBytes, &bytes, err)) return false;
+pnt_status read_exr(const std::string &path, int *width, int *height, std::vector<float> *rgb,
+                    const std::vector<std::string> &extra,
+                    std::vector<std::vector<float>> *extra_out) {
+  std::string bytes, why;
+  if (!read_regular_file(path, kMaxExrBytes, &bytes, &why))
+    return pnt_fail(PNT_ERROR_IO, "%s", why.c_str());
   try {
     MemoryIStream stream(bytes);
     Imf::InputFile file(stream);
@@ -112,10 +113,8 @@ bool read_exr(const std::string &path, int *width, int *height, std::vector<floa
     for (int c = 0; c < 3; ++c)
       fb.insert(names[c], Imf::Slice(Imf::FLOAT, base + sizeof(float) * size_t(c), px, row));
     for (size_t k = 0; k < extra.size(); ++k) {
-      if (!file.header().channels().findChannel(extra[k])) {
-        *err = path + ": no channel " + extra[k];
-        return false;
-      }
+      if (!file.header().channels().findChannel(extra[k]))
+        return pnt_fail(PNT_ERROR_CORRUPT_DATA, "%s: no channel %s", path.c_str(), extra[k].c_str());
       char *b = (char *)(*extra_out)[k].data() -
                 (dw.min.x * long(sizeof(float)) + dw.min.y * long(sizeof(float) * size_t(w)));
       fb.insert(extra[k], Imf::Slice(Imf::FLOAT, b, sizeof(float), sizeof(float) * size_t(w)));
@@ -124,10 +123,9 @@ bool read_exr(const std::string &path, int *width, int *height, std::vector<floa
     file.readPixels(dw.min.y, dw.max.y);
     *width = w;
     *height = h;
-    return true;
+    return PNT_OK;
   } catch (const std::exception &e) {
-    *err = path + ": " + e.what();
-    return false;
+    return pnt_fail(PNT_ERROR_CORRUPT_DATA, "%s: %s", path.c_str(), e.what());
   }
 }
 

@@ -5,6 +5,8 @@
 #ifndef PNT_RENDER_IMAGE_IO_H
 #define PNT_RENDER_IMAGE_IO_H
 
+#include <pnt/pnt_common.h>
+
 #include <string>
 #include <utility>
 #include <vector>
@@ -20,18 +22,19 @@ struct Channel {
 bool have_exr();
 bool have_png();
 
-bool write_exr(const std::string &path, int width, int height, const std::vector<float> &rgb,
-               const std::vector<Channel> &aovs, std::string *err);
+// Errors: a pnt_status, the message in pnt_last_error_message().
+pnt_status write_exr(const std::string &path, int width, int height, const std::vector<float> &rgb,
+                     const std::vector<Channel> &aovs);
 // Reads channels R, G, B (interleaved into rgb) and the named extra
 // channels of an EXR file.
-bool read_exr(const std::string &path, int *width, int *height, std::vector<float> *rgb,
-              const std::vector<std::string> &extra, std::vector<std::vector<float>> *extra_out,
-              std::string *err);
+pnt_status read_exr(const std::string &path, int *width, int *height, std::vector<float> *rgb,
+                    const std::vector<std::string> &extra,
+                    std::vector<std::vector<float>> *extra_out);
 // exposure in stops; values are clamped to [0,1] then sRGB-encoded.
-bool write_png(const std::string &path, int width, int height, const std::vector<float> &rgb,
-               float exposure, std::string *err);
+pnt_status write_png(const std::string &path, int width, int height, const std::vector<float> &rgb,
+                     float exposure);
 
-bool write_file_atomic(const std::string &path, const std::string &data, std::string *err);
+pnt_status write_file_atomic(const std::string &path, const std::string &data);
 
 }  // namespace pntr
 

@@ -9,6 +9,7 @@
 #include "render_dist.h"
 #include "scene.h"
 #include "text_file.h"
+#include "pnt_fail.h"
 
 #include <pnt/pnt_vdb.h>
 
@@ -47,16 +48,15 @@ void make_parent_dirs(const std::string &path) {
 
 // The common case on the command line: a fog volume in its bounding box,
 // a camera that frames it, a sky and a sun.
-bool volume_scene(const std::string &file, const std::string &grid, float density_scale,
-                  float albedo, float g, Scene *s, std::string *err) {
+pnt_status volume_scene(const std::string &file, const std::string &grid, float density_scale,
+                        float albedo, float g, Scene *s) {
   pnt_vdb_volume *v = nullptr;
-  if (pnt_vdb_load(file.c_str(), grid.c_str(), &v) != PNT_OK) {
+  const pnt_status st = pnt_vdb_load(file.c_str(), grid.c_str(), &v);
+  if (st != PNT_OK) {
     const std::string first_error = pnt_last_error_message();
     // the default name "density" may be absent: fall back to the first grid
-    if (grid != "density" || pnt_vdb_load(file.c_str(), "", &v) != PNT_OK) {
-      *err = first_error;
-      return false;
-    }
+    if (grid != "density" || pnt_vdb_load(file.c_str(), "", &v) != PNT_OK)
+      return pnt_fail(st, "%s", first_error.c_str());
   }
   float lo[3], hi[3];
   pnt_vdb_bounds(v, lo, hi);
@@ -85,7 +85,7 @@ bool volume_scene(const std::string &file, const std::string &grid, float densit
   look_at(eye, c, Vec3(0, 1, 0), &d.camera_from_world);
   d.film_filename = strip_ext(file.substr(file.rfind('/') == std::string::npos ? 0 : file.rfind('/') + 1)) + ".exr";
   *s = d;
-  return true;
+  return PNT_OK;
 }
 
 double rmse(const std::vector<float> &a, const std::vector<float> &b) {
@@ -96,12 +96,14 @@ double rmse(const std::vector<float> &a, const std::vector<float> &b) {
 
 
 // The scene the options ask for: --volume, a scene file, or the built-in one.
-bool load_scene(const CliOptions &o, Scene *scene, std::string *err) {
+pnt_status load_scene(const CliOptions &o, Scene *scene) {
   if (!o.volume.empty())
-    return volume_scene(o.volume, o.grid_name, o.density_scale, o.albedo, o.g, scene, err);
-  if (!o.scene_file.empty() && !o.use_default) return parse_scene_file(o.scene_file, scene, err);
-  *scene = default_scene();
-  return true;
+    return volume_scene(o.volume, o.grid_name, o.density_scale, o.albedo, o.g, scene);
+  std::string why;
+  if (!o.scene_file.empty() && !o.use_default && !parse_scene_file(o.scene_file, scene, &why))
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%s", why.c_str());
+  if (o.scene_file.empty() || o.use_default) *scene = default_scene();
+  return PNT_OK;
 }
 
 // Writes the image (and AOVs) as <b>.exr and <b>.png; false if one failed.
@@ -119,27 +121,25 @@ bool write_images(const Renderer &r, const CliOptions &o, const std::string &b,
     ch = {{"aov.evaluations", &ev}, {"aov.clamp_rate_last", &cl}, {"aov.clamp_rate_all", &ca},
           {"aov.initial_path_last", &ip}};
   }
-  std::string e;
   bool ok = true;
-  auto done = [&](bool wrote, const std::string &path) {
-    if (wrote) {
+  auto done = [&](pnt_status st, const std::string &path) {
+    if (st == PNT_OK) {
       if (written) written->push_back(path);
       return;
     }
-    std::fprintf(stderr, "pnt-render: %s\n", e.c_str());
+    std::fprintf(stderr, "pnt-render: %s\n", pnt_last_error_message());
     ok = false;
   };
-  if (have_exr()) done(write_exr(b + ".exr", r.width(), r.height(), img, ch, &e), b + ".exr");
-  if (have_png()) done(write_png(b + ".png", r.width(), r.height(), img, o.exposure, &e), b + ".png");
+  if (have_exr()) done(write_exr(b + ".exr", r.width(), r.height(), img, ch), b + ".exr");
+  if (have_png()) done(write_png(b + ".png", r.width(), r.height(), img, o.exposure), b + ".png");
   return ok;
 }
 
 // Saves a checkpoint; a failure is reported and remembered in *failed (the
 // run then exits 1: a checkpoint the user asked for is missing).
 void checkpoint(Renderer &r, const std::string &path, bool *failed) {
-  std::string err;
-  if (r.save_checkpoint(path, &err)) return;
-  std::fprintf(stderr, "pnt-render: checkpoint: %s\n", err.c_str());
+  if (r.save_checkpoint(path) == PNT_OK) return;
+  std::fprintf(stderr, "pnt-render: checkpoint: %s\n", pnt_last_error_message());
   *failed = true;
 }
 
@@ -205,10 +205,10 @@ LoopResult run_passes(Renderer &r, const CliOptions &o, uint64_t passes,
     if (flags & 1u || (!many && time_up)) break;
     if (o.evals_budget && r.total_evaluations() >= o.evals_budget) break;
     PassReport rep;
-    std::string err;
-    if (!r.render_pass(&rep, many ? nullptr : &g_stop, &err)) {
-      if (err == "cancelled") { res.interrupted = true; break; }
-      std::fprintf(stderr, "pnt-render: %s\n", err.c_str());
+    const pnt_status st = r.render_pass(&rep, many ? nullptr : &g_stop);
+    if (st == PNT_ERROR_CANCELLED) { res.interrupted = true; break; }
+    if (st != PNT_OK) {
+      std::fprintf(stderr, "pnt-render: %s\n", pnt_last_error_message());
       res.failed = true;
       break;
     }
@@ -219,8 +219,8 @@ LoopResult run_passes(Renderer &r, const CliOptions &o, uint64_t passes,
     uint64_t n = r.passes();
     const bool images = o.intermediate && (n & (n - 1)) == 0;
     const bool ckpt_now = o.checkpoint_every && n % o.checkpoint_every == 0;
-    if ((images || ckpt_now) && !r.gather_film(&err)) {
-      std::fprintf(stderr, "pnt-render: %s\n", err.c_str());
+    if ((images || ckpt_now) && r.gather_film() != PNT_OK) {
+      std::fprintf(stderr, "pnt-render: %s\n", pnt_last_error_message());
       res.failed = true;
       break;
     }
@@ -237,21 +237,16 @@ LoopResult run_passes(Renderer &r, const CliOptions &o, uint64_t passes,
 }
 
 // The --reference image, read (and its size checked) before rendering.
-bool read_reference(const CliOptions &o, int width, int height, std::vector<float> *ref,
-                    std::string *err) {
-  if (o.reference.empty()) return true;
+pnt_status read_reference(const CliOptions &o, int width, int height, std::vector<float> *ref) {
+  if (o.reference.empty()) return PNT_OK;
   int w = 0, h = 0;
   std::vector<std::vector<float>> none;
-  if (!read_exr(o.reference, &w, &h, ref, {}, &none, err)) {
-    *err = "--reference: " + *err;
-    return false;
-  }
-  if (w != width || h != height) {
-    *err = "--reference: " + o.reference + ": " + std::to_string(w) + "x" + std::to_string(h) +
-           ", the image is " + std::to_string(width) + "x" + std::to_string(height);
-    return false;
-  }
-  return true;
+  const pnt_status st = read_exr(o.reference, &w, &h, ref, {}, &none);
+  if (st != PNT_OK) return pnt_fail(st, "--reference: %s", pnt_last_error_message());
+  if (w != width || h != height)
+    return pnt_fail(PNT_ERROR_MISMATCH, "--reference: %s: %dx%d, the image is %dx%d",
+                    o.reference.c_str(), w, h, width, height);
+  return PNT_OK;
 }
 
 double reference_rmse(const Renderer &r, const std::vector<float> &ref) {
@@ -317,18 +312,16 @@ bool write_stats(Renderer &r, const CliOptions &o, const LoopResult &res, double
   const std::vector<double> &ind = r.indicator_history();
   for (size_t k = 0; k < ind.size(); ++k) js << (k ? ", " : "") << ind[k];
   js << "]}\n";
-  std::string err;
-  if (write_file_atomic(o.stats_file, js.str(), &err)) return true;
-  std::fprintf(stderr, "pnt-render: --stats: %s\n", err.c_str());
+  if (write_file_atomic(o.stats_file, js.str()) == PNT_OK) return true;
+  std::fprintf(stderr, "pnt-render: --stats: %s\n", pnt_last_error_message());
   return false;
 }
 
 // After the loop: images, grid, summary, stats. Returns the exit code.
 int finish_run(Renderer &r, const CliOptions &o, const LoopResult &res, const std::string &base,
                const std::string &ckpt, const std::vector<float> &reference, Cluster &cl) {
-  std::string gather_err;
-  if (!res.failed && !r.gather_film(&gather_err)) {
-    std::fprintf(stderr, "pnt-render: %s\n", gather_err.c_str());
+  if (!res.failed && r.gather_film() != PNT_OK) {
+    std::fprintf(stderr, "pnt-render: %s\n", pnt_last_error_message());
     return kExitError;
   }
   // Rank 0 writes every file; the others are done.
@@ -369,38 +362,38 @@ int finish_run(Renderer &r, const CliOptions &o, const LoopResult &res, const st
 // The directory `path` would be written into exists (-o: or was just made)
 // and is writable: checked before rendering, so a bad -o, --checkpoint or
 // --stats fails at once instead of after the whole render.
-bool writable_dir_of(const std::string &what, const std::string &path, bool make,
-                     std::string *err) {
+pnt_status writable_dir_of(const std::string &what, const std::string &path, bool make) {
   if (make) make_parent_dirs(path);
   const std::string d = parent_dir(path);
-  if (access(d.c_str(), W_OK | X_OK) == 0) return true;
-  *err = what + " " + path + ": cannot write into " + d + ": " + std::strerror(errno);
-  return false;
+  if (access(d.c_str(), W_OK | X_OK) == 0) return PNT_OK;
+  return pnt_fail(PNT_ERROR_IO, "%s %s: cannot write into %s: %s", what.c_str(), path.c_str(),
+                  d.c_str(), std::strerror(errno));
 }
 
 // -o names an image file: not a directory, nor a path ending in '/' (both
 // wrote hidden ".exr"/".png"/".pntgrid" files into it), nor an empty name.
-bool check_output(const std::string &output, std::string *err) {
+pnt_status check_output(const std::string &output) {
   const std::string base = strip_ext(output);
   struct stat st;
   if (output.back() == '/' || base.empty() || base.back() == '/' ||
       (stat(output.c_str(), &st) == 0 && S_ISDIR(st.st_mode))) {
-    *err = "-o " + output + ": names a directory, not an image file (e.g. -o " +
-           (output.back() == '/' ? output : output + "/") + "render.exr)";
-    return false;
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
+                    "-o %s: names a directory, not an image file (e.g. -o %srender.exr)",
+                    output.c_str(), (output.back() == '/' ? output : output + "/").c_str());
   }
-  return true;
+  return PNT_OK;
 }
 
-// Scene, settings and the renderer, ready for the first pass; false on error.
-bool prepare(CliOptions &o, Renderer *r, std::vector<float> *reference, std::string *err) {
+// Scene, settings and the renderer, ready for the first pass; an error
+// status (and message) on error.
+pnt_status prepare(CliOptions &o, Renderer *r, std::vector<float> *reference) {
   Scene scene;
-  if (!load_scene(o, &scene, err)) return false;
+  pnt_status st;
+  if ((st = load_scene(o, &scene)) != PNT_OK) return st;
   for (const std::string &w : scene.warnings) std::fprintf(stderr, "pnt-render: warning: %s\n", w.c_str());
-  if (o.strict && !scene.warnings.empty()) {
-    *err = "--strict: " + std::to_string(scene.warnings.size()) + " warning(s) are errors";
-    return false;
-  }
+  if (o.strict && !scene.warnings.empty())
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "--strict: %zu warning(s) are errors",
+                    scene.warnings.size());
   if (o.width) scene.width = o.width;
   if (o.height) scene.height = o.height;
   o.rs.max_depth = o.max_depth;
@@ -408,27 +401,25 @@ bool prepare(CliOptions &o, Renderer *r, std::vector<float> *reference, std::str
   if (!o.passes && !o.time_budget && !o.evals_budget) o.passes = uint64_t(scene.pixel_samples);
   if (o.output.empty())
     o.output = "out/" + (scene.film_filename.empty() ? std::string("render.exr") : scene.film_filename);
-  if (!check_output(o.output, err)) return false;
+  if ((st = check_output(o.output)) != PNT_OK) return st;
   if (o.checkpoint.empty()) o.checkpoint = strip_ext(o.output) + ".ckpt";
-  if (!writable_dir_of("-o", o.output, true, err)) return false;
-  if (o.checkpoint_every && !writable_dir_of("--checkpoint", o.checkpoint, false, err)) return false;
-  if (!o.stats_file.empty() && !writable_dir_of("--stats", o.stats_file, false, err)) return false;
-  if (!read_reference(o, scene.width, scene.height, reference, err)) return false;
-  if (!r->setup(scene, o.rs, err)) return false;
+  if ((st = writable_dir_of("-o", o.output, true)) != PNT_OK) return st;
+  if (o.checkpoint_every && (st = writable_dir_of("--checkpoint", o.checkpoint, false)) != PNT_OK)
+    return st;
+  if (!o.stats_file.empty() && (st = writable_dir_of("--stats", o.stats_file, false)) != PNT_OK)
+    return st;
+  if ((st = read_reference(o, scene.width, scene.height, reference)) != PNT_OK) return st;
+  if ((st = r->setup(scene, o.rs)) != PNT_OK) return st;
   for (const std::string &w : r->warnings()) std::fprintf(stderr, "pnt-render: warning: %s\n", w.c_str());
   if (o.resume) {
-    if (!r->load_checkpoint(o.checkpoint, err)) {
-      *err = "--resume: " + *err;
-      return false;
-    }
+    if ((st = r->load_checkpoint(o.checkpoint)) != PNT_OK)
+      return pnt_fail(st, "--resume: %s", pnt_last_error_message());
     if (!o.quiet)
       std::fprintf(stderr, "pnt-render: resumed %s at pass %" PRIu64 "\n", o.checkpoint.c_str(), r->passes());
   }
-  if (!r->set_image_passes(o.passes, err)) {
-    *err = "--resume: " + *err;
-    return false;
-  }
-  return true;
+  if ((st = r->set_image_passes(o.passes)) != PNT_OK)
+    return pnt_fail(st, "--resume: %s", pnt_last_error_message());
+  return PNT_OK;
 }
 
 }  // namespace
@@ -445,17 +436,19 @@ int main(int argc, char **argv) {
     return kExitOk;
   }
   Cluster cl;
-  if (!cl.start(&argc, &argv, &err)) {
-    std::fprintf(stderr, "pnt-render: %s\n", err.c_str());
+  if (cl.start(&argc, &argv) != PNT_OK) {
+    std::fprintf(stderr, "pnt-render: %s\n", pnt_last_error_message());
     return kExitError;
   }
   if (!cl.root()) o.quiet = true;  // one progress bar and one summary: rank 0's
   Renderer r;
   std::vector<float> reference;
-  const bool prepared = prepare(o, &r, &reference, &err);
+  const bool prepared = prepare(o, &r, &reference) == PNT_OK;
+  // read now: the collective below may run MPI calls that set messages
+  const std::string prepare_error = prepared ? "" : pnt_last_error_message();
   // every rank starts, or none does (no rank left waiting in a pass)
   if (cl.agree(prepared ? 0u : 1u) != 0u) {
-    if (!prepared) std::fprintf(stderr, "pnt-render: %s%s\n", cl.size() > 1 ? ("rank " + std::to_string(cl.rank()) + ": ").c_str() : "", err.c_str());
+    if (!prepared) std::fprintf(stderr, "pnt-render: %s%s\n", cl.size() > 1 ? ("rank " + std::to_string(cl.rank()) + ": ").c_str() : "", prepare_error.c_str());
     else std::fprintf(stderr, "pnt-render: rank %d: stopping: another rank failed to start\n", cl.rank());
     return kExitError;
   }

@@ -2,6 +2,7 @@
 // png_io.cpp — the tone-mapped PNG preview: exposure, clamp to [0,1], sRGB
 // encoding, 8 bits; libpng writes it.
 #include "image_io.h"
+#include "pnt_fail.h"
 
 #include <png.h>
 
@@ -24,8 +25,8 @@ static void append_bytes(png_structp png, png_bytep data, png_size_t size) {
   static_cast<std::string *>(png_get_io_ptr(png))->append(reinterpret_cast<char *>(data), size);
 }
 
-bool write_png(const std::string &path, int width, int height, const std::vector<float> &rgb,
-               float exposure, std::string *err) {
+pnt_status write_png(const std::string &path, int width, int height, const std::vector<float> &rgb,
+                     float exposure) {
   std::vector<unsigned char> px(size_t(width) * size_t(height) * 3);
   float k = std::exp2(exposure);
   for (size_t i = 0; i < px.size(); ++i) px[i] = srgb8(rgb[i] * k);
@@ -35,8 +36,7 @@ bool write_png(const std::string &path, int width, int height, const std::vector
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info || setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    *err = path + ": libpng failed";
-    return false;
+    return pnt_fail(PNT_ERROR_IO, "%s: libpng failed", path.c_str());
   }
   png_set_write_fn(png, &encoded, append_bytes, nullptr);
   png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), 8, PNG_COLOR_TYPE_RGB,
@@ -45,7 +45,7 @@ bool write_png(const std::string &path, int width, int height, const std::vector
   for (int y = 0; y < height; ++y) png_write_row(png, px.data() + size_t(y) * size_t(width) * 3);
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
-  return write_file_atomic(path, encoded, err);
+  return write_file_atomic(path, encoded);
 }
 
 }  // namespace pntr

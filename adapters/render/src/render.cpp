@@ -5,7 +5,7 @@
 #include "fingerprint.h"
 #include "render_dist.h"
 #include "text_file.h"
-
+#include "pnt_fail.h"
 
 #include <algorithm>
 #include <chrono>
@@ -47,18 +47,20 @@ Renderer::Renderer() = default;
 // grid_ is declared before workers_, so the recorders go first.
 Renderer::~Renderer() = default;
 
-bool Renderer::setup(const Scene &scene, const RenderSettings &settings, std::string *err) {
-  if (!validate_scene(scene, err)) return false;
+pnt_status Renderer::setup(const Scene &scene, const RenderSettings &settings) {
+  std::string why;
+  if (!validate_scene(scene, &why)) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%s", why.c_str());
   const MediumDesc *desc = nullptr;
   for (const MediumDesc &m : scene.media)
     if (m.name == scene.boundary.medium) desc = &m;
   std::unique_ptr<Medium> medium;
-  if (!Medium::create(*desc, scene.boundary, &medium, err, &warnings_)) return false;
-  return setup_with_medium(scene, std::move(medium), settings, err);
+  if (!Medium::create(*desc, scene.boundary, &medium, &why, &warnings_))
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%s", why.c_str());
+  return setup_with_medium(scene, std::move(medium), settings);
 }
 
-bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> medium,
-                                 const RenderSettings &settings, std::string *err) {
+pnt_status Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> medium,
+                                       const RenderSettings &settings) {
   scene_ = scene;
   settings_ = settings;
   medium_ = std::move(medium);
@@ -68,23 +70,24 @@ bool Renderer::setup_with_medium(const Scene &scene, std::unique_ptr<Medium> med
   max_depth_ = settings.max_depth >= 0 ? settings.max_depth : scene.max_depth;
   if (settings.spp < 1 || width_ < 1 || height_ < 1 || settings.grid_res < 1 ||
       settings.grid_res > 1024) {
-    *err = "need spp >= 1, a non-empty image and a grid resolution in 1..1024";
-    return false;
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
+                    "need spp >= 1, a non-empty image and a grid resolution in 1..1024");
   }
   if (!invert(scene.camera_from_world, &world_from_camera_) ||
       !invert(scene.boundary.render_from_object, &object_from_render_)) {
-    *err = "singular camera or boundary transform";
-    return false;
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "singular camera or boundary transform");
   }
   tan_half_ = std::tan(scene.fov * 0.5f * 3.14159265f / 180.0f);
-  if (!(setup_grid(err) && setup_workers(err) && setup_schedule(err) && setup_film(err)))
-    return false;
+  pnt_status st;
+  if ((st = setup_grid()) != PNT_OK || (st = setup_workers()) != PNT_OK ||
+      (st = setup_schedule()) != PNT_OK || (st = setup_film()) != PNT_OK)
+    return st;
   set_exchange(exchange_);
-  return true;
+  return PNT_OK;
 }
 
 // The majorant grid over the medium's box, per mode.
-bool Renderer::setup_grid(std::string *err) {
+pnt_status Renderer::setup_grid() {
   const RenderSettings &settings = settings_;
   pnt_grid_desc gd;
   const uint32_t res = settings.mode == MajorantMode::Constant ? 1u : settings.grid_res;
@@ -93,76 +96,69 @@ bool Renderer::setup_grid(std::string *err) {
   gd.delta_absolute = settings.delta;
   gd.delta_relative = settings.delta_relative;
   if (settings.mode == MajorantMode::Progressive) gd.max_majorant = settings.max_majorant;
-  if (pnt::Grid::Create(gd, &grid_) != PNT_OK) {
-    *err = std::string("majorant grid: ") + pnt_last_error_message();
-    return false;
-  }
+  pnt_status st = pnt::Grid::Create(gd, &grid_);
+  if (st != PNT_OK) return pnt_fail(st, "majorant grid: %s", pnt_last_error_message());
   if (settings.mode == MajorantMode::Progressive && settings.learning != PNT_LEARN_PAPER) {
     pnt_learn_desc ld;
     pnt_learn_desc_init(&ld);
     ld.flags = settings.learning;
     ld.tighten_evaluations = settings.tighten_evaluations;
-    if (pnt_grid_set_learning(grid_.get(), &ld) != PNT_OK) {
-      *err = std::string("learning: ") + pnt_last_error_message();
-      return false;
-    }
+    if ((st = pnt_grid_set_learning(grid_.get(), &ld)) != PNT_OK)
+      return pnt_fail(st, "learning: %s", pnt_last_error_message());
   }
   if (settings.mode == MajorantMode::Progressive && settings.prior &&
-      !set_prior(grid_.get(), gd, err))
-    return false;
+      (st = set_prior(grid_.get(), gd)) != PNT_OK)
+    return st;
   if (settings.mode == MajorantMode::Oracle) {
     std::vector<float> maxima;
     bool exact = true;
-    if (!medium_->oracle(gd.resolution, &maxima, &exact, err)) return false;
+    std::string why;
+    if (!medium_->oracle(gd.resolution, &maxima, &exact, &why))
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%s", why.c_str());
     float top = 0;
     for (float v : maxima) top = std::max(top, v);
     for (float &v : maxima) v = std::max(v * (1.0f + 1e-5f), std::max(1e-6f, 1e-7f * top));
-    if (pnt_grid_set_majorants(grid_.get(), maxima.data(), maxima.size()) != PNT_OK) {
-      *err = std::string("oracle grid: ") + pnt_last_error_message();
-      return false;
-    }
+    if ((st = pnt_grid_set_majorants(grid_.get(), maxima.data(), maxima.size())) != PNT_OK)
+      return pnt_fail(st, "oracle grid: %s", pnt_last_error_message());
     if (!exact)
       warnings_.push_back("oracle: this medium's maximum is unknown (procedural); the oracle "
                           "grid is a dense-sampling ESTIMATE, not a bound");
   }
   if (!settings.warm_start.empty()) {
-    if (grid_.LoadMajorants(settings.warm_start) != PNT_OK) {
-      *err = "warm start " + settings.warm_start + ": " + pnt_last_error_message();
-      return false;
-    }
+    if ((st = grid_.LoadMajorants(settings.warm_start)) != PNT_OK)
+      return pnt_fail(st, "warm start %s: %s", settings.warm_start.c_str(),
+                      pnt_last_error_message());
   }
   tracker_mode_ = settings.mode == MajorantMode::Progressive ? PNT_MAJORANT_PROGRESSIVE
                                                             : PNT_MAJORANT_FIXED;
-  return true;
+  return PNT_OK;
 }
 
 // --prior: the medium's per-cell maxima as the grid's prior; exact where the
 // medium knows them (voxels, VDB, analytic), floors where they are estimates.
-bool Renderer::set_prior(pnt_grid *grid, const pnt_grid_desc &gd, std::string *err) const {
+pnt_status Renderer::set_prior(pnt_grid *grid, const pnt_grid_desc &gd) const {
   std::vector<float> maxima;
   bool exact = true;
-  if (!medium_->oracle(gd.resolution, &maxima, &exact, err)) return false;
+  std::string why;
+  if (!medium_->oracle(gd.resolution, &maxima, &exact, &why))
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%s", why.c_str());
   for (float &v : maxima) v *= 1.0f + 1e-5f;  // float rounding of the maxima
   std::vector<uint8_t> flags(maxima.size(), exact ? 1 : 0);
-  if (pnt_grid_set_prior(grid, maxima.data(), flags.data(), maxima.size()) != PNT_OK) {
-    *err = std::string("prior: ") + pnt_last_error_message();
-    return false;
-  }
-  return true;
+  const pnt_status st = pnt_grid_set_prior(grid, maxima.data(), flags.data(), maxima.size());
+  if (st != PNT_OK) return pnt_fail(st, "prior: %s", pnt_last_error_message());
+  return PNT_OK;
 }
 
 // One tracker + recorder per thread.
-bool Renderer::setup_workers(std::string *err) {
+pnt_status Renderer::setup_workers() {
   const RenderSettings &settings = settings_;
   int n = settings.threads > 0 ? settings.threads
                                : int(std::max(1u, std::thread::hardware_concurrency()));
   workers_.clear();
   for (int t = 0; t < n; ++t) {
     std::unique_ptr<Worker> w(new Worker);
-    if (pnt::Recorder::Create(grid_.get(), &w->recorder) != PNT_OK) {
-      *err = std::string("recorder: ") + pnt_last_error_message();
-      return false;
-    }
+    pnt_status st = pnt::Recorder::Create(grid_.get(), &w->recorder);
+    if (st != PNT_OK) return pnt_fail(st, "recorder: %s", pnt_last_error_message());
     pnt_tracker_init(&w->tracker, grid_.get(), &Medium::extinction_fn, medium_.get());
     w->tracker.mode = tracker_mode_;
     w->tracker.recorder = w->recorder.get();
@@ -171,23 +167,20 @@ bool Renderer::setup_workers(std::string *err) {
       w->tracker.probe_rate = settings.probe_rate;
       w->tracker.probe_decay = settings.probe_decay;
     }
-    if (pnt_tracker_validate(&w->tracker) != PNT_OK) {
-      *err = std::string("tracker: ") + pnt_last_error_message();
-      return false;
-    }
-    if (!attach_simd(*w, err)) return false;
+    if ((st = pnt_tracker_validate(&w->tracker)) != PNT_OK)
+      return pnt_fail(st, "tracker: %s", pnt_last_error_message());
+    if ((st = attach_simd(*w)) != PNT_OK) return st;
     workers_.push_back(std::move(w));
   }
-  return true;
+  return PNT_OK;
 }
 
 // Discovery rounds, warm-up rule and pass weights (pnt_schedule.h).
-bool Renderer::setup_schedule(std::string *err) {
+pnt_status Renderer::setup_schedule() {
   const RenderSettings &settings = settings_;
   const bool progressive = tracker_mode_ == PNT_MAJORANT_PROGRESSIVE;
   if (!(settings.discovery_budget >= 0 && std::isfinite(settings.discovery_budget))) {
-    *err = "discovery budget must be finite and >= 0";
-    return false;
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery budget must be finite and >= 0");
   }
   pnt_schedule_desc sd;
   pnt_schedule_desc_init(&sd);
@@ -197,8 +190,8 @@ bool Renderer::setup_schedule(std::string *err) {
   sd.discovery_budget = settings.discovery_budget * double(grid_.cell_count());
   if (path_discovery()) {  // a budget from the image, not from the cells
     if (!(settings.discovery_per_sample > 0 && std::isfinite(settings.discovery_per_sample))) {
-      *err = "discovery evaluations per sample must be finite and > 0";
-      return false;
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
+                      "discovery evaluations per sample must be finite and > 0");
     }
     // E per camera sample up to 4096 samples, then growing like the square
     // root: a larger image sees the same medium, so what discovery must
@@ -210,27 +203,25 @@ bool Renderer::setup_schedule(std::string *err) {
         settings.discovery_per_sample * (samples <= s0 ? samples : std::sqrt(s0 * samples));
   }
   sd.warmup = progressive && settings.warmup ? 1 : 0;
-  if (pnt_schedule_init(&schedule_, &sd, 0) != PNT_OK) {
-    *err = std::string("schedule: ") + pnt_last_error_message();
-    return false;
-  }
+  const pnt_status st = pnt_schedule_init(&schedule_, &sd, 0);
+  if (st != PNT_OK) return pnt_fail(st, "schedule: %s", pnt_last_error_message());
   discovered_ = sd.discovery_rounds == 0;
   warmup_settled_ = false;
   image_passes_ = discovery_evals_ = 0;
   weight_sum_ = 0;
   indicator_.clear();
-  return true;
+  return PNT_OK;
 }
 
 // The film's buffers, checked against the memory cap before allocating.
-bool Renderer::setup_film(std::string *err) {
+pnt_status Renderer::setup_film() {
   const size_t px = size_t(width_) * size_t(height_);
   const uint64_t film_bytes = uint64_t(px) * kFilmBytesPerPixel;
   if (film_bytes > settings_.max_film_bytes) {
-    *err = "film " + std::to_string(width_) + "x" + std::to_string(height_) + " needs " +
-           std::to_string(film_bytes >> 20) + " MiB of buffers, above the cap of " +
-           std::to_string(settings_.max_film_bytes >> 20) + " MiB (--max-film-memory)";
-    return false;
+    return pnt_fail(PNT_ERROR_TOO_LARGE,
+                    "film %dx%d needs %" PRIu64 " MiB of buffers, above the cap of %" PRIu64
+                    " MiB (--max-film-memory)",
+                    width_, height_, film_bytes >> 20, uint64_t(settings_.max_film_bytes >> 20));
   }
   try {
     last_initial_.assign(px, 0.0f);
@@ -245,31 +236,30 @@ bool Renderer::setup_film(std::string *err) {
     pass_exceeded_.assign(px, 0);
     pass_initial_.assign(px, 0.0f);
   } catch (const std::bad_alloc &) {
-    *err = "film " + std::to_string(width_) + "x" + std::to_string(height_) +
-           ": out of memory for its buffers (" + std::to_string(film_bytes >> 20) + " MiB)";
-    return false;
+    return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "film %dx%d: out of memory for its buffers (%" PRIu64
+                    " MiB)", width_, height_, film_bytes >> 20);
   }
   passes_ = total_evals_ = total_exceeded_ = 0;
-  return true;
+  return PNT_OK;
 }
 
 // The tracker backend of a worker (render_simd.h); the scalar tracker stays
 // set up either way.
-bool Renderer::attach_simd(Worker &w, std::string *err) {
+pnt_status Renderer::attach_simd(Worker &w) {
   backend_ = "scalar";
   if (settings_.tracker == TrackerBackend::OpenCl) {
-    *err = "--tracker opencl: the OpenCL tracker has no free-flight kernel yet; use simd or scalar";
-    return false;
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
+                    "--tracker opencl: the OpenCL tracker has no free-flight kernel yet; use simd or scalar");
   }
-  if (settings_.tracker != TrackerBackend::Simd) return true;
+  if (settings_.tracker != TrackerBackend::Simd) return PNT_OK;
   std::string why;
   w.simd = SimdPath::create(settings_, grid_.get(), *medium_, tracker_mode_, w.recorder.get(), &why);
   if (!w.simd) {
     if (workers_.empty()) warnings_.push_back("tracker: scalar, since " + why);
-    return true;
+    return PNT_OK;
   }
   backend_ = simd_backend_name();
-  return true;
+  return PNT_OK;
 }
 
 Rgb Renderer::environment(Vec3 d) const {
@@ -590,36 +580,34 @@ uint64_t Renderer::take_too_large() {
   return n;
 }
 
-bool Renderer::too_large_error(uint64_t calls, const char *what, std::string *err) {
-  if (calls == 0) return false;
+pnt_status Renderer::too_large_error(uint64_t calls, const char *what) {
+  if (calls == 0) return PNT_OK;
   for (auto &w : workers_) pnt_recorder_reset(w->recorder.get());  // the pass leaves no trace
-  char b[96];
-  std::snprintf(b, sizeof b, "%s %" PRIu64 ": %" PRIu64, what, passes_ + 1, calls);
-  *err = std::string(b) +
-         " tracker call(s) passed the trackers' work bound (2^24 expected steps per ray, "
-         "PNT_TRACKER_MAX_EXPECTED_STEPS) and returned TOO_LARGE: the majorant is too large "
-         "for this medium (--mode constant:X, --initial or --max-majorant); the medium would "
-         "render black";
-  return true;
+  return pnt_fail(PNT_ERROR_TOO_LARGE,
+                  "%s %" PRIu64 ": %" PRIu64
+                  " tracker call(s) passed the trackers' work bound (2^24 expected steps per ray, "
+                  "PNT_TRACKER_MAX_EXPECTED_STEPS) and returned TOO_LARGE: the majorant is too large "
+                  "for this medium (--mode constant:X, --initial or --max-majorant); the medium would "
+                  "render black",
+                  what, passes_ + 1, calls);
 }
 
 // The same over every process (a collective sum under mpirun, so that all
 // ranks fail the pass together and none waits in end_pass for the others).
-bool Renderer::too_large_failure(const char *what, std::string *err) {
+pnt_status Renderer::too_large_failure(const char *what) {
   uint64_t n = take_too_large();
-  if (exchange_ && !exchange_->sum(&n, 1, err)) return true;
-  return too_large_error(n, what, err);
+  pnt_status st;
+  if (exchange_ && (st = exchange_->sum(&n, 1)) != PNT_OK) return st;
+  return too_large_error(n, what);
 }
 
-bool Renderer::end_pass(pnt_pass_stats *st, std::string *err) {
+pnt_status Renderer::end_pass(pnt_pass_stats *st) {
   std::vector<pnt_recorder *> recs;
   for (auto &w : workers_) recs.push_back(w->recorder.get());
-  if (exchange_) return exchange_->end_pass(grid_.get(), recs.data(), recs.size(), st, err);
-  if (pnt_grid_end_pass(grid_.get(), recs.data(), recs.size(), st) != PNT_OK) {
-    *err = std::string("end of pass: ") + pnt_last_error_message();
-    return false;
-  }
-  return true;
+  if (exchange_) return exchange_->end_pass(grid_.get(), recs.data(), recs.size(), st);
+  const pnt_status s = pnt_grid_end_pass(grid_.get(), recs.data(), recs.size(), st);
+  if (s != PNT_OK) return pnt_fail(s, "end of pass: %s", pnt_last_error_message());
+  return PNT_OK;
 }
 
 // The warm-up cap of pnt_schedule for a render of n image passes (schedule.c).
@@ -627,11 +615,11 @@ static uint64_t warmup_cap(const pnt_schedule_desc &d, uint64_t n) {
   return n == 0 ? 8u : uint64_t(std::floor(d.warmup_max_share * double(n)));
 }
 
-bool Renderer::set_image_passes(uint64_t n, std::string *err) {
+pnt_status Renderer::set_image_passes(uint64_t n) {
   pnt_schedule &s = schedule_;
   if (passes_ == 0 || n == s.image_passes) {
     s.image_passes = n;
-    return true;
+    return PNT_OK;
   }
   // Passes were rendered for another N (a resumed checkpoint): the new N is
   // taken only if the passes so far are exactly what a render of N from
@@ -660,19 +648,17 @@ bool Renderer::set_image_passes(uint64_t n, std::string *err) {
       warmup_settled_ = s.last_settled != 0;
     }
   }
-  if (!why.empty()) {
-    if (err)
-      *err = "--passes " + std::to_string(n) + " differs from the checkpoint's " +
-             std::to_string(s.image_passes) + " and " + why +
-             ": the image would not be that of an uninterrupted render; resume with --passes " +
-             std::to_string(s.image_passes) + " (or render anew)";
-    return false;
-  }
+  if (!why.empty())
+    return pnt_fail(PNT_ERROR_MISMATCH,
+                    "--passes %" PRIu64 " differs from the checkpoint's %" PRIu64
+                    " and %s: the image would not be that of an uninterrupted render; resume "
+                    "with --passes %" PRIu64 " (or render anew)",
+                    n, uint64_t(s.image_passes), why.c_str(), uint64_t(s.image_passes));
   s.image_passes = n;
-  return true;
+  return PNT_OK;
 }
 
-bool Renderer::discover(const std::atomic<bool> *cancel, std::string *err) {
+pnt_status Renderer::discover(const std::atomic<bool> *cancel) {
   if (!discovered_) {
     // Round 1 at most a third of the budget: on large images only a share
     // of the camera samples takes part (16 evaluations per cell stay 16).
@@ -688,13 +674,11 @@ bool Renderer::discover(const std::atomic<bool> *cancel, std::string *err) {
     auto rows = [&](Worker &w, std::atomic<int> &next, const std::atomic<bool> *c,
                     std::atomic<bool> &cancelled) { discover_rows(w, next, points, c, cancelled); };
     take_too_large();
-    if (!run_rows(rows, cancel)) {
-      *err = "cancelled";
-      return false;
-    }
-    if (too_large_failure("discovery round of pass", err)) return false;
+    if (!run_rows(rows, cancel)) return pnt_fail(PNT_ERROR_CANCELLED, "cancelled");
+    pnt_status s;
+    if ((s = too_large_failure("discovery round of pass")) != PNT_OK) return s;
     pnt_pass_stats st;
-    if (!end_pass(&st, err)) return false;
+    if ((s = end_pass(&st)) != PNT_OK) return s;
     const bool was_warming = schedule_.warming != 0;
     pnt_schedule_end_round(&schedule_, &st);
     if (was_warming && !schedule_.warming) warmup_settled_ = true;  // a round settled
@@ -704,12 +688,13 @@ bool Renderer::discover(const std::atomic<bool> *cancel, std::string *err) {
     indicator_.push_back(st.initial_path_fraction);
   }
   discovered_ = true;
-  return true;
+  return PNT_OK;
 }
 
-bool Renderer::render_pass(PassReport *report, const std::atomic<bool> *cancel, std::string *err) {
+pnt_status Renderer::render_pass(PassReport *report, const std::atomic<bool> *cancel) {
   auto start = std::chrono::steady_clock::now();
-  if (!discovered_ && !discover(cancel, err)) return false;
+  pnt_status s;
+  if (!discovered_ && (s = discover(cancel)) != PNT_OK) return s;
   const bool progressive = tracker_mode_ == PNT_MAJORANT_PROGRESSIVE;
   // the weight is fixed before the pass: it never depends on its outcome
   double weight = progressive ? pnt_schedule_pass_weight(&schedule_, double(settings_.spp))
@@ -725,11 +710,9 @@ bool Renderer::render_pass(PassReport *report, const std::atomic<bool> *cancel, 
   auto rows = [&](Worker &w, std::atomic<int> &next, const std::atomic<bool> *c,
                   std::atomic<bool> &cancelled) { render_rows(w, next, c, cancelled); };
   take_too_large();
-  if (!run_rows(rows, cancel)) {  // the partial pass is dropped
-    *err = "cancelled";
-    return false;
-  }
-  if (too_large_failure("pass", err)) return false;
+  if (!run_rows(rows, cancel))  // the partial pass is dropped
+    return pnt_fail(PNT_ERROR_CANCELLED, "cancelled");
+  if ((s = too_large_failure("pass")) != PNT_OK) return s;
   PassReport r;
   r.pass = passes_;
   r.weight = weight;
@@ -741,12 +724,12 @@ bool Renderer::render_pass(PassReport *report, const std::atomic<bool> *cancel, 
   }
   if (exchange_) {  // the pass's counters over every process's rows
     uint64_t c[4] = {r.evaluations, r.exceeded, r.invalid, r.probes};
-    if (!exchange_->sum(c, 4, err)) return false;
+    if ((s = exchange_->sum(c, 4)) != PNT_OK) return s;
     r.evaluations = c[0], r.exceeded = c[1], r.invalid = c[2], r.probes = c[3];
   }
   if (progressive) {
     pnt_pass_stats st;
-    if (!end_pass(&st, err)) return false;
+    if ((s = end_pass(&st)) != PNT_OK) return s;
     r.cells_exceeded = st.cells_exceeded;
     r.cells_raised = st.cells_raised;
     r.initial_path_fraction = st.initial_path_fraction;
@@ -777,7 +760,7 @@ bool Renderer::render_pass(PassReport *report, const std::atomic<bool> *cancel, 
   total_probes_ += r.probes;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (report) *report = r;
-  return true;
+  return PNT_OK;
 }
 
 void Renderer::image(std::vector<float> *rgb) const {
@@ -838,13 +821,11 @@ std::string Renderer::fingerprint() const {
 // they share the grid files' policies (pnt_io.h): temporary + fsync +
 // rename, symlinks write their target, non-regular targets are refused,
 // temporaries of a killed run are removed by the next write.
-bool write_file_atomic(const std::string &path, const std::string &data, std::string *err) {
-  if (pnt_file_write_atomic(path.c_str(), data.data(), data.size()) == PNT_OK) return true;
-  *err = pnt_last_error_message();
-  return false;
+pnt_status write_file_atomic(const std::string &path, const std::string &data) {
+  return pnt_file_write_atomic(path.c_str(), data.data(), data.size());
 }
 
-bool Renderer::save_checkpoint(const std::string &path, std::string *err) const {
+pnt_status Renderer::save_checkpoint(const std::string &path) const {
   CheckpointData c;
   c.fingerprint = fingerprint();
   c.width = uint32_t(width_);
@@ -870,62 +851,57 @@ bool Renderer::save_checkpoint(const std::string &path, std::string *err) const 
   uint64_t gsize = pnt_grid_serialized_size(grid_.get());
   c.grid.assign(size_t(gsize), '\0');
   uint64_t written = 0;
-  if (pnt_grid_serialize(grid_.get(), &c.grid[0], gsize, &written) != PNT_OK) {
-    *err = std::string("checkpoint: ") + pnt_last_error_message();
-    return false;
-  }
+  pnt_status st = pnt_grid_serialize(grid_.get(), &c.grid[0], gsize, &written);
+  if (st != PNT_OK) return pnt_fail(st, "checkpoint: %s", pnt_last_error_message());
   c.grid.resize(size_t(written));
   // The grid's learning state (observations, tightening) after the grid.
   const uint64_t lsize = pnt_grid_learning_state_size(grid_.get());
   c.learning.assign(size_t(lsize), '\0');
-  if (lsize && pnt_grid_save_learning_state(grid_.get(), &c.learning[0], lsize, &written) != PNT_OK) {
-    *err = std::string("checkpoint: ") + pnt_last_error_message();
-    return false;
-  }
-  return write_file_atomic(path, encode_checkpoint(c), err);
+  if (lsize &&
+      (st = pnt_grid_save_learning_state(grid_.get(), &c.learning[0], lsize, &written)) != PNT_OK)
+    return pnt_fail(st, "checkpoint: %s", pnt_last_error_message());
+  return write_file_atomic(path, encode_checkpoint(c));
 }
 
 // The checkpoint's learning state onto the adopted grid g: the same rule as
 // this run's grid, then the observations.
-bool Renderer::restore_learning(pnt_grid *g, const std::string &state, std::string *err) const {
+pnt_status Renderer::restore_learning(pnt_grid *g, const std::string &state) const {
   const uint64_t lsize = state.size();
-  if (lsize != pnt_grid_learning_state_size(grid_.get())) {
-    *err = "learning state does not match this run";
-    return false;
-  }
+  if (lsize != pnt_grid_learning_state_size(grid_.get()))
+    return pnt_fail(PNT_ERROR_MISMATCH, "learning state does not match this run");
   pnt_learn_desc ld;
   pnt_grid_get_learning(grid_.get(), &ld);
   pnt_grid_desc gd;
   pnt_grid_get_desc(g, &gd);
-  if (settings_.prior && !set_prior(g, gd, err)) return false;  // priors are not in the state
-  if (ld.flags && (pnt_grid_set_learning(g, &ld) != PNT_OK ||
-                   pnt_grid_load_learning_state(g, state.data(), lsize) != PNT_OK)) {
-    *err = std::string("learning state: ") + pnt_last_error_message();
-    return false;
-  }
-  return true;
+  pnt_status st;
+  if (settings_.prior && (st = set_prior(g, gd)) != PNT_OK) return st;  // priors are not in the state
+  if (ld.flags && ((st = pnt_grid_set_learning(g, &ld)) != PNT_OK ||
+                   (st = pnt_grid_load_learning_state(g, state.data(), lsize)) != PNT_OK))
+    return pnt_fail(st, "learning state: %s", pnt_last_error_message());
+  return PNT_OK;
 }
 
-bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
+pnt_status Renderer::load_checkpoint(const std::string &path) {
   // A checkpoint is read like every user-named input: never a blocking read
   // of a FIFO or device, never more than a checkpoint can hold.
   // Bound: this render's film plus the largest grid the core allows.
   const uint64_t max_bytes = uint64_t(width_) * uint64_t(height_) * kFilmBytesPerPixel +
                              uint64_t(PNT_MAX_CELLS) * 13u + (uint64_t(1) << 20);  // majorants + learning state
-  std::string data;
-  if (!read_regular_file(path, max_bytes, &data, err)) return false;
+  std::string data, why;
+  if (!read_regular_file(path, max_bytes, &data, &why))
+    return pnt_fail(PNT_ERROR_IO, "%s", why.c_str());
   CheckpointExpect expect;
   expect.width = uint32_t(width_);
   expect.height = uint32_t(height_);
   expect.grid_cells = grid_.cell_count();
   expect.spp = settings_.spp;
   CheckpointData c;
-  if (!decode_checkpoint(data, path, expect, &c, err)) return false;
-  if (c.fingerprint != fingerprint()) {
-    *err = path + ": checkpoint is of another scene or settings\n  checkpoint: " + c.fingerprint +
-           "\n  this run:   " + fingerprint();
-    return false;
-  }
+  if (!decode_checkpoint(data, path, expect, &c, &why))
+    return pnt_fail(PNT_ERROR_CORRUPT_DATA, "%s", why.c_str());
+  if (c.fingerprint != fingerprint())
+    return pnt_fail(PNT_ERROR_MISMATCH,
+                    "%s: checkpoint is of another scene or settings\n  checkpoint: %s\n  this run:   %s",
+                    path.c_str(), c.fingerprint.c_str(), fingerprint().c_str());
   // What this run's settings fix must be what the file holds (a crafted
   // file with the right fingerprint is still refused).
   const pnt_schedule_desc &a = c.schedule.desc, &b = schedule_.desc;
@@ -933,36 +909,26 @@ bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
       a.warmup != b.warmup || a.warmup_max_share != b.warmup_max_share ||
       a.settle_clamp_rate != b.settle_clamp_rate ||
       a.settle_fraction_change != b.settle_fraction_change ||
-      (tracker_mode_ != PNT_MAJORANT_PROGRESSIVE && (c.schedule.passes || c.indicator.size()))) {
-    *err = path + ": schedule does not match this run";
-    return false;
-  }
+      (tracker_mode_ != PNT_MAJORANT_PROGRESSIVE && (c.schedule.passes || c.indicator.size())))
+    return pnt_fail(PNT_ERROR_MISMATCH, "%s: schedule does not match this run", path.c_str());
   pnt_grid *raw = nullptr;
-  if (pnt_grid_deserialize(c.grid.data(), c.grid.size(), &raw) != PNT_OK) {
-    *err = path + ": grid: " + pnt_last_error_message();
-    return false;
-  }
+  pnt_status st = pnt_grid_deserialize(c.grid.data(), c.grid.size(), &raw);
+  if (st != PNT_OK) return pnt_fail(st, "%s: grid: %s", path.c_str(), pnt_last_error_message());
   pnt::Grid g(raw);
   pnt_grid_desc gd_file, gd_run;
   pnt_grid_get_desc(g.get(), &gd_file);
   pnt_grid_get_desc(grid_.get(), &gd_run);
-  if (std::memcmp(&gd_file, &gd_run, sizeof gd_file) != 0) {  // all 4-byte fields: no padding
-    *err = path + ": grid does not match this run";
-    return false;
-  }
-  if (!restore_learning(g.get(), c.learning, err)) {
-    *err = path + ": " + *err;
-    return false;
-  }
+  if (std::memcmp(&gd_file, &gd_run, sizeof gd_file) != 0)  // all 4-byte fields: no padding
+    return pnt_fail(PNT_ERROR_MISMATCH, "%s: grid does not match this run", path.c_str());
+  if ((st = restore_learning(g.get(), c.learning)) != PNT_OK)
+    return pnt_fail(st, "%s: %s", path.c_str(), pnt_last_error_message());
   // Adopt the checkpoint's grid whole: its pass count sets the probes'
   // probability (pnt_tracker.probe_rate), so copying the majorants alone
   // would not resume bit-exactly. Recorders are bound to their grid.
   std::vector<pnt::Recorder> fresh(workers_.size());
   for (pnt::Recorder &rec : fresh)
-    if (pnt::Recorder::Create(g.get(), &rec) != PNT_OK) {
-      *err = path + ": recorder: " + pnt_last_error_message();
-      return false;
-    }
+    if ((st = pnt::Recorder::Create(g.get(), &rec)) != PNT_OK)
+      return pnt_fail(st, "%s: recorder: %s", path.c_str(), pnt_last_error_message());
   for (size_t t = 0; t < fresh.size(); ++t) {
     workers_[t]->recorder = std::move(fresh[t]);  // the old one is freed here
     workers_[t]->tracker.recorder = workers_[t]->recorder.get();
@@ -988,7 +954,7 @@ bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
   warmup_settled_ = c.warmup_settled;
   schedule_ = c.schedule;
   indicator_.swap(c.indicator);
-  return true;
+  return PNT_OK;
 }
 
 }  // namespace pntr

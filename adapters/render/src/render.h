@@ -144,29 +144,33 @@ class Renderer {
   Renderer(const Renderer &) = delete;
   Renderer &operator=(const Renderer &) = delete;
 
+  // Errors: every function returning pnt_status puts its message in the
+  // core's channel (pnt_last_error_message(), on the calling thread).
+
   // Builds the medium, the grid and one tracker + recorder per thread.
-  bool setup(const Scene &scene, const RenderSettings &settings, std::string *err);
+  pnt_status setup(const Scene &scene, const RenderSettings &settings);
   // The same with an explicit medium (tests: analytic pnt_media media).
-  bool setup_with_medium(const Scene &scene, std::unique_ptr<Medium> medium,
-                         const RenderSettings &settings, std::string *err);
+  pnt_status setup_with_medium(const Scene &scene, std::unique_ptr<Medium> medium,
+                               const RenderSettings &settings);
 
   // Renders one pass and (progressive) ends it on the grid. If *cancel
-  // becomes true mid-pass, the pass is dropped (nothing changes) and false
-  // is returned with *err = "cancelled". A tracker call that returns
-  // TOO_LARGE (its work bound: a majorant far too large for the medium)
-  // fails the pass the same way, with a message saying so.
-  bool render_pass(PassReport *report, const std::atomic<bool> *cancel, std::string *err);
+  // becomes true mid-pass, the pass is dropped (nothing changes) and
+  // PNT_ERROR_CANCELLED is returned. A tracker call that returns TOO_LARGE
+  // (its work bound: a majorant far too large for the medium) fails the
+  // pass the same way with PNT_ERROR_TOO_LARGE and a message saying so.
+  pnt_status render_pass(PassReport *report, const std::atomic<bool> *cancel);
   // The number of passes meant to enter the image (--passes N), which
   // bounds the warm-up (pnt_schedule.h); 0: open-ended. Before pass 1 it
   // is taken as is. After passes (a resumed checkpoint of another N) it is
   // taken only when the passes so far are those a render of N would have
   // rendered (its warm-up cap never decided differently), so the result
-  // stays bit-identical to an uninterrupted render; else false with a
-  // message (nothing changes).
-  bool set_image_passes(uint64_t n, std::string *err = nullptr);
+  // stays bit-identical to an uninterrupted render; else PNT_ERROR_MISMATCH
+  // (nothing changes).
+  pnt_status set_image_passes(uint64_t n);
   // Runs the discovery rounds now (render_pass does it before pass 1 when
   // they have not run). Progressive mode with discovery on; else a no-op.
-  bool discover(const std::atomic<bool> *cancel, std::string *err);
+  // PNT_ERROR_CANCELLED when *cancel became true (the round is dropped).
+  pnt_status discover(const std::atomic<bool> *cancel);
 
   int width() const { return width_; }
   int height() const { return height_; }
@@ -219,12 +223,12 @@ class Renderer {
   // Collective: rank 0 receives every other rank's rows (film, counters
   // and AOVs), so that its image(), AOVs and checkpoints cover the whole
   // image. A no-op in one process.
-  bool gather_film(std::string *err);
+  pnt_status gather_film();
 
   // Checkpoints: the accumulated sums, pass count and counters, the settings
   // fingerprint and the grid, written atomically (temp file + rename).
-  bool save_checkpoint(const std::string &path, std::string *err) const;
-  bool load_checkpoint(const std::string &path, std::string *err);
+  pnt_status save_checkpoint(const std::string &path) const;
+  pnt_status load_checkpoint(const std::string &path);
   // Identifies scene + settings that change the image (not threads).
   std::string fingerprint() const;
 
@@ -241,17 +245,17 @@ class Renderer {
   bool path_discovery() const;
   int discovery_rays_per_path() const;
   double discovery_round_cost() const;
-  bool end_pass(pnt_pass_stats *st, std::string *err);
-  bool restore_learning(pnt_grid *g, const std::string &state, std::string *err) const;
+  pnt_status end_pass(pnt_pass_stats *st);
+  pnt_status restore_learning(pnt_grid *g, const std::string &state) const;
   uint64_t take_too_large();
-  bool too_large_error(uint64_t calls, const char *what, std::string *err);
-  bool too_large_failure(const char *what, std::string *err);
+  pnt_status too_large_error(uint64_t calls, const char *what);
+  pnt_status too_large_failure(const char *what);
   // setup_with_medium's steps, in order.
-  bool setup_grid(std::string *err);
-  bool set_prior(pnt_grid *grid, const pnt_grid_desc &gd, std::string *err) const;
-  bool setup_workers(std::string *err);
-  bool setup_schedule(std::string *err);
-  bool setup_film(std::string *err);
+  pnt_status setup_grid();
+  pnt_status set_prior(pnt_grid *grid, const pnt_grid_desc &gd) const;
+  pnt_status setup_workers();
+  pnt_status setup_schedule();
+  pnt_status setup_film();
   Rgb trace(Worker &w, Vec3 o, Vec3 d, pnt_rng &rng) const;
   // The SIMD fast path (render_simd.cpp).
   void render_rows_simd(SimdPath &sp, pnt_tracker_counts *counts, std::atomic<int> &next_row,
@@ -263,7 +267,7 @@ class Renderer {
                         std::vector<pnt_rng> &rngs) const;
   void simd_scatter(std::vector<PathState> &paths, std::vector<pnt_rng> &rngs) const;
   Rgb environment(Vec3 d) const;
-  bool attach_simd(Worker &w, std::string *err);
+  pnt_status attach_simd(Worker &w);
 
   Scene scene_;
   RenderSettings settings_;

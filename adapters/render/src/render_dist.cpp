@@ -4,6 +4,7 @@
 // No MPI here (render_mpi.cpp has it).
 #include "render_dist.h"
 #include "render.h"
+#include "pnt_fail.h"
 
 #include <cstring>
 
@@ -52,8 +53,8 @@ bool unpack_rows(const std::vector<char> &in, size_t *at, std::vector<T> *v,
 
 }  // namespace
 
-bool Renderer::gather_film(std::string *err) {
-  if (!exchange_ || exchange_->size() <= 1) return true;
+pnt_status Renderer::gather_film() {
+  if (!exchange_ || exchange_->size() <= 1) return PNT_OK;
   const size_t w = size_t(width_);
   std::vector<char> mine;
   pack_rows(&mine, sum_, rows_, w, 3);
@@ -64,8 +65,9 @@ bool Renderer::gather_film(std::string *err) {
   pack_rows(&mine, last_exceeded_, rows_, w, 1);
   pack_rows(&mine, last_initial_, rows_, w, 1);
   std::vector<std::vector<char>> all;
-  if (!exchange_->gather(mine, &all, err)) return false;
-  if (exchange_->rank() != 0) return true;
+  const pnt_status st = exchange_->gather(mine, &all);
+  if (st != PNT_OK) return st;
+  if (exchange_->rank() != 0) return PNT_OK;
   for (int r = 1; r < exchange_->size(); ++r) {
     const std::vector<int> rows = rows_of_rank(height_, row_block(), r, exchange_->size());
     const std::vector<char> &in = all[size_t(r)];
@@ -76,12 +78,10 @@ bool Renderer::gather_film(std::string *err) {
                     unpack_rows(in, &at, &last_evals_, rows, w, 1) &&
                     unpack_rows(in, &at, &last_exceeded_, rows, w, 1) &&
                     unpack_rows(in, &at, &last_initial_, rows, w, 1);
-    if (!ok || at != in.size()) {
-      *err = "rank " + std::to_string(r) + " sent a film share of the wrong size";
-      return false;
-    }
+    if (!ok || at != in.size())
+      return pnt_fail(PNT_ERROR_CORRUPT_DATA, "rank %d sent a film share of the wrong size", r);
   }
-  return true;
+  return PNT_OK;
 }
 
 }  // namespace pntr

@@ -35,14 +35,15 @@ class PassExchange {
   virtual int size() const = 0;
   // Ends the pass with every rank's recorders (collective); the same grid
   // and statistics on every rank.
-  virtual bool end_pass(pnt_grid *grid, pnt_recorder *const *recorders, size_t n,
-                        pnt_pass_stats *stats, std::string *err) = 0;
+  // Errors: a pnt_status, the message in pnt_last_error_message().
+  virtual pnt_status end_pass(pnt_grid *grid, pnt_recorder *const *recorders, size_t n,
+                              pnt_pass_stats *stats) = 0;
   // Sums n counters over the ranks, in place (collective).
-  virtual bool sum(uint64_t *values, size_t n, std::string *err) = 0;
+  virtual pnt_status sum(uint64_t *values, size_t n) = 0;
   // Rank 0 receives every rank's bytes in *all (all[r] from rank r, its
   // own included); the others only send (collective).
-  virtual bool gather(const std::vector<char> &mine, std::vector<std::vector<char>> *all,
-                      std::string *err) = 0;
+  virtual pnt_status gather(const std::vector<char> &mine,
+                            std::vector<std::vector<char>> *all) = 0;
 };
 
 // The rows that rank `rank` of `size` renders: blocks of `block` rows,
@@ -55,8 +56,9 @@ class Cluster {
  public:
   ~Cluster();
   // Joins the MPI job when launched by mpirun (MPI_Init), else stays one
-  // process. False (with *err) when that fails or MPI is not built in.
-  bool start(int *argc, char ***argv, std::string *err);
+  // process. An error status (and message) when that fails or MPI is not
+  // built in.
+  pnt_status start(int *argc, char ***argv);
   int rank() const { return rank_; }
   int size() const { return size_; }
   bool root() const { return rank_ == 0; }

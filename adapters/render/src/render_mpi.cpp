@@ -5,6 +5,8 @@
 
 #include <pnt/pnt_mpi.h>
 
+#include "pnt_fail.h"
+
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
@@ -36,35 +38,30 @@ class MpiExchange : public PassExchange {
   int rank() const override { return rank_; }
   int size() const override { return size_; }
 
-  bool end_pass(pnt_grid *grid, pnt_recorder *const *recorders, size_t n, pnt_pass_stats *stats,
-                std::string *err) override {
+  pnt_status end_pass(pnt_grid *grid, pnt_recorder *const *recorders, size_t n,
+                      pnt_pass_stats *stats) override {
     const pnt_status s = pnt_mpi_end_pass(grid, recorders, n, comm_, stats);
     if (s == PNT_ERROR_IO) abort_job(rank_, pnt_last_error_message());
-    if (s != PNT_OK) {
-      *err = std::string("end of pass: ") + pnt_last_error_message();
-      return false;
-    }
-    return true;
+    if (s != PNT_OK) return pnt_fail(s, "end of pass: %s", pnt_last_error_message());
+    return PNT_OK;
   }
 
-  bool sum(uint64_t *values, size_t n, std::string *) override {
+  pnt_status sum(uint64_t *values, size_t n) override {
     check(MPI_Allreduce(MPI_IN_PLACE, values, int(n), MPI_UINT64_T, MPI_SUM, comm_), "MPI_Allreduce");
-    return true;
+    return PNT_OK;
   }
 
-  bool gather(const std::vector<char> &mine, std::vector<std::vector<char>> *all,
-              std::string *err) override {
+  pnt_status gather(const std::vector<char> &mine, std::vector<std::vector<char>> *all) override {
     uint64_t bytes = mine.size();
     std::vector<uint64_t> sizes(size_t(size_), 0);
     check(MPI_Gather(&bytes, 1, MPI_UINT64_T, sizes.data(), 1, MPI_UINT64_T, 0, comm_), "MPI_Gather");
     // every rank learns whether the film fits one message per rank
     uint64_t largest = bytes;
     check(MPI_Allreduce(MPI_IN_PLACE, &largest, 1, MPI_UINT64_T, MPI_MAX, comm_), "MPI_Allreduce");
-    if (largest > uint64_t(INT_MAX)) {
-      *err = "film share of " + std::to_string(largest >> 20) +
-             " MiB per rank is too large to gather; use more ranks or a smaller image";
-      return false;
-    }
+    if (largest > uint64_t(INT_MAX))
+      return pnt_fail(PNT_ERROR_TOO_LARGE,
+                      "film share of %llu MiB per rank is too large to gather; use more ranks "
+                      "or a smaller image", (unsigned long long)(largest >> 20));
     std::vector<int> counts(size_t(size_), 0), displs(size_t(size_), 0);
     std::vector<char> recv;
     if (rank_ == 0) {
@@ -86,7 +83,7 @@ class MpiExchange : public PassExchange {
         (*all)[size_t(r)].assign(recv.begin() + displs[size_t(r)],
                                  recv.begin() + displs[size_t(r)] + counts[size_t(r)]);
     }
-    return true;
+    return PNT_OK;
   }
 
   // Whether every rank has the same value: the largest value and the
@@ -123,24 +120,20 @@ Cluster::~Cluster() {
   if (mpi_) MPI_Finalize();
 }
 
-bool Cluster::start(int *argc, char ***argv, std::string *err) {
-  if (!launched_by_mpirun()) return true;
+pnt_status Cluster::start(int *argc, char ***argv) {
+  if (!launched_by_mpirun()) return PNT_OK;
   int provided = 0;
   // Only the thread that ends passes calls MPI; the workers never do.
-  if (MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) {
-    *err = "MPI_Init_thread failed";
-    return false;
-  }
+  if (MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
+    return pnt_fail(PNT_ERROR_IO, "MPI_Init_thread failed");
   mpi_ = true;
   MPI_Comm comm;
   if (MPI_Comm_dup(MPI_COMM_WORLD, &comm) != MPI_SUCCESS ||
       MPI_Comm_set_errhandler(comm, MPI_ERRORS_RETURN) != MPI_SUCCESS ||
-      MPI_Comm_rank(comm, &rank_) != MPI_SUCCESS || MPI_Comm_size(comm, &size_) != MPI_SUCCESS) {
-    *err = "cannot set up the MPI communicator";
-    return false;
-  }
+      MPI_Comm_rank(comm, &rank_) != MPI_SUCCESS || MPI_Comm_size(comm, &size_) != MPI_SUCCESS)
+    return pnt_fail(PNT_ERROR_IO, "cannot set up the MPI communicator");
   exchange_.reset(new MpiExchange(comm, rank_, size_));
-  return true;
+  return PNT_OK;
 }
 
 bool Cluster::same(const std::string &text) {
