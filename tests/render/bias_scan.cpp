@@ -103,9 +103,8 @@ int main(int argc, char **argv) {
     rs.learning = PNT_LEARN_PAPER;
   }
   Renderer r;
-  std::string err;
-  if (!r.setup_with_medium(s, std::move(m), rs, &err)) {
-    std::fprintf(stderr, "setup: %s\n", err.c_str());
+  if (r.setup_with_medium(s, std::move(m), rs) != PNT_OK) {
+    std::fprintf(stderr, "setup: %s\n", pnt_last_error_message());
     return 1;
   }
   r.set_image_passes(uint64_t(passes));
@@ -124,8 +123,8 @@ int main(int argc, char **argv) {
   uint64_t entered = 0;
   while (entered < uint64_t(passes)) {
     PassReport rep;
-    if (!r.render_pass(&rep, nullptr, &err)) {
-      std::fprintf(stderr, "pass: %s\n", err.c_str());
+    if (r.render_pass(&rep, nullptr) != PNT_OK) {
+      std::fprintf(stderr, "pass: %s\n", pnt_last_error_message());
       return 1;
     }
     if (rep.weight > 0) {

@@ -59,9 +59,8 @@ inline std::unique_ptr<pntr::Medium> analytic(uint32_t index, float k, pntr::Rgb
 
 inline bool setup(pntr::Renderer &r, const pntr::Scene &s, std::unique_ptr<pntr::Medium> m,
                   const pntr::RenderSettings &rs) {
-  std::string err;
-  bool ok = r.setup_with_medium(s, std::move(m), rs, &err);
-  EXPECT_TRUE(ok) << err;
+  const bool ok = r.setup_with_medium(s, std::move(m), rs) == PNT_OK;
+  EXPECT_TRUE(ok) << pnt_last_error_message();
   return ok;
 }
 

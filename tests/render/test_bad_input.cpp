@@ -128,7 +128,8 @@ TEST(BadInput, CloudFrequencyOverflowIsRejectedAtSetup) {
   std::string err;
   ASSERT_TRUE(parse_scene_buffer(text.data(), text.size(), "t.pbrt", ".", false, &s, &err)) << err;
   Renderer r;
-  EXPECT_FALSE(r.setup(s, RenderSettings(), &err));
+  EXPECT_NE(PNT_OK, r.setup(s, RenderSettings()));
+  err = pnt_last_error_message();
   EXPECT_TRUE(has(err, "t.pbrt:4:") && has(err, "frequency")) << err;
 }
 
@@ -139,11 +140,12 @@ TEST(BadInput, HugeFilmIsRefusedBeforeAllocating) {
   rs.threads = 1;
   Renderer r;
   std::string err;
-  EXPECT_FALSE(r.setup(s, rs, &err));
+  EXPECT_NE(PNT_OK, r.setup(s, rs));
+  err = pnt_last_error_message();
   EXPECT_TRUE(has(err, "--max-film-memory")) << err;
   s.width = s.height = 64;  // a small one is fine under the same cap
   Renderer ok;
-  EXPECT_TRUE(ok.setup(s, rs, &err)) << err;
+  EXPECT_EQ(PNT_OK, ok.setup(s, rs)) << pnt_last_error_message();
 }
 
 // One voxel of 1e30 (a shader bug) in a uniformgrid: the progressive grid
@@ -163,9 +165,9 @@ TEST(BadInput, OutlierDensityIsCappedByMaxMajorant) {
   rs.max_majorant = 1e4f;
   rs.grid_res = 4;
   Renderer r;
-  ASSERT_TRUE(r.setup(s, rs, &err)) << err;
+  ASSERT_EQ(PNT_OK, r.setup(s, rs)) << pnt_last_error_message();
   const auto t0 = std::chrono::steady_clock::now();
-  for (int p = 0; p < 3; ++p) ASSERT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+  for (int p = 0; p < 3; ++p) ASSERT_EQ(PNT_OK, r.render_pass(nullptr, nullptr)) << pnt_last_error_message();
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 20.0);
   pnt_grid_summary gs;
   pnt_grid_summarize(r.grid(), &gs);

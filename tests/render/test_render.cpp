@@ -44,7 +44,7 @@ AbsorptionResult absorption(MajorantMode mode, float constant, int passes) {
   AbsorptionResult out;
   if (!setup(r, s, std::move(m), rs)) return out;
   std::string err;
-  for (int p = 0; p < passes; ++p) EXPECT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+  for (int p = 0; p < passes; ++p) EXPECT_EQ(PNT_OK, r.render_pass(nullptr, nullptr)) << pnt_last_error_message();
   std::vector<float> img;
   r.image(&img);
   double dev = 0, var = 0;
@@ -99,7 +99,7 @@ TEST(Render, PureAbsorptionCheckCanFail_FixedTooLowMajorant) {
 namespace {
 void render_n(Renderer &r, int n) {
   std::string err;
-  for (int i = 0; i < n; ++i) ASSERT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+  for (int i = 0; i < n; ++i) ASSERT_EQ(PNT_OK, r.render_pass(nullptr, nullptr)) << pnt_last_error_message();
 }
 // The paper's pass mechanics (no discovery, no warm-up) unless `defaults`.
 RenderSettings prog_settings(int threads, float probe_rate = 0.0f, bool skip_first = false,
@@ -129,9 +129,9 @@ void resume_equals_uninterrupted(float probe_rate, bool skip_first, bool default
   render_n(b, 4);
   std::string ck = tmpdir() + "/resume_test" + std::to_string(int(probe_rate)) +
                    (skip_first ? "s" : "") + (defaults ? "d" : "") + ".ckpt", err;
-  ASSERT_TRUE(b.save_checkpoint(ck, &err)) << err;
+  ASSERT_EQ(PNT_OK, b.save_checkpoint(ck)) << pnt_last_error_message();
   ASSERT_TRUE(setup(c, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), rs));
-  ASSERT_TRUE(c.load_checkpoint(ck, &err)) << err;
+  ASSERT_EQ(PNT_OK, c.load_checkpoint(ck)) << pnt_last_error_message();
   EXPECT_EQ(c.passes(), 4u);
   render_n(c, 5);
   std::vector<float> ia, ic;
@@ -155,7 +155,7 @@ void resume_equals_uninterrupted(float probe_rate, bool skip_first, bool default
     if (k == 3) other.discovery = !defaults;
     if (k == 4) other.warmup = !defaults;
     ASSERT_TRUE(setup(d, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), other));
-    EXPECT_FALSE(d.load_checkpoint(ck, &err)) << k;
+    EXPECT_NE(PNT_OK, d.load_checkpoint(ck)) << k;
   }
   FILE *f = std::fopen(ck.c_str(), "r+b");
   ASSERT_NE(f, nullptr);
@@ -164,7 +164,8 @@ void resume_equals_uninterrupted(float probe_rate, bool skip_first, bool default
   std::fclose(f);
   Renderer e;
   ASSERT_TRUE(setup(e, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), rs));
-  EXPECT_FALSE(e.load_checkpoint(ck, &err));
+  EXPECT_NE(PNT_OK, e.load_checkpoint(ck));
+  err = pnt_last_error_message();
   EXPECT_NE(err.find("checksum"), std::string::npos) << err;
 }
 }  // namespace
@@ -177,6 +178,33 @@ TEST(Render, ResumeEqualsUninterruptedWithDiscoveryAndWarmup) {
   resume_equals_uninterrupted(0.1f, false, true);
 }
 
+// Cancellation was the string "cancelled" in the error text, compared by
+// the caller: now a status, PNT_ERROR_CANCELLED, of the discovery rounds
+// and of a pass; the cancelled work leaves nothing (the next pass renders
+// as if it had never started).
+TEST(Render, ACancelledPassOrDiscoveryReturnsPntErrorCancelled) {
+  Scene s = box_scene(12, 10, 0.5f, true);
+  RenderSettings rs = prog_settings(1, 0.1f, false, true);
+  Renderer r, plain;
+  ASSERT_TRUE(setup(r, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), rs));
+  ASSERT_TRUE(setup(plain, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), rs));
+  const std::atomic<bool> stop{true};
+  EXPECT_EQ(PNT_ERROR_CANCELLED, r.discover(&stop));
+  EXPECT_STREQ("cancelled", pnt_last_error_message());
+  EXPECT_EQ(0u, r.discovery_rounds());
+  EXPECT_EQ(PNT_ERROR_CANCELLED, r.render_pass(nullptr, &stop));
+  EXPECT_EQ(0u, r.passes());
+  ASSERT_EQ(PNT_OK, r.render_pass(nullptr, nullptr)) << pnt_last_error_message();
+  ASSERT_EQ(PNT_OK, plain.render_pass(nullptr, nullptr)) << pnt_last_error_message();
+  ASSERT_EQ(PNT_OK, r.discover(&stop));  // done already: nothing to cancel
+  EXPECT_EQ(PNT_ERROR_CANCELLED, r.render_pass(nullptr, &stop));
+  EXPECT_EQ(1u, r.passes());
+  std::vector<float> a, b;
+  r.image(&a);
+  plain.image(&b);
+  EXPECT_EQ(a, b);
+}
+
 TEST(Render, DiscoveryRunsBeforePassOneWithinItsBudgetAndWarmupIsBounded) {
   Scene s = box_scene(12, 10, 0.5f, true);
   Renderer r;
@@ -184,7 +212,7 @@ TEST(Render, DiscoveryRunsBeforePassOneWithinItsBudgetAndWarmupIsBounded) {
   ASSERT_TRUE(setup(r, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), rs));
   r.set_image_passes(16);
   std::string err;
-  while (r.image_passes() < 16) ASSERT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+  while (r.image_passes() < 16) ASSERT_EQ(PNT_OK, r.render_pass(nullptr, nullptr)) << pnt_last_error_message();
   EXPECT_GE(r.discovery_rounds(), 1u);
   EXPECT_GT(r.discovery_evaluations(), 0u);
   // round 1 always runs; later ones only within 16 evaluations per cell
@@ -273,11 +301,11 @@ TEST(Render, ExrReadsBackThroughOpenExr) {
   r.aov_evaluations(&ev);
   r.aov_clamp_rate_all(&cl);
   std::string path = tmpdir() + "/readback.exr", err;
-  ASSERT_TRUE(write_exr(path, 10, 7, img, {{"aov.evaluations", &ev}, {"aov.clamp_rate_all", &cl}}, &err)) << err;
+  ASSERT_EQ(PNT_OK, write_exr(path, 10, 7, img, {{"aov.evaluations", &ev}, {"aov.clamp_rate_all", &cl}})) << pnt_last_error_message();
   int w = 0, h = 0;
   std::vector<float> rgb;
   std::vector<std::vector<float>> extra;
-  ASSERT_TRUE(read_exr(path, &w, &h, &rgb, {"aov.evaluations", "aov.clamp_rate_all"}, &extra, &err)) << err;
+  ASSERT_EQ(PNT_OK, read_exr(path, &w, &h, &rgb, {"aov.evaluations", "aov.clamp_rate_all"}, &extra)) << pnt_last_error_message();
   EXPECT_EQ(w, 10);
   EXPECT_EQ(h, 7);
   EXPECT_EQ(rgb, img);
@@ -286,7 +314,7 @@ TEST(Render, ExrReadsBackThroughOpenExr) {
   double total = 0;
   for (float v : ev) total += v;
   EXPECT_NEAR(total * 3, double(r.total_evaluations()), 1e-6 * double(r.total_evaluations()) + 1);
-  EXPECT_FALSE(read_exr(path, &w, &h, &rgb, {"nope"}, &extra, &err));
+  EXPECT_NE(PNT_OK, read_exr(path, &w, &h, &rgb, {"nope"}, &extra));
 }
 
 namespace {

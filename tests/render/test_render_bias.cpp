@@ -58,7 +58,7 @@ std::vector<Check> render(MajorantMode mode, bool defaults, uint64_t seed,
   std::string err;
   for (size_t c = 0; c < at.size();) {
     PassReport rep;
-    EXPECT_TRUE(r.render_pass(&rep, nullptr, &err)) << err;
+    EXPECT_EQ(PNT_OK, r.render_pass(&rep, nullptr)) << pnt_last_error_message();
     if (rep.weight > 0) {
       std::vector<double> t = tiles_of(r.last_pass());
       for (int i = 0; i <= NT; ++i) { sum[i] += t[i]; sum2[i] += t[i] * t[i]; }

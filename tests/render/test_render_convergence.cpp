@@ -39,7 +39,7 @@ TileStats tile_stats(MajorantMode mode, int passes, uint64_t seed, int spp, uint
   std::vector<double> sum(NT, 0), sum2(NT, 0);
   std::string err;
   for (int p = 0; p < passes; ++p) {
-    EXPECT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+    EXPECT_EQ(PNT_OK, r.render_pass(nullptr, nullptr)) << pnt_last_error_message();
     const std::vector<float> &img = r.last_pass();
     std::vector<double> t(NT, 0);
     for (int y = 0; y < H; ++y)

@@ -34,7 +34,7 @@ uint64_t discovery_cost(uint32_t res, unsigned learning, uint64_t *budget) {
   if (!setup(r, s, analytic(2, 8.0f, Rgb(0.9f), 0.3f, s), rs)) return 0;
   r.set_image_passes(16);
   std::string err;
-  EXPECT_TRUE(r.discover(nullptr, &err)) << err;
+  EXPECT_EQ(PNT_OK, r.discover(nullptr)) << pnt_last_error_message();
   *budget = uint64_t(rs.discovery_per_sample * 24 * 24);
   return r.discovery_evaluations();
 }
@@ -88,7 +88,7 @@ ShadowResult discover_shadow(bool secondary) {
   Renderer r;
   if (!setup(r, sc.s, std::move(m), rs)) return out;
   r.set_image_passes(4);
-  EXPECT_TRUE(r.discover(nullptr, &err)) << err;
+  EXPECT_EQ(PNT_OK, r.discover(nullptr)) << pnt_last_error_message();
   uint32_t cell = 0;
   EXPECT_EQ(pnt_grid_cell_of_point(r.grid(), sc.hidden, &cell), PNT_OK);
   out.majorant = pnt_grid_majorant(r.grid(), cell);
@@ -156,7 +156,8 @@ TEST(RenderDiscovery, BadPerSampleBudgetIsASetupError) {
     rs.discovery_per_sample = bad;
     Renderer r;
     std::string err;
-    EXPECT_FALSE(r.setup_with_medium(s, analytic(2, 8.0f, Rgb(0.9f), 0.3f, s), rs, &err)) << bad;
+    EXPECT_NE(PNT_OK, r.setup_with_medium(s, analytic(2, 8.0f, Rgb(0.9f), 0.3f, s), rs)) << bad;
+    err = pnt_last_error_message();
     EXPECT_NE(err.find("per sample"), std::string::npos) << err;
   }
 }
@@ -172,7 +173,7 @@ TEST(RenderDiscovery, BudgetGrowsLikeTheSquareRootOfLargeImages) {
   ASSERT_TRUE(setup(r, s, analytic(2, 8.0f, Rgb(0.9f), 0.3f, s), rs));
   r.set_image_passes(4);
   std::string err;
-  ASSERT_TRUE(r.discover(nullptr, &err)) << err;
+  ASSERT_EQ(PNT_OK, r.discover(nullptr)) << pnt_last_error_message();
   EXPECT_LE(r.discovery_evaluations(), uint64_t(std::sqrt(4096.0 * 320 * 240)));
   EXPECT_GT(r.discovery_evaluations(), uint64_t(4096));
 }

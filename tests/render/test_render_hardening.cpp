@@ -112,7 +112,7 @@ TEST(Hardening3, DiscoveryBudgetZeroMeansNoDiscovery) {
     Renderer r;
     if (!pntr_test::setup(r, s, pntr_test::analytic(2, 30.0f, Rgb(0.9f), 0.3f, s), rs)) return 0u;
     std::string err;
-    for (int p = 0; p < 2; ++p) EXPECT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+    for (int p = 0; p < 2; ++p) EXPECT_EQ(PNT_OK, r.render_pass(nullptr, nullptr)) << pnt_last_error_message();
     r.image(img);
     if (r.discovery_rounds() == 0) EXPECT_EQ(0u, r.discovery_evaluations());
     return r.discovery_rounds();
@@ -145,7 +145,8 @@ TEST(Hardening3, TrackerTooLargeStatusFailsThePass) {
       Renderer r;
       ASSERT_TRUE(pntr_test::setup(r, s, pntr_test::analytic(2, 30.0f, Rgb(0.9f), 0.3f, s), rs));
       std::string err;
-      EXPECT_FALSE(r.render_pass(nullptr, nullptr, &err));
+      EXPECT_NE(PNT_OK, r.render_pass(nullptr, nullptr));
+      err = pnt_last_error_message();
       EXPECT_TRUE(has(err, "work bound") && has(err, "TOO_LARGE")) << err;
       EXPECT_EQ(0u, r.passes());
     }
@@ -158,7 +159,7 @@ TEST(Hardening3, TrackerTooLargeStatusFailsThePass) {
   Renderer ok;
   ASSERT_TRUE(pntr_test::setup(ok, s, pntr_test::analytic(2, 30.0f, Rgb(0.9f), 0.3f, s), rs));
   std::string err;
-  EXPECT_TRUE(ok.render_pass(nullptr, nullptr, &err)) << err;
+  EXPECT_EQ(PNT_OK, ok.render_pass(nullptr, nullptr)) << pnt_last_error_message();
 }
 
 TEST(Hardening3, CliTrackerTooLargeExitsNonZeroWithoutTheCapWarning) {
@@ -277,9 +278,9 @@ std::string good_checkpoint() {
   if (!ckpt_renderer(r)) return "";
   r.set_image_passes(16);
   std::string err;
-  for (int p = 0; p < 3; ++p) EXPECT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+  for (int p = 0; p < 3; ++p) EXPECT_EQ(PNT_OK, r.render_pass(nullptr, nullptr)) << pnt_last_error_message();
   const std::string path = dir() + "/good.ckpt";
-  EXPECT_TRUE(r.save_checkpoint(path, &err)) << err;
+  EXPECT_EQ(PNT_OK, r.save_checkpoint(path)) << pnt_last_error_message();
   return read_all(path);
 }
 bool all_finite(const std::vector<float> &v) {
@@ -324,7 +325,7 @@ TEST(Hardening3, CheckpointMutantsWithRecomputedChecksumNeverGiveNaN) {
     std::memcpy(&d[d.size() - 4], &crc, 4);
     write_all(path, d);
     std::string err;
-    if (!r.load_checkpoint(path, &err)) continue;
+    if (r.load_checkpoint(path) != PNT_OK) continue;
     ++accepted;
     std::vector<float> img, a, b, c, e;
     r.image(&img);
@@ -465,16 +466,16 @@ struct WarmRender {
     rs.grid_res = 2;
     rs.delta = 1e-4f;
     std::string err;
-    EXPECT_TRUE(r.setup(s, rs, &err)) << err;
+    EXPECT_EQ(PNT_OK, r.setup(s, rs)) << pnt_last_error_message();
     r.set_image_passes(n);
   }
   void until(uint64_t image_passes) {
     std::string err;
-    while (r.image_passes() < image_passes) ASSERT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+    while (r.image_passes() < image_passes) ASSERT_EQ(PNT_OK, r.render_pass(nullptr, nullptr)) << pnt_last_error_message();
   }
   void passes(uint64_t k) {
     std::string err;
-    for (uint64_t i = 0; i < k; ++i) ASSERT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+    for (uint64_t i = 0; i < k; ++i) ASSERT_EQ(PNT_OK, r.render_pass(nullptr, nullptr)) << pnt_last_error_message();
   }
 };
 
@@ -500,11 +501,11 @@ TEST(Hardening3, ResumeWithMorePassesEqualsUninterruptedOrIsRefused) {
   {
     WarmRender first(32);
     first.passes(2);
-    ASSERT_TRUE(first.r.save_checkpoint(ck, &err)) << err;
+    ASSERT_EQ(PNT_OK, first.r.save_checkpoint(ck)) << pnt_last_error_message();
   }
   WarmRender resumed(64);
-  ASSERT_TRUE(resumed.r.load_checkpoint(ck, &err)) << err;
-  ASSERT_TRUE(resumed.r.set_image_passes(64, &err)) << err;
+  ASSERT_EQ(PNT_OK, resumed.r.load_checkpoint(ck)) << pnt_last_error_message();
+  ASSERT_EQ(PNT_OK, resumed.r.set_image_passes(64)) << pnt_last_error_message();
   resumed.until(64);
   std::vector<float> got;
   resumed.r.image(&got);
@@ -517,13 +518,14 @@ TEST(Hardening3, ResumeWithMorePassesEqualsUninterruptedOrIsRefused) {
     WarmRender eight(8);
     eight.until(8);
     ASSERT_EQ(1u, eight.r.warmup_passes());
-    ASSERT_TRUE(eight.r.save_checkpoint(ck, &err)) << err;
+    ASSERT_EQ(PNT_OK, eight.r.save_checkpoint(ck)) << pnt_last_error_message();
   }
   WarmRender again(64);
-  ASSERT_TRUE(again.r.load_checkpoint(ck, &err)) << err;
-  EXPECT_FALSE(again.r.set_image_passes(64, &err));
+  ASSERT_EQ(PNT_OK, again.r.load_checkpoint(ck)) << pnt_last_error_message();
+  EXPECT_NE(PNT_OK, again.r.set_image_passes(64));
+  err = pnt_last_error_message();
   EXPECT_TRUE(has(err, "--passes 64") && has(err, "uninterrupted")) << err;
-  EXPECT_TRUE(again.r.set_image_passes(8, &err)) << err;
+  EXPECT_EQ(PNT_OK, again.r.set_image_passes(8)) << pnt_last_error_message();
 }
 
 TEST(Hardening3, CliResumeWithMorePassesAfterTheCapIsRefused) {

@@ -42,7 +42,7 @@ std::vector<float> Render(const Scene &s, uint32_t medium, float k, const Render
   std::string err;
   std::vector<float> out;
   for (int p = 0; p < passes; ++p) {
-    EXPECT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+    EXPECT_EQ(PNT_OK, r.render_pass(nullptr, nullptr)) << pnt_last_error_message();
     for (size_t i = 0; i < r.last_pass().size(); i += 3) out.push_back(r.last_pass()[i + 1]);
   }
   if (backend) *backend = r.tracker_backend();
@@ -138,7 +138,8 @@ TEST(RenderSimd, FixedWeightedDeltaFallsBackToScalarWithAWarning) {
   rs.tracker = TrackerBackend::OpenCl;
   Renderer c;
   std::string err;
-  EXPECT_FALSE(c.setup_with_medium(s, analytic(5, 3.0f, Rgb(0.9f), 0.3f, s), rs, &err));
+  EXPECT_NE(PNT_OK, c.setup_with_medium(s, analytic(5, 3.0f, Rgb(0.9f), 0.3f, s), rs));
+  err = pnt_last_error_message();
   EXPECT_NE(err.find("opencl"), std::string::npos) << err;
 }
 
@@ -161,7 +162,7 @@ TEST(RenderSimd, BiasIndicatorMatchesScalar) {
     std::string err;
     for (int p = 0; p < passes; ++p) {
       PassReport rep;
-      ASSERT_TRUE(r.render_pass(&rep, nullptr, &err)) << err;
+      ASSERT_EQ(PNT_OK, r.render_pass(&rep, nullptr)) << pnt_last_error_message();
       pass_value[b].push_back(rep.initial_path_fraction);
       if (p == 1) r.aov_initial_path_last(&aov[b]);
     }

@@ -28,7 +28,7 @@ TEST(RenderThreads, BitIdenticalForAnyThreadCount) {
     ASSERT_TRUE(setup(r, s, analytic(2, 3.0f, Rgb(0.9f), 0.3f, s), rs));
     EXPECT_EQ(r.thread_count(), threads);
     std::string err;
-    for (int p = 0; p < 5; ++p) ASSERT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+    for (int p = 0; p < 5; ++p) ASSERT_EQ(PNT_OK, r.render_pass(nullptr, nullptr)) << pnt_last_error_message();
     std::vector<float> img;
     r.image(&img);
     const float *g = pnt_grid_majorants(r.grid());

@@ -106,9 +106,10 @@ TEST(RenderCli, DefaultSceneWritesExrPngGridAndWarmStarts) {
     std::vector<float> rgb;
     std::vector<std::vector<float>> extra;
     std::string err;
-    ASSERT_TRUE(read_exr(o + ".exr", &w, &h, &rgb,
-                         {"aov.evaluations", "aov.clamp_rate_last", "aov.clamp_rate_all"}, &extra, &err))
-        << err;
+    ASSERT_EQ(PNT_OK, read_exr(o + ".exr", &w, &h, &rgb,
+                               {"aov.evaluations", "aov.clamp_rate_last", "aov.clamp_rate_all"},
+                               &extra))
+        << pnt_last_error_message();
     EXPECT_EQ(w, 24);
     EXPECT_EQ(h, 16);
     double s = 0;
@@ -132,8 +133,8 @@ TEST(RenderCli, ResumeEqualsUninterrupted) {
   std::vector<float> a, b;
   std::vector<std::vector<float>> none;
   std::string err;
-  ASSERT_TRUE(read_exr(o + "_straight.exr", &w, &h, &a, {}, &none, &err)) << err;
-  ASSERT_TRUE(read_exr(o + ".exr", &w, &h, &b, {}, &none, &err)) << err;
+  ASSERT_EQ(PNT_OK, read_exr(o + "_straight.exr", &w, &h, &a, {}, &none)) << pnt_last_error_message();
+  ASSERT_EQ(PNT_OK, read_exr(o + ".exr", &w, &h, &b, {}, &none)) << pnt_last_error_message();
   EXPECT_EQ(a, b);
 }
 

@@ -253,12 +253,20 @@ static float *face_table(const pnt_grid *grid, size_t *count) {
   return faces;
 }
 
+/* The caller's rays of one pnt_cl_estimate_transmittance call. */
+typedef struct cl_ray_batch {
+  const float *origins, *directions, *t_min, *t_max; /* t_*: may be NULL */
+  size_t n;
+} cl_ray_batch;
+
 /* Host staging of the rays: t ranges (a rejected ray gets [0, 0] and
  * yields nothing on the device) and rng states. Returns 1 if a ray was
  * rejected (NaN/Inf origin or direction, bad t range). */
-static int stage_rays(const float *origins, const float *directions, const float *t_min,
-                      const float *t_max, size_t n, const pnt_rng *rngs, float *t_range,
+static int stage_rays(const cl_ray_batch *rays, const pnt_rng *rngs, float *t_range,
                       cl_uint *rng_state) {
+  const float *origins = rays->origins, *directions = rays->directions;
+  const float *t_min = rays->t_min, *t_max = rays->t_max;
+  const size_t n = rays->n;
   int bad_ray = 0;
   for (size_t i = 0; i < n; ++i) {
     float a = t_min ? t_min[i] : 0.0f, b = t_max ? t_max[i] : INFINITY;
@@ -279,10 +287,10 @@ static int stage_rays(const float *origins, const float *directions, const float
 }
 
 /* Advanced streams back to the caller; rejected rays' estimates are 0. */
-static void finish_rays(const float *origins, const float *directions, const float *t_min,
-                        size_t n, int bad_ray, const float *t_range, const cl_uint *rng_state,
-                        pnt_rng *rngs, float *estimates) {
-  for (size_t i = 0; i < n; ++i) {
+static void finish_rays(const cl_ray_batch *rays, int bad_ray, const float *t_range,
+                        const cl_uint *rng_state, pnt_rng *rngs, float *estimates) {
+  const float *origins = rays->origins, *directions = rays->directions, *t_min = rays->t_min;
+  for (size_t i = 0; i < rays->n; ++i) {
     rngs[i].counter = rng_state[3 * i + 2];
     if (t_range[2 * i] == 0.0f && t_range[2 * i + 1] == 0.0f && bad_ray) {
       /* a rejected ray (or an empty one, whose estimate is 1 anyway) */
@@ -454,8 +462,8 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
     free(faces);
     return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "staging buffers");
   }
-  const int bad_ray = stage_rays(origins, directions, t_min, t_max, n, rngs, t_range,
-                                 rng_state);
+  const cl_ray_batch batch = {origins, directions, t_min, t_max, n};
+  const int bad_ray = stage_rays(&batch, rngs, t_range, rng_state);
   cl_int err;
   cl_kernel kernel = clCreateKernel(program, "pnt_cl_transmittance", &err);
   cl_mem b_o = NULL, b_d = NULL, b_t = NULL, b_rng = NULL, b_est = NULL, b_faces = NULL;
@@ -503,7 +511,7 @@ pnt_status pnt_cl_estimate_transmittance(pnt_cl_recorder *rec,
   } else if (err != CL_SUCCESS) {
     st = pnt_cl_report(err, "transmittance kernel");
   } else {
-    finish_rays(origins, directions, t_min, n, bad_ray, t_range, rng_state, rngs, estimates);
+    finish_rays(&batch, bad_ray, t_range, rng_state, rngs, estimates);
     st = pnt_cl_recorder_collect_counts(rec, groups);
     add_ray_paths(rec, directions, n, t_range + 2 * n);
     const pnt_status rays_st = rays_status(n, bad_ray, t_range + 4 * n, estimates);
