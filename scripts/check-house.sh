@@ -1,8 +1,16 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: Apache-2.0
 # The house rules a machine can check (docs/architecture.md):
-#   - no function in lib/ or adapters/ longer than 100 lines (lizard, from
-#     the pinned virtual environment of scripts/setup-python.sh);
+#   - no function longer than 100 lines, in C, C++, OpenCL C and Python:
+#     lib/, include/, adapters/ (.cl files as C), python/ (the package, its
+#     tests and bench); lizard, from the pinned virtual environment of
+#     scripts/setup-python.sh;
+#   - no product function (lib/, include/, adapters/, python/pnt/) with more
+#     than 8 parameters: past 8 the arguments are a record that wants a
+#     struct (the trackers' own descriptors hold 5-7 fields per call); 8
+#     leaves room for the usual out-pointer, RNG and count triplets;
+#   - the exceptions to both are scripts/house-allowlist.txt, each with its
+#     value and reason, exactly PNT_HOUSE_ALLOWED of them (below);
 #   - no adapter keeps an error channel of its own (one channel: the core's
 #     pnt_set_error / pnt_last_error_message);
 #   - every public header lives under a pnt/ include folder;
@@ -14,8 +22,24 @@ cd "$(dirname "$0")/.."
 venv=${PNT_VENV:-build/venv}
 fail=0
 
-if ! "$venv/bin/lizard" lib adapters -l c -l cpp -C 100000 -a 1000 -L 100 -w; then
-  echo "check-house: functions over 100 lines (above); split them" >&2
+# The allowlist's size: raise it only together with a reviewed entry.
+PNT_HOUSE_ALLOWED=10
+max_lines=100
+max_params=8
+allowlist=scripts/house-allowlist.txt
+product=$(git ls-files 'lib/*.c' 'lib/*.h' 'include/*.h' 'include/*.hpp' 'adapters/*.c' \
+            'adapters/*.h' 'adapters/*.cc' 'adapters/*.cpp' 'adapters/*.hpp' 'adapters/*.cl' \
+            'python/pnt/*.py')
+others=$(git ls-files 'python/*.py' | grep -v '^python/pnt/' || true)
+# .cl files are read as C (lizard knows no OpenCL C; its C reader parses
+# kernels, address space qualifiers included). -w lists every function past
+# one limit; the parameter limit is for product code only.
+warnings=$({ printf '%s\n' $product | "$venv/bin/lizard" -l c -l cpp -l python -C 100000 \
+               -a "$max_params" -L "$max_lines" -w -f /dev/stdin
+             printf '%s\n' $others | "$venv/bin/lizard" -l python -C 100000 -a 100000 \
+               -L "$max_lines" -w -f /dev/stdin; } 2>&1 || true)
+if ! "$venv/bin/python" scripts/house_limits.py "$allowlist" "$PNT_HOUSE_ALLOWED" \
+     "$max_lines" "$max_params" <<<"$warnings"; then
   fail=1
 fi
 
