@@ -12,7 +12,8 @@
 #   - the exceptions to both are scripts/house-allowlist.txt, each with its
 #     value and reason, exactly PNT_HOUSE_ALLOWED of them (below);
 #   - no adapter keeps an error channel of its own (one channel: the core's
-#     pnt_set_error / pnt_last_error_message);
+#     pnt_set_error / pnt_last_error_message), nor a private wrapper of it
+#     (one internal name: pnt_fail, lib/internal/pnt_fail.h);
 #   - every public header lives under a pnt/ include folder;
 #   - every source file carries an SPDX-License-Identifier line (LICENSE).
 # (That every public header compiles alone is the tests/headers target.)
@@ -48,6 +49,15 @@ channels=$(git grep -nE '_last_error(_message)?\s*\(' -- lib adapters include |
 if [ -n "$channels" ]; then
   echo "check-house: an error channel beside the core's:" >&2
   echo "$channels" >&2
+  fail=1
+fi
+
+# One internal name for reporting (lib/internal/pnt_fail.h): a call of
+# pnt_set_error with a status variable is a private wrapper around it.
+wrappers=$(git grep -nP 'pnt_set_error\((?!PNT_)' -- lib adapters ':!lib/error.c' || true)
+if [ -n "$wrappers" ]; then
+  echo "check-house: a private wrapper of pnt_set_error; use pnt_fail (lib/internal/pnt_fail.h):" >&2
+  echo "$wrappers" >&2
   fail=1
 fi
 
