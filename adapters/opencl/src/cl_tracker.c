@@ -7,6 +7,8 @@
 #include "cl_internal.h"
 #include "pnt_cl_trace_params.h" /* kernels/: the kernel's scalar arguments */
 
+#include <pnt/pnt_kernel.h>
+
 #ifdef PNT_CL_HAVE_PNANOVDB
 #define PNANOVDB_C
 #include <nanovdb/PNanoVDB.h>
@@ -353,6 +355,18 @@ static pnt_status rays_status(size_t n, int bad_ray, const float *over_flags,
                        "the fixed majorant): estimate set to 0", overflowed);
   return PNT_OK;
 }
+
+/* The kernel compares the trackers' enums against pnt_kernel.h's ids:
+ * the two lists must not drift apart. */
+_Static_assert(PNT_K_EST_RATIO == PNT_ESTIMATOR_RATIO &&
+                   PNT_K_EST_TRACK_LENGTH == PNT_ESTIMATOR_TRACK_LENGTH &&
+                   PNT_K_EST_RESIDUAL_RATIO == PNT_ESTIMATOR_RESIDUAL_RATIO &&
+                   PNT_K_EST_ADAPTIVE_RATIO == PNT_ESTIMATOR_ADAPTIVE_RATIO,
+               "estimator ids: pnt_kernel.h and pnt_trackers.h differ");
+_Static_assert(PNT_K_MODE_FIXED == PNT_MAJORANT_FIXED &&
+                   PNT_K_MODE_CLAMPED == PNT_MAJORANT_CLAMPED &&
+                   PNT_K_MODE_PROGRESSIVE == PNT_MAJORANT_PROGRESSIVE,
+               "mode ids: pnt_kernel.h and pnt_trackers.h differ");
 
 /* The transmittance kernel's scalars (pnt_cl_trace_params.h). */
 static pnt_cl_trace_params trace_params(cl_uint n32, const pnt_cl_recorder *rec,
