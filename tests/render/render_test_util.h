@@ -53,7 +53,7 @@ inline std::unique_ptr<pntr::Medium> analytic(uint32_t index, float k, pntr::Rgb
   if (pm_out) *pm_out = pm;
   std::unique_ptr<pntr::Medium> m;
   std::string err;
-  EXPECT_TRUE(pntr::Medium::create_analytic(pm, k, albedo, g, s.boundary, &m, &err)) << err;
+  EXPECT_EQ(PNT_OK, pntr::Medium::create_analytic(pm, k, albedo, g, s.boundary, &m)) << pnt_last_error_message();
   return m;
 }
 

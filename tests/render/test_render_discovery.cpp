@@ -80,7 +80,7 @@ ShadowResult discover_shadow(bool secondary) {
   std::unique_ptr<Medium> m;
   std::string err;
   ShadowResult out;
-  EXPECT_TRUE(Medium::create_analytic(sc.pm, sc.k, Rgb(0.9f), 0.3f, sc.s.boundary, &m, &err)) << err;
+  EXPECT_EQ(PNT_OK, Medium::create_analytic(sc.pm, sc.k, Rgb(0.9f), 0.3f, sc.s.boundary, &m)) << pnt_last_error_message();
   if (!m) return out;
   RenderSettings rs = discovery_settings(32);
   rs.discovery_secondary = secondary;

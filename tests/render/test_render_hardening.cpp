@@ -354,7 +354,7 @@ std::unique_ptr<Medium> corner_blob(float k, float g, const Scene &s, float ampl
   pm.gaussians[0] = {{0.2f, 0.2f, 0.2f}, 0.03f, amplitude};  // exactly 0 at the centre
   std::unique_ptr<Medium> m;
   std::string err;
-  EXPECT_TRUE(Medium::create_analytic(pm, k, Rgb(0.9f), g, s.boundary, &m, &err)) << err;
+  EXPECT_EQ(PNT_OK, Medium::create_analytic(pm, k, Rgb(0.9f), g, s.boundary, &m)) << pnt_last_error_message();
   return m;
 }
 

@@ -96,9 +96,9 @@ pnt_status write_exr(const std::string &path, int width, int height, const std::
 pnt_status read_exr(const std::string &path, int *width, int *height, std::vector<float> *rgb,
                     const std::vector<std::string> &extra,
                     std::vector<std::vector<float>> *extra_out) {
-  std::string bytes, why;
-  if (!read_regular_file(path, kMaxExrBytes, &bytes, &why))
-    return pnt_fail(PNT_ERROR_IO, "%s", why.c_str());
+  std::string bytes;
+  const pnt_status st = read_regular_file(path, kMaxExrBytes, &bytes);
+  if (st != PNT_OK) return st;
   try {
     MemoryIStream stream(bytes);
     Imf::InputFile file(stream);

@@ -5,6 +5,7 @@
 // "homogeneous", and analytic pnt_media test media.
 #include "medium.h"
 #include "fingerprint.h"
+#include "pnt_fail.h"
 
 #include <pnt/pnt_trackers.h>
 #include <pnt/pnt_vdb.h>
@@ -31,37 +32,32 @@ static void box_of_boundary(const Boundary &b, const Mat4 &medium_from_render, f
   }
 }
 
-bool Medium::finish_box(const Boundary &boundary, const float slo[3], const float shi[3],
-                        std::string *err) {
+pnt_status Medium::finish_box(const Boundary &boundary, const float slo[3], const float shi[3]) {
   float blo[3], bhi[3];
   box_of_boundary(boundary, medium_from_render_, blo, bhi);
   for (int k = 0; k < 3; ++k) {
     lo_[k] = std::max(slo[k], blo[k]);
     hi_[k] = std::min(shi[k], bhi[k]);
-    if (!(hi_[k] > lo_[k]) || !std::isfinite(lo_[k]) || !std::isfinite(hi_[k])) {
-      *err = "the medium's density does not overlap its boundary shape";
-      return false;
-    }
+    if (!(hi_[k] > lo_[k]) || !std::isfinite(lo_[k]) || !std::isfinite(hi_[k]))
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
+                      "the medium's density does not overlap its boundary shape");
   }
-  return true;
+  return PNT_OK;
 }
 
-bool Medium::create(const MediumDesc &d, const Boundary &boundary, std::unique_ptr<Medium> *out,
-                    std::string *err, std::vector<std::string> *warnings) {
+pnt_status Medium::create(const MediumDesc &d, const Boundary &boundary,
+                          std::unique_ptr<Medium> *out, std::vector<std::string> *warnings) {
   std::unique_ptr<Medium> m(new Medium);
   m->type_ = d.type;
-  if (!invert(d.render_from_medium, &m->medium_from_render_)) {
-    *err = d.where + "singular medium transform";
-    return false;
-  }
+  if (!invert(d.render_from_medium, &m->medium_from_render_))
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%ssingular medium transform", d.where.c_str());
   // Scalar tracking extinction: the mean of the RGB sigma_t; the albedo
   // keeps each channel's sigma_s / sigma_t.
   Rgb st = d.sigma_a + d.sigma_s;
   float mean = (st.r + st.g + st.b) / 3.0f;
-  if (!(mean > 0)) {
-    *err = d.where + "medium \"" + d.name + "\" has sigma_a + sigma_s = 0";
-    return false;
-  }
+  if (!(mean > 0))
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%smedium \"%s\" has sigma_a + sigma_s = 0",
+                    d.where.c_str(), d.name.c_str());
   if (std::fabs(st.r - st.g) > 1e-6f * mean || std::fabs(st.r - st.b) > 1e-6f * mean)
     warnings->push_back(d.where + "chromatic extinction of \"" + d.name +
                         "\" reduced to its RGB mean (albedo kept per channel)");
@@ -81,18 +77,15 @@ bool Medium::create(const MediumDesc &d, const Boundary &boundary, std::unique_p
       pm.cloud_noise_amplitude = 0.8f * d.wispiness;
       pm.cloud_octaves = 5;
       pm.cloud_seed = 7;
-      if (pnt_medium_validate(&pm) != PNT_OK) {
-        *err = d.where + "cloud: " + pnt_last_error_message();
-        return false;
-      }
+      const pnt_status vs = pnt_medium_validate(&pm);
+      if (vs != PNT_OK)
+        return pnt_fail(vs, "%scloud: %s", d.where.c_str(), pnt_last_error_message());
       for (int k = 0; k < 3; ++k) { slo[k] = d.p0[k]; shi[k] = d.p1[k]; }
       break;
     }
     case MediumType::Vdb: {
-      if (pnt_vdb_load(d.filename.c_str(), d.gridname.c_str(), &m->vdb_) != PNT_OK) {
-        *err = d.where + pnt_last_error_message();
-        return false;
-      }
+      const pnt_status ls = pnt_vdb_load(d.filename.c_str(), d.gridname.c_str(), &m->vdb_);
+      if (ls != PNT_OK) return pnt_fail(ls, "%s%s", d.where.c_str(), pnt_last_error_message());
       pnt_vdb_bounds(m->vdb_, slo, shi);
       break;
     }
@@ -108,30 +101,25 @@ bool Medium::create(const MediumDesc &d, const Boundary &boundary, std::unique_p
       for (int k = 0; k < 3; ++k) { slo[k] = -INFINITY; shi[k] = INFINITY; }
       break;
   }
-  if (!m->finish_box(boundary, slo, shi, err)) {
-    *err = d.where + *err;
-    return false;
-  }
+  const pnt_status bs = m->finish_box(boundary, slo, shi);
+  if (bs != PNT_OK) return pnt_fail(bs, "%s%s", d.where.c_str(), pnt_last_error_message());
   *out = std::move(m);
-  return true;
+  return PNT_OK;
 }
 
-bool Medium::create_analytic(const pnt_medium &pm, float k, Rgb albedo, float g,
-                             const Boundary &boundary, std::unique_ptr<Medium> *out,
-                             std::string *err) {
-  if (pnt_medium_validate(&pm) != PNT_OK) {
-    *err = pnt_last_error_message();
-    return false;
-  }
+pnt_status Medium::create_analytic(const pnt_medium &pm, float k, Rgb albedo, float g,
+                                   const Boundary &boundary, std::unique_ptr<Medium> *out) {
+  pnt_status st = pnt_medium_validate(&pm);
+  if (st != PNT_OK) return st;  // its message is the one to show
   std::unique_ptr<Medium> m(new Medium);
   m->analytic_ = true;
   m->pm_ = pm;
   m->k_ = k;
   m->albedo_ = albedo;
   m->g_ = g;
-  if (!m->finish_box(boundary, pm.box_min, pm.box_max, err)) return false;
+  if ((st = m->finish_box(boundary, pm.box_min, pm.box_max)) != PNT_OK) return st;
   *out = std::move(m);
-  return true;
+  return PNT_OK;
 }
 
 float Medium::unit_density(const float p[3]) const {
@@ -208,22 +196,19 @@ float Medium::extinction_fn(void *user, const float p[3]) {
   return static_cast<const Medium *>(user)->extinction(p);
 }
 
-bool Medium::oracle(const uint32_t res[3], std::vector<float> *out, bool *exact,
-                    std::string *err) const {
+pnt_status Medium::oracle(const uint32_t res[3], std::vector<float> *out, bool *exact) const {
   const size_t cells = size_t(res[0]) * res[1] * res[2];
   out->assign(cells, 0.0f);
   *exact = true;
   if (type_ == MediumType::Vdb && !analytic_) {
-    if (pnt_vdb_cell_maxima(vdb_, lo_, hi_, res, out->data()) != PNT_OK) {
-      *err = pnt_last_error_message();
-      return false;
-    }
+    const pnt_status st = pnt_vdb_cell_maxima(vdb_, lo_, hi_, res, out->data());
+    if (st != PNT_OK) return st;  // its message is the one to show
     for (float &v : *out) v *= k_;
-    return true;
+    return PNT_OK;
   }
   if (type_ == MediumType::Homogeneous && !analytic_) {
     std::fill(out->begin(), out->end(), k_);
-    return true;
+    return PNT_OK;
   }
   // Per cell, in parallel: pnt_media's box maximum (exact or a bound for
   // analytic media, an estimate for the cloud) or the grid samples.
@@ -269,7 +254,7 @@ bool Medium::oracle(const uint32_t res[3], std::vector<float> *out, bool *exact,
   work();
   for (std::thread &t : pool) t.join();
   *exact = all_exact;
-  return true;
+  return PNT_OK;
 }
 
 float Medium::max_extinction(bool *exact) const {

@@ -25,13 +25,12 @@ class Medium {
   ~Medium();
   // Builds the medium of `desc`, bounded by the scene's boundary shape (its
   // box in medium space clips the grid box). Loads .vdb/.nvdb files.
-  static bool create(const MediumDesc &desc, const Boundary &boundary,
-                     std::unique_ptr<Medium> *out, std::string *err,
-                     std::vector<std::string> *warnings);
+  // Errors: a pnt_status, the message in pnt_last_error_message().
+  static pnt_status create(const MediumDesc &desc, const Boundary &boundary,
+                           std::unique_ptr<Medium> *out, std::vector<std::string> *warnings);
   // An analytic pnt_media test medium (tests), extinction = density * k.
-  static bool create_analytic(const pnt_medium &m, float k, Rgb albedo, float g,
-                              const Boundary &boundary, std::unique_ptr<Medium> *out,
-                              std::string *err);
+  static pnt_status create_analytic(const pnt_medium &m, float k, Rgb albedo, float g,
+                                    const Boundary &boundary, std::unique_ptr<Medium> *out);
 
   // Extinction (per unit of ray parameter of a unit-length render-space
   // direction) at a medium-space point; the pnt_density_fn of the trackers.
@@ -40,8 +39,7 @@ class Medium {
 
   // Oracle majorants for a res^3 grid over box(): per-cell maximum of the
   // extinction. `exact` says whether it is a bound (false: an estimate).
-  bool oracle(const uint32_t res[3], std::vector<float> *out, bool *exact,
-              std::string *err) const;
+  pnt_status oracle(const uint32_t res[3], std::vector<float> *out, bool *exact) const;
   // The largest extinction anywhere, if known (vdb, grid, analytic); else an
   // estimate (cloud) and *exact = false.
   float max_extinction(bool *exact) const;
@@ -68,8 +66,8 @@ class Medium {
 
  private:
   Medium() = default;
-  bool finish_box(const Boundary &boundary, const float support_lo[3],
-                  const float support_hi[3], std::string *err);
+  pnt_status finish_box(const Boundary &boundary, const float support_lo[3],
+                        const float support_hi[3]);
   float unit_density(const float p[3]) const;
 
   MediumType type_ = MediumType::Cloud;

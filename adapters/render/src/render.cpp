@@ -54,8 +54,8 @@ pnt_status Renderer::setup(const Scene &scene, const RenderSettings &settings) {
   for (const MediumDesc &m : scene.media)
     if (m.name == scene.boundary.medium) desc = &m;
   std::unique_ptr<Medium> medium;
-  if (!Medium::create(*desc, scene.boundary, &medium, &why, &warnings_))
-    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%s", why.c_str());
+  const pnt_status st = Medium::create(*desc, scene.boundary, &medium, &warnings_);
+  if (st != PNT_OK) return st;
   return setup_with_medium(scene, std::move(medium), settings);
 }
 
@@ -112,9 +112,7 @@ pnt_status Renderer::setup_grid() {
   if (settings.mode == MajorantMode::Oracle) {
     std::vector<float> maxima;
     bool exact = true;
-    std::string why;
-    if (!medium_->oracle(gd.resolution, &maxima, &exact, &why))
-      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%s", why.c_str());
+    if ((st = medium_->oracle(gd.resolution, &maxima, &exact)) != PNT_OK) return st;
     float top = 0;
     for (float v : maxima) top = std::max(top, v);
     for (float &v : maxima) v = std::max(v * (1.0f + 1e-5f), std::max(1e-6f, 1e-7f * top));
@@ -139,12 +137,11 @@ pnt_status Renderer::setup_grid() {
 pnt_status Renderer::set_prior(pnt_grid *grid, const pnt_grid_desc &gd) const {
   std::vector<float> maxima;
   bool exact = true;
-  std::string why;
-  if (!medium_->oracle(gd.resolution, &maxima, &exact, &why))
-    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%s", why.c_str());
+  pnt_status st = medium_->oracle(gd.resolution, &maxima, &exact);
+  if (st != PNT_OK) return st;
   for (float &v : maxima) v *= 1.0f + 1e-5f;  // float rounding of the maxima
   std::vector<uint8_t> flags(maxima.size(), exact ? 1 : 0);
-  const pnt_status st = pnt_grid_set_prior(grid, maxima.data(), flags.data(), maxima.size());
+  st = pnt_grid_set_prior(grid, maxima.data(), flags.data(), maxima.size());
   if (st != PNT_OK) return pnt_fail(st, "prior: %s", pnt_last_error_message());
   return PNT_OK;
 }
@@ -888,8 +885,8 @@ pnt_status Renderer::load_checkpoint(const std::string &path) {
   const uint64_t max_bytes = uint64_t(width_) * uint64_t(height_) * kFilmBytesPerPixel +
                              uint64_t(PNT_MAX_CELLS) * 13u + (uint64_t(1) << 20);  // majorants + learning state
   std::string data, why;
-  if (!read_regular_file(path, max_bytes, &data, &why))
-    return pnt_fail(PNT_ERROR_IO, "%s", why.c_str());
+  pnt_status st = read_regular_file(path, max_bytes, &data);
+  if (st != PNT_OK) return st;
   CheckpointExpect expect;
   expect.width = uint32_t(width_);
   expect.height = uint32_t(height_);
@@ -912,7 +909,7 @@ pnt_status Renderer::load_checkpoint(const std::string &path) {
       (tracker_mode_ != PNT_MAJORANT_PROGRESSIVE && (c.schedule.passes || c.indicator.size())))
     return pnt_fail(PNT_ERROR_MISMATCH, "%s: schedule does not match this run", path.c_str());
   pnt_grid *raw = nullptr;
-  pnt_status st = pnt_grid_deserialize(c.grid.data(), c.grid.size(), &raw);
+  st = pnt_grid_deserialize(c.grid.data(), c.grid.size(), &raw);
   if (st != PNT_OK) return pnt_fail(st, "%s: grid: %s", path.c_str(), pnt_last_error_message());
   pnt::Grid g(raw);
   pnt_grid_desc gd_file, gd_run;

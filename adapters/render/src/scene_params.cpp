@@ -54,8 +54,8 @@ Rgb normalize_luminance(Rgb c) {
 // "wavelength value" pairs from a file (through the file guards).
 bool read_spd_file(const std::string &path, uint64_t max_bytes, std::vector<double> *l,
                    std::vector<double> *v) {
-  std::string text, err;
-  if (!read_regular_file(path, max_bytes, &text, &err)) return false;
+  std::string text;
+  if (read_regular_file(path, max_bytes, &text) != PNT_OK) return false;
   std::istringstream f(text);
   double a, b;
   while (f >> a >> b) {

@@ -169,8 +169,8 @@ bool Parser::parse_file(const std::string &path, const std::string &shown, std::
                         int depth) {
   std::string data;
   const uint64_t left = opt_.max_total_bytes - std::min(opt_.max_total_bytes, bytes_read_);
-  if (!read_regular_file(path, std::min(opt_.max_file_bytes, left), &data, err)) {
-    *err = shown + *err;
+  if (read_regular_file(path, std::min(opt_.max_file_bytes, left), &data) != PNT_OK) {
+    *err = shown + pnt_last_error_message();  // the parser's own "file:line: " messages
     return false;
   }
   bytes_read_ += data.size();

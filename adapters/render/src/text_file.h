@@ -7,15 +7,17 @@
 #ifndef PNT_RENDER_TEXT_FILE_H
 #define PNT_RENDER_TEXT_FILE_H
 
+#include <pnt/pnt_common.h>
+
 #include <cstdint>
 #include <string>
 
 namespace pntr {
 
-// Reads `path` into *data. False with "path: reason" in *err when it cannot
-// be opened, is not a regular file, is larger than max_bytes or a read fails.
-bool read_regular_file(const std::string &path, uint64_t max_bytes, std::string *data,
-                       std::string *err);
+// Reads `path` into *data. IO with "path: reason" in pnt_last_error_message()
+// when it cannot be opened, is not a regular file or a read fails;
+// TOO_LARGE when it is larger than max_bytes.
+pnt_status read_regular_file(const std::string &path, uint64_t max_bytes, std::string *data);
 
 // The directory part of a path ("." when it has none).
 std::string parent_dir(const std::string &path);
