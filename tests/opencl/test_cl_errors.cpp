@@ -98,6 +98,10 @@ TEST(ClErrors, AFailingKernelArgumentInTheMiddleIsReported) {
   const std::string msg = pnt_last_error_message();
   EXPECT_NE(std::string::npos, msg.find("three, argument 1 of 3")) << msg;
   EXPECT_NE(std::string::npos, msg.find("CL_INVALID_ARG_SIZE")) << msg;
+  // The defect: the last call's result, all the old code looked at, is a
+  // success although argument 1 was never set.
+  EXPECT_EQ(CL_INVALID_ARG_SIZE, clSetKernelArg(k, 1, sizeof wrong, &wrong));
+  EXPECT_EQ(CL_SUCCESS, clSetKernelArg(k, 2, sizeof(cl_mem), &buf));
 
   // The same arguments with the right size: no failure.
   const cl_uint right = 4;

@@ -80,11 +80,7 @@ __kernel void pnt_cl_transmittance(
   const uint ray = (uint)get_global_id(0);
   if (ray < n) {
     pnt_cl_grid g;
-    for (int a = 0; a < 3; ++a) {
-      g.box_min[a] = P.box_min[a];
-      g.box_max[a] = P.box_max[a];
-      g.res[a] = P.res[a];
-    }
+    for (int a = 0; a < 3; ++a) { g.box_min[a] = P.box_min[a]; g.box_max[a] = P.box_max[a]; g.res[a] = P.res[a]; }
     g.majorants = majorants;
     g.faces[0] = faces;
     g.faces[1] = faces + P.res[0] + 1;
