@@ -54,7 +54,7 @@ fi
 
 # One internal name for reporting (lib/internal/pnt_fail.h): a call of
 # pnt_set_error with a status variable is a private wrapper around it.
-wrappers=$(git grep -nP 'pnt_set_error\((?!PNT_)' -- lib adapters ':!lib/error.c' || true)
+wrappers=$(git grep -nP 'pnt_set_error\((?!PNT_|\s*$)' -- lib adapters ':!lib/error.c' || true)
 if [ -n "$wrappers" ]; then
   echo "check-house: a private wrapper of pnt_set_error; use pnt_fail (lib/internal/pnt_fail.h):" >&2
   echo "$wrappers" >&2
