@@ -26,7 +26,14 @@
  *
  * Threading: a context, and everything made from it, is used by one host
  * thread at a time. Errors: every call returns a pnt_status; the message is
- * pnt's one per-thread channel, pnt_last_error_message().
+ * pnt's one per-thread channel, pnt_last_error_message(). A failed OpenCL
+ * call is reported by its error code, the message naming the call, the
+ * code's name and its value: out of device or host memory/resources ->
+ * OUT_OF_MEMORY; an invalid handle, argument or kernel -> INVALID_ARGUMENT;
+ * a size past the device's limits -> TOO_LARGE; a program that does not
+ * build -> CORRUPT_DATA; no device or compiler -> UNSUPPORTED_VERSION;
+ * anything else (e.g. a kernel that failed on the device) -> IO. The
+ * per-call lists below name the statuses a call returns by itself.
  */
 #ifndef PNT_OPENCL_H
 #define PNT_OPENCL_H
