@@ -58,16 +58,21 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   pntr::CheckpointData c;
   std::string err;
   const pntr::CheckpointExpect any;
-  if (pntr::decode_checkpoint(file, "fuzz.ckpt", any, &c, &err)) {
+  if (pntr::decode_checkpoint(file, "fuzz.ckpt", any, &c) == PNT_OK) {
     check_accepted(c, file);
     pntr::CheckpointExpect e;  // a render of the file's own size
     e.width = c.width;
     e.height = c.height;
     e.spp = size ? 1 + data[0] % 4 : 1;
     pntr::CheckpointData again;
-    if (pntr::decode_checkpoint(file, "fuzz.ckpt", e, &again, &err)) check_accepted(again, file);
-    else FUZZ_CHECK(err.rfind("fuzz.ckpt: ", 0) == 0, "refused without a message: %s", err.c_str());
+    if (pntr::decode_checkpoint(file, "fuzz.ckpt", e, &again) == PNT_OK) {
+      check_accepted(again, file);
+    } else {
+      err = pnt_last_error_message();
+      FUZZ_CHECK(err.rfind("fuzz.ckpt: ", 0) == 0, "refused without a message: %s", err.c_str());
+    }
   } else {
+    err = pnt_last_error_message();
     FUZZ_CHECK(err.rfind("fuzz.ckpt: ", 0) == 0 && err.size() > 11,
                "refused without a message: %s", err.c_str());
   }

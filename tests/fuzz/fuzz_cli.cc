@@ -63,12 +63,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   for (std::string &a : args) argv.push_back(&a[0]);
   argv.push_back(nullptr);
   pntr::CliOptions o;
-  std::string err;
-  if (pntr::parse_command_line(int(args.size()), argv.data(), &o, &err)) {
-    FUZZ_CHECK(err.empty(), "accepted with a message: %s", err.c_str());
+  pnt_clear_last_error();
+  if (pntr::parse_command_line(int(args.size()), argv.data(), &o) == PNT_OK) {
+    FUZZ_CHECK(pnt_last_error_message()[0] == '\0', "accepted with a message: %s",
+               pnt_last_error_message());
     check_accepted(o);
   } else {
-    FUZZ_CHECK(!err.empty(), "refused without a message");
+    FUZZ_CHECK(pnt_last_error_message()[0] != '\0', "refused without a message");
   }
   static const bool once = [] {  // --help is built from the same table
     FUZZ_CHECK(!pntr::usage_text().empty(), "empty usage text");

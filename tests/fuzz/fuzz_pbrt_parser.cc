@@ -123,14 +123,13 @@ void parse_with_includes(const char *text, size_t size) {
   o.max_file_bytes = 1u << 20;
   o.max_total_bytes = 4u << 20;
   pntr::Scene scene;
-  std::string err;
-  const bool ok = pntr::parse_scene_buffer(text, size, "fuzz.pbrt", dir, o, &scene, &err);
+  const bool ok = pntr::parse_scene_buffer(text, size, "fuzz.pbrt", dir, o, &scene) == PNT_OK;
+  const std::string err = ok ? "" : pnt_last_error_message();
   if (!ok) FUZZ_CHECK(!err.empty(), "refused (with includes) without a message");
   static const bool trace = std::getenv("PNT_FUZZ_TRACE") != nullptr;
   if (trace) std::fprintf(stderr, "  with includes: %s\n", ok ? "ok" : err.c_str());
   else check_scene(scene);
-  std::string why;
-  const bool valid = ok && pntr::validate_scene(scene, &why);
+  const bool valid = ok && pntr::validate_scene(scene) == PNT_OK;
   char msg[256];
   const int rc = pnt_render_parse_scene_in_dir(text, size, dir, msg, sizeof msg);
   FUZZ_CHECK((rc == 0) == valid, "in-dir C entry point says %d, C++ %d", rc, int(valid));
@@ -141,8 +140,8 @@ void parse_with_includes(const char *text, size_t size) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   const char *text = reinterpret_cast<const char *>(data);
   pntr::Scene scene;
-  std::string err;
-  const bool ok = pntr::parse_scene_buffer(text, size, "fuzz.pbrt", ".", false, &scene, &err);
+  const bool ok = pntr::parse_scene_buffer(text, size, "fuzz.pbrt", ".", false, &scene) == PNT_OK;
+  const std::string err = ok ? "" : pnt_last_error_message();
   if (!ok) {
     FUZZ_CHECK(!err.empty(), "refused without a message");
   } else {
@@ -153,8 +152,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     std::fprintf(stderr, "parse: %s (%zu media, %zu lights, %zu warnings)\n",
                  ok ? "ok" : err.c_str(), scene.media.size(), scene.lights.size(),
                  scene.warnings.size());
-  std::string why;
-  const bool valid = ok && pntr::validate_scene(scene, &why);
+  const bool valid = ok && pntr::validate_scene(scene) == PNT_OK;
   char msg[256];
   const int rc = pnt_render_parse_scene(text, size, msg, sizeof msg);
   FUZZ_CHECK((rc == 0) == valid, "C entry point says %d, C++ parse+validate %d", rc,

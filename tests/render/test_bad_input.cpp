@@ -45,7 +45,8 @@ std::string parse_file_error(const std::string &name, const std::string &body) {
   Scene s;
   std::string err;
   const auto t0 = std::chrono::steady_clock::now();
-  bool ok = parse_scene_file(write(name, kHead + body), &s, &err);
+  bool ok = parse_scene_file(write(name, kHead + body), &s) == PNT_OK;
+  if (!ok) err = pnt_last_error_message();
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
   return ok ? "" : err;
 }
@@ -76,7 +77,7 @@ TEST(BadInput, IncludeOfDevZeroOrAFifoFailsAtOnce) {
   e = parse_file_error("inc_fifo.pbrt", "Include \"a.fifo\"\n");
   EXPECT_TRUE(has(e, "not a regular file")) << e;
   Scene s;
-  EXPECT_FALSE(parse_scene_file(fifo, &s, &e));  // the scene file itself
+  EXPECT_NE(PNT_OK, parse_scene_file(fifo, &s));  // the scene file itself
   EXPECT_TRUE(has(e, "not a regular file")) << e;
   e = parse_file_error("spd_fifo.pbrt",
                        "MakeNamedMedium \"m\" \"string type\" \"homogeneous\" "
@@ -94,12 +95,14 @@ TEST(BadInput, IncludeDepthAndSizeAreBounded) {
   o.max_file_bytes = 1000;
   std::string text = std::string(kHead) + "Include \"big.pbrt\"\n";
   Scene s;
-  EXPECT_FALSE(parse_scene_buffer(text.data(), text.size(), "t.pbrt", dir(), o, &s, &e));
+  EXPECT_NE(PNT_OK, parse_scene_buffer(text.data(), text.size(), "t.pbrt", dir(), o, &s));
+  e = pnt_last_error_message();
   EXPECT_TRUE(has(e, "t.pbrt:4: Include") && has(e, "more than the limit of 1000")) << e;
   o.max_file_bytes = 1 << 20;
   o.max_total_bytes = 3000;  // two includes of 2001 bytes pass it
   text += "Include \"big.pbrt\"\n";
-  EXPECT_FALSE(parse_scene_buffer(text.data(), text.size(), "t.pbrt", dir(), o, &s, &e));
+  EXPECT_NE(PNT_OK, parse_scene_buffer(text.data(), text.size(), "t.pbrt", dir(), o, &s));
+  e = pnt_last_error_message();
   EXPECT_TRUE(has(e, "t.pbrt:5:")) << e;
 }
 
@@ -126,7 +129,7 @@ TEST(BadInput, CloudFrequencyOverflowIsRejectedAtSetup) {
                      kSphere;
   Scene s;
   std::string err;
-  ASSERT_TRUE(parse_scene_buffer(text.data(), text.size(), "t.pbrt", ".", false, &s, &err)) << err;
+  ASSERT_EQ(PNT_OK, parse_scene_buffer(text.data(), text.size(), "t.pbrt", ".", false, &s)) << pnt_last_error_message();
   Renderer r;
   EXPECT_NE(PNT_OK, r.setup(s, RenderSettings()));
   err = pnt_last_error_message();
@@ -158,7 +161,7 @@ TEST(BadInput, OutlierDensityIsCappedByMaxMajorant) {
                      kSphere;
   Scene s;
   std::string err;
-  ASSERT_TRUE(parse_scene_buffer(text.data(), text.size(), "t.pbrt", ".", false, &s, &err)) << err;
+  ASSERT_EQ(PNT_OK, parse_scene_buffer(text.data(), text.size(), "t.pbrt", ".", false, &s)) << pnt_last_error_message();
   s.width = s.height = 8;
   RenderSettings rs;
   rs.threads = 1;

@@ -15,7 +15,9 @@ using namespace pntr;
 namespace {
 
 bool parse(const std::string &text, Scene *s, std::string *err) {
-  return parse_scene_buffer(text.data(), text.size(), "t.pbrt", ".", false, s, err);
+  const bool ok = parse_scene_buffer(text.data(), text.size(), "t.pbrt", ".", false, s) == PNT_OK;
+  *err = ok ? "" : pnt_last_error_message();
+  return ok;
 }
 
 const char *kGood = R"(# a comment
@@ -43,7 +45,7 @@ TEST(RenderParser, GoodScene) {
   Scene s;
   std::string err;
   ASSERT_TRUE(parse(kGood, &s, &err)) << err;
-  EXPECT_TRUE(validate_scene(s, &err)) << err;
+  EXPECT_EQ(PNT_OK, validate_scene(s)) << pnt_last_error_message();
   EXPECT_EQ(s.width, 32);
   EXPECT_EQ(s.height, 16);
   EXPECT_EQ(s.film_filename, "x.exr");
@@ -74,8 +76,8 @@ TEST(RenderParser, GoodScene) {
 TEST(RenderParser, IncludeSpectrumBlackbodyFromFile) {
   Scene s;
   std::string err;
-  ASSERT_TRUE(parse_scene_file(PNT_RENDER_TEST_SCENES "/good_include.pbrt", &s, &err)) << err;
-  ASSERT_TRUE(validate_scene(s, &err)) << err;
+  ASSERT_EQ(PNT_OK, parse_scene_file(PNT_RENDER_TEST_SCENES "/good_include.pbrt", &s)) << pnt_last_error_message();
+  ASSERT_EQ(PNT_OK, validate_scene(s)) << pnt_last_error_message();
   ASSERT_EQ(s.media.size(), 1u);
   EXPECT_EQ(s.media[0].type, MediumType::Homogeneous);
   EXPECT_NEAR(s.media[0].sigma_a.g, 0.1f, 1e-6f);  // flat spectrum -> grey
@@ -92,12 +94,12 @@ TEST(RenderParser, ShippedScenesParse) {
     Scene s;
     std::string err;
     std::string path = std::string(PNT_SOURCE_DIR) + "/scenes/" + name;
-    ASSERT_TRUE(parse_scene_file(path, &s, &err)) << err;
-    EXPECT_TRUE(validate_scene(s, &err)) << name << ": " << err;
+    ASSERT_EQ(PNT_OK, parse_scene_file(path, &s)) << pnt_last_error_message();
+    EXPECT_EQ(PNT_OK, validate_scene(s)) << name << ": " << pnt_last_error_message();
   }
   Scene s;
   std::string err;
-  ASSERT_TRUE(parse_scene_file(std::string(PNT_SOURCE_DIR) + "/scenes/uniformgrid_box.pbrt", &s, &err));
+  ASSERT_EQ(PNT_OK, parse_scene_file(std::string(PNT_SOURCE_DIR) + "/scenes/uniformgrid_box.pbrt", &s));
   EXPECT_EQ(s.boundary.type, BoundaryType::Box);
   EXPECT_FLOAT_EQ(s.boundary.lo.x, -1.0f);
   EXPECT_FLOAT_EQ(s.boundary.hi.z, 1.0f);
@@ -188,11 +190,13 @@ TEST(RenderParser, ValidationNamesWhatIsMissing) {
   Scene s;
   std::string err;
   ASSERT_TRUE(parse("WorldBegin\nLightSource \"infinite\"\n", &s, &err)) << err;
-  EXPECT_FALSE(validate_scene(s, &err));
+  EXPECT_NE(PNT_OK, validate_scene(s));
+  err = pnt_last_error_message();
   EXPECT_NE(err.find("boundary"), std::string::npos);
   ASSERT_TRUE(parse("LightSource \"infinite\"\nMediumInterface \"nope\" \"\"\nMaterial \"interface\"\n"
                     "Shape \"sphere\"\n", &s, &err)) << err;
-  EXPECT_FALSE(validate_scene(s, &err));
+  EXPECT_NE(PNT_OK, validate_scene(s));
+  err = pnt_last_error_message();
   EXPECT_NE(err.find("t.pbrt:4:"), std::string::npos) << err;
   EXPECT_NE(err.find("nope"), std::string::npos) << err;
 }

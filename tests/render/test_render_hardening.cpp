@@ -48,7 +48,8 @@ std::string parse(std::vector<std::string> args, CliOptions *o = nullptr) {
   for (std::string &a : args) argv.push_back(&a[0]);
   CliOptions local;
   std::string err;
-  bool ok = parse_command_line(int(argv.size()), argv.data(), o ? o : &local, &err);
+  bool ok = parse_command_line(int(argv.size()), argv.data(), o ? o : &local) == PNT_OK;
+  if (!ok) err = pnt_last_error_message();
   EXPECT_EQ(ok, err.empty()) << err;
   return ok ? "" : err;
 }
@@ -365,7 +366,7 @@ TEST(Hardening3, CheckpointStoresTheScheduleThroughItsOwnVersionedState) {
   ASSERT_GT(good.size(), 64u);
   CheckpointData c;
   std::string err;
-  ASSERT_TRUE(decode_checkpoint(good, "good.ckpt", CheckpointExpect(), &c, &err)) << err;
+  ASSERT_EQ(PNT_OK, decode_checkpoint(good, "good.ckpt", CheckpointExpect(), &c)) << pnt_last_error_message();
   ASSERT_EQ(c.schedule.substr(0, 8), "PNTSCHED");
   pnt_schedule *s = nullptr;
   ASSERT_EQ(pnt_schedule_load(c.schedule.data(), c.schedule.size(), &s), PNT_OK);
@@ -377,13 +378,15 @@ TEST(Hardening3, CheckpointStoresTheScheduleThroughItsOwnVersionedState) {
   ASSERT_NE(at, std::string::npos);
   std::string d = good;
   d[at + 16 + 68] = char(d[at + 16 + 68] ^ 1);  // its pass count (payload offset 68)
-  EXPECT_FALSE(decode_checkpoint(with_checkpoint_crc(d), "bad.ckpt", CheckpointExpect(), &c, &err));
+  EXPECT_NE(PNT_OK, decode_checkpoint(with_checkpoint_crc(d), "bad.ckpt", CheckpointExpect(), &c));
+  err = pnt_last_error_message();
   EXPECT_NE(err.find("schedule"), std::string::npos) << err;
   // a version-5 checkpoint (the raw struct)
   d = good;
   const uint32_t v5 = 5;
   std::memcpy(&d[8], &v5, 4);
-  EXPECT_FALSE(decode_checkpoint(with_checkpoint_crc(d), "old.ckpt", CheckpointExpect(), &c, &err));
+  EXPECT_NE(PNT_OK, decode_checkpoint(with_checkpoint_crc(d), "old.ckpt", CheckpointExpect(), &c));
+  err = pnt_last_error_message();
   EXPECT_NE(err.find("version 5 is of an older pnt-render"), std::string::npos) << err;
   EXPECT_NE(err.find("reads version 6"), std::string::npos) << err;
 }

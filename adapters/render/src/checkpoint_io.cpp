@@ -3,6 +3,7 @@
 #include "checkpoint_io.h"
 
 #include "scene.h"  // kMaxImageSide
+#include "pnt_fail.h"
 
 #include <pnt/pnt_grid.h>
 #include <pnt/pnt_io.h>
@@ -141,11 +142,10 @@ const char *check_buffers(const CheckpointData &c, uint64_t px) {
 
 }  // namespace
 
-bool decode_checkpoint(const std::string &data, const std::string &name,
-                       const CheckpointExpect &expect, CheckpointData *out, std::string *err) {
+pnt_status decode_checkpoint(const std::string &data, const std::string &name,
+                             const CheckpointExpect &expect, CheckpointData *out) {
   auto fail = [&](const std::string &why) {
-    *err = name + ": " + why;
-    return false;
+    return pnt_fail(PNT_ERROR_CORRUPT_DATA, "%s: %s", name.c_str(), why.c_str());
   };
   if (data.size() < 16 || std::memcmp(data.data(), kMagic, 8) != 0)
     return fail("not a pnt-render checkpoint");
@@ -239,7 +239,7 @@ bool decode_checkpoint(const std::string &data, const std::string &name,
   const uint64_t cells = pnt_grid_cell_count(g);
   pnt_grid_destroy(g);
   if (expect.grid_cells && cells != expect.grid_cells) return fail("grid does not match this run");
-  return true;
+  return PNT_OK;
 }
 
 }  // namespace pntr

@@ -67,9 +67,10 @@ struct CheckpointExpect {
 
 // The file's bytes (crc32 appended).
 std::string encode_checkpoint(const CheckpointData &c);
-// Checks and decodes `data` (see above). `name` prefixes messages.
-bool decode_checkpoint(const std::string &data, const std::string &name,
-                       const CheckpointExpect &expect, CheckpointData *out, std::string *err);
+// Checks and decodes `data` (see above). CORRUPT_DATA with "name: why" in
+// pnt_last_error_message() when it is not a checkpoint this run can use.
+pnt_status decode_checkpoint(const std::string &data, const std::string &name,
+                             const CheckpointExpect &expect, CheckpointData *out);
 // crc32 of n bytes (zlib), what the file's last 4 bytes hold.
 uint32_t checkpoint_crc(const char *p, size_t n);
 

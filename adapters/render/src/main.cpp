@@ -99,10 +99,8 @@ double rmse(const std::vector<float> &a, const std::vector<float> &b) {
 pnt_status load_scene(const CliOptions &o, Scene *scene) {
   if (!o.volume.empty())
     return volume_scene(o.volume, o.grid_name, o.density_scale, o.albedo, o.g, scene);
-  std::string why;
-  if (!o.scene_file.empty() && !o.use_default && !parse_scene_file(o.scene_file, scene, &why))
-    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%s", why.c_str());
-  if (o.scene_file.empty() || o.use_default) *scene = default_scene();
+  if (!o.scene_file.empty() && !o.use_default) return parse_scene_file(o.scene_file, scene);
+  *scene = default_scene();
   return PNT_OK;
 }
 
@@ -426,9 +424,8 @@ pnt_status prepare(CliOptions &o, Renderer *r, std::vector<float> *reference) {
 
 int main(int argc, char **argv) {
   CliOptions o;
-  std::string err;
-  if (!parse_command_line(argc, argv, &o, &err)) {
-    std::fprintf(stderr, "pnt-render: %s\n", err.c_str());
+  if (parse_command_line(argc, argv, &o) != PNT_OK) {
+    std::fprintf(stderr, "pnt-render: %s\n", pnt_last_error_message());
     return kExitUsage;
   }
   if (o.help) {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // options.cpp — the option table of pnt-render (see options.h).
 #include "options.h"
+#include "pnt_fail.h"
 
 #include <cmath>
 #include <cstdio>
@@ -263,29 +264,27 @@ bool has_name(const Option &opt, const std::string &arg) {
 
 }  // namespace
 
-bool parse_command_line(int argc, char **argv, CliOptions *o, std::string *err) {
+pnt_status parse_command_line(int argc, char **argv, CliOptions *o) {
+  const pnt_status bad = PNT_ERROR_INVALID_ARGUMENT;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a.empty() || a[0] != '-') {
-      if (!o->scene_file.empty()) { *err = "more than one scene file"; return false; }
+      if (!o->scene_file.empty()) return pnt_fail(bad, "more than one scene file");
       o->scene_file = a;
       continue;
     }
     const Option *opt = nullptr;
     for (const Option &c : kOptions)
       if (has_name(c, a)) opt = &c;
-    if (!opt) { *err = "unknown option '" + a + "' (see --help)"; return false; }
+    if (!opt) return pnt_fail(bad, "unknown option '%s' (see --help)", a.c_str());
     const char *value = nullptr;
     if (*opt->value) {
-      if (i + 1 >= argc) { *err = a + " needs a value"; return false; }
+      if (i + 1 >= argc) return pnt_fail(bad, "%s needs a value", a.c_str());
       value = argv[++i];
     }
-    if (!opt->apply(*o, value)) {
-      *err = std::string("bad value '") + value + "' for " + a;
-      return false;
-    }
+    if (!opt->apply(*o, value)) return pnt_fail(bad, "bad value '%s' for %s", value, a.c_str());
   }
-  return true;
+  return PNT_OK;
 }
 
 std::string usage_text() {

@@ -36,7 +36,9 @@ enum ExitCode {
 
 // Parses argv into *o. False with a message in *err on an unknown option, a
 // missing or bad value, or a second scene file.
-bool parse_command_line(int argc, char **argv, CliOptions *o, std::string *err);
+// INVALID_ARGUMENT with the message in pnt_last_error_message() for a bad
+// command line (never exits).
+pnt_status parse_command_line(int argc, char **argv, CliOptions *o);
 
 // The --help text, generated from the option table with its defaults.
 std::string usage_text();

@@ -48,14 +48,13 @@ Renderer::Renderer() = default;
 Renderer::~Renderer() = default;
 
 pnt_status Renderer::setup(const Scene &scene, const RenderSettings &settings) {
-  std::string why;
-  if (!validate_scene(scene, &why)) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%s", why.c_str());
+  pnt_status st = validate_scene(scene);
+  if (st != PNT_OK) return st;
   const MediumDesc *desc = nullptr;
   for (const MediumDesc &m : scene.media)
     if (m.name == scene.boundary.medium) desc = &m;
   std::unique_ptr<Medium> medium;
-  const pnt_status st = Medium::create(*desc, scene.boundary, &medium, &warnings_);
-  if (st != PNT_OK) return st;
+  if ((st = Medium::create(*desc, scene.boundary, &medium, &warnings_)) != PNT_OK) return st;
   return setup_with_medium(scene, std::move(medium), settings);
 }
 
@@ -854,7 +853,7 @@ pnt_status Renderer::load_checkpoint(const std::string &path) {
   // Bound: this render's film plus the largest grid the core allows.
   const uint64_t max_bytes = uint64_t(width_) * uint64_t(height_) * kFilmBytesPerPixel +
                              uint64_t(PNT_MAX_CELLS) * 13u + (uint64_t(1) << 20);  // majorants + learning state
-  std::string data, why;
+  std::string data;
   pnt_status st = read_regular_file(path, max_bytes, &data);
   if (st != PNT_OK) return st;
   CheckpointExpect expect;
@@ -863,8 +862,7 @@ pnt_status Renderer::load_checkpoint(const std::string &path) {
   expect.grid_cells = grid_.cell_count();
   expect.spp = settings_.spp;
   CheckpointData c;
-  if (!decode_checkpoint(data, path, expect, &c, &why))
-    return pnt_fail(PNT_ERROR_CORRUPT_DATA, "%s", why.c_str());
+  if ((st = decode_checkpoint(data, path, expect, &c)) != PNT_OK) return st;
   if (c.fingerprint != fingerprint())
     return pnt_fail(PNT_ERROR_MISMATCH,
                     "%s: checkpoint is of another scene or settings\n  checkpoint: %s\n  this run:   %s",

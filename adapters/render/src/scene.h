@@ -7,6 +7,8 @@
 
 #include "math.h"
 
+#include <pnt/pnt_common.h>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -94,18 +96,19 @@ struct ParseOptions {
 
 // Parses a scene in the pbrt-v4 subset. `name` is used in messages;
 // Include paths are relative to base_dir (allow_include = false rejects
-// Include/Import: for fuzzing). Returns false with "file:line: message".
-bool parse_scene_buffer(const char *data, size_t size, const std::string &name,
-                        const std::string &base_dir, const ParseOptions &options,
-                        Scene *scene, std::string *err);
-bool parse_scene_buffer(const char *data, size_t size, const std::string &name,
-                        const std::string &base_dir, bool allow_include,
-                        Scene *scene, std::string *err);
-bool parse_scene_file(const std::string &path, Scene *scene, std::string *err);
+// Include/Import: for fuzzing). INVALID_ARGUMENT with "file:line: message"
+// in pnt_last_error_message() (the parser's own steps keep their messages
+// in strings, handed over here).
+pnt_status parse_scene_buffer(const char *data, size_t size, const std::string &name,
+                              const std::string &base_dir, const ParseOptions &options,
+                              Scene *scene);
+pnt_status parse_scene_buffer(const char *data, size_t size, const std::string &name,
+                              const std::string &base_dir, bool allow_include, Scene *scene);
+pnt_status parse_scene_file(const std::string &path, Scene *scene);
 
 // Checks a parsed scene for what the renderer needs (a bounded medium that
-// exists, a light). Returns false with a message.
-bool validate_scene(const Scene &scene, std::string *err);
+// exists, a light). INVALID_ARGUMENT with a message.
+pnt_status validate_scene(const Scene &scene);
 
 // The built-in scene: a procedural cloud in a sphere under a sky gradient
 // and a sun. Needs no file.

@@ -17,6 +17,7 @@
 #include "scene_lexer.h"
 #include "scene_params.h"
 #include "text_file.h"
+#include "pnt_fail.h"
 
 #include <cmath>
 #include <cstdio>
@@ -613,47 +614,45 @@ bool Parser::shape(Ctx &c) {
 
 }  // namespace
 
-bool parse_scene_buffer(const char *data, size_t size, const std::string &name,
-                        const std::string &base_dir, const ParseOptions &options, Scene *scene,
-                        std::string *err) {
+pnt_status parse_scene_buffer(const char *data, size_t size, const std::string &name,
+                              const std::string &base_dir, const ParseOptions &options,
+                              Scene *scene) {
   *scene = Scene();
   Parser p(scene, options);
-  if (!data && size) { *err = name + ": NULL data"; return false; }
-  return p.parse(data ? data : "", size, name, base_dir, err, 0) && p.finish(err);
+  if (!data && size) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%s: NULL data", name.c_str());
+  std::string err;
+  if (p.parse(data ? data : "", size, name, base_dir, &err, 0) && p.finish(&err)) return PNT_OK;
+  return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%s", err.c_str());
 }
 
-bool parse_scene_buffer(const char *data, size_t size, const std::string &name,
-                        const std::string &base_dir, bool allow_include, Scene *scene,
-                        std::string *err) {
+pnt_status parse_scene_buffer(const char *data, size_t size, const std::string &name,
+                              const std::string &base_dir, bool allow_include, Scene *scene) {
   ParseOptions o;
   o.allow_include = allow_include;
-  return parse_scene_buffer(data, size, name, base_dir, o, scene, err);
+  return parse_scene_buffer(data, size, name, base_dir, o, scene);
 }
 
-bool parse_scene_file(const std::string &path, Scene *scene, std::string *err) {
+pnt_status parse_scene_file(const std::string &path, Scene *scene) {
   *scene = Scene();
   Parser p(scene, ParseOptions());
-  return p.parse_file(path, "", err, 0) && p.finish(err);
+  std::string err;
+  if (p.parse_file(path, "", &err, 0) && p.finish(&err)) return PNT_OK;
+  return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%s", err.c_str());
 }
 
-bool validate_scene(const Scene &scene, std::string *err) {
-  if (scene.boundary.type == BoundaryType::None) {
-    *err = "the scene has no medium boundary (a Shape \"sphere\" or box with "
-           "MediumInterface and Material \"interface\")";
-    return false;
-  }
+pnt_status validate_scene(const Scene &scene) {
+  const pnt_status bad = PNT_ERROR_INVALID_ARGUMENT;
+  if (scene.boundary.type == BoundaryType::None)
+    return pnt_fail(bad, "the scene has no medium boundary (a Shape \"sphere\" or box with "
+                         "MediumInterface and Material \"interface\")");
   bool found = false;
   for (const MediumDesc &m : scene.media) found = found || m.name == scene.boundary.medium;
-  if (!found) {
-    *err = scene.boundary.where + "MediumInterface names medium \"" + scene.boundary.medium +
-           "\", which is not defined";
-    return false;
-  }
-  if (scene.lights.empty()) {
-    *err = "the scene has no light (LightSource \"distant\" or \"infinite\")";
-    return false;
-  }
-  return true;
+  if (!found)
+    return pnt_fail(bad, "%sMediumInterface names medium \"%s\", which is not defined",
+                    scene.boundary.where.c_str(), scene.boundary.medium.c_str());
+  if (scene.lights.empty())
+    return pnt_fail(bad, "the scene has no light (LightSource \"distant\" or \"infinite\")");
+  return PNT_OK;
 }
 
 Scene default_scene() {
@@ -699,9 +698,10 @@ Scene default_scene() {
 extern "C" int pnt_render_parse_scene(const char *data, size_t size, char *err,
                                       size_t err_size) {
   pntr::Scene scene;
-  std::string msg;
-  bool ok = pntr::parse_scene_buffer(data, size, "<buffer>", ".", false, &scene, &msg);
-  if (ok && !pntr::validate_scene(scene, &msg)) {
+  bool ok = pntr::parse_scene_buffer(data, size, "<buffer>", ".", false, &scene) == PNT_OK;
+  std::string msg = ok ? "" : pnt_last_error_message();
+  if (ok && pntr::validate_scene(scene) != PNT_OK) {
+    msg = pnt_last_error_message();
     if (msg.rfind("<buffer>:", 0) != 0) msg = "<buffer>: " + msg;
     ok = false;
   }
@@ -713,14 +713,14 @@ extern "C" int pnt_render_parse_scene(const char *data, size_t size, char *err,
 extern "C" int pnt_render_parse_scene_in_dir(const char *data, size_t size, const char *dir,
                                              char *err, size_t err_size) {
   pntr::Scene scene;
-  std::string msg;
   pntr::ParseOptions o;
   o.allow_include = dir != nullptr;
   o.confine_includes = true;
   o.max_file_bytes = 1u << 20;
   o.max_total_bytes = 4u << 20;
-  bool ok = pntr::parse_scene_buffer(data, size, "<buffer>", dir ? dir : ".", o, &scene, &msg);
-  if (ok && !pntr::validate_scene(scene, &msg)) ok = false;
+  bool ok = pntr::parse_scene_buffer(data, size, "<buffer>", dir ? dir : ".", o, &scene) == PNT_OK &&
+            pntr::validate_scene(scene) == PNT_OK;
+  const std::string msg = ok ? "" : pnt_last_error_message();
   if (err && err_size) std::snprintf(err, err_size, "%s", ok ? "" : msg.c_str());
   return ok ? 0 : 1;
 }
