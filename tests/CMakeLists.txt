@@ -6,7 +6,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # The core's own tests, fuzz-corpus replays and packaging checks.
-foreach(part core fuzz packaging headers)
+foreach(part core fuzz packaging headers house)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
   endif()
