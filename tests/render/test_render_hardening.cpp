@@ -48,7 +48,8 @@ std::string parse(std::vector<std::string> args, CliOptions *o = nullptr) {
   for (std::string &a : args) argv.push_back(&a[0]);
   CliOptions local;
   std::string err;
-  bool ok = parse_command_line(int(argv.size()), argv.data(), o ? o : &local, &err);
+  bool ok = parse_command_line(int(argv.size()), argv.data(), o ? o : &local) == PNT_OK;
+  if (!ok) err = pnt_last_error_message();
   EXPECT_EQ(ok, err.empty()) << err;
   return ok ? "" : err;
 }
@@ -113,7 +114,7 @@ TEST(Hardening3, DiscoveryBudgetZeroMeansNoDiscovery) {
     Renderer r;
     if (!pntr_test::setup(r, s, pntr_test::analytic(2, 30.0f, Rgb(0.9f), 0.3f, s), rs)) return 0u;
     std::string err;
-    for (int p = 0; p < 2; ++p) EXPECT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+    for (int p = 0; p < 2; ++p) EXPECT_EQ(PNT_OK, r.render_pass(nullptr, nullptr)) << pnt_last_error_message();
     r.image(img);
     if (r.discovery_rounds() == 0) EXPECT_EQ(0u, r.discovery_evaluations());
     return r.discovery_rounds();
@@ -146,7 +147,8 @@ TEST(Hardening3, TrackerTooLargeStatusFailsThePass) {
       Renderer r;
       ASSERT_TRUE(pntr_test::setup(r, s, pntr_test::analytic(2, 30.0f, Rgb(0.9f), 0.3f, s), rs));
       std::string err;
-      EXPECT_FALSE(r.render_pass(nullptr, nullptr, &err));
+      EXPECT_NE(PNT_OK, r.render_pass(nullptr, nullptr));
+      err = pnt_last_error_message();
       EXPECT_TRUE(has(err, "work bound") && has(err, "TOO_LARGE")) << err;
       EXPECT_EQ(0u, r.passes());
     }
@@ -159,7 +161,7 @@ TEST(Hardening3, TrackerTooLargeStatusFailsThePass) {
   Renderer ok;
   ASSERT_TRUE(pntr_test::setup(ok, s, pntr_test::analytic(2, 30.0f, Rgb(0.9f), 0.3f, s), rs));
   std::string err;
-  EXPECT_TRUE(ok.render_pass(nullptr, nullptr, &err)) << err;
+  EXPECT_EQ(PNT_OK, ok.render_pass(nullptr, nullptr)) << pnt_last_error_message();
 }
 
 TEST(Hardening3, CliTrackerTooLargeExitsNonZeroWithoutTheCapWarning) {
@@ -278,9 +280,9 @@ std::string good_checkpoint() {
   if (!ckpt_renderer(r)) return "";
   r.set_image_passes(16);
   std::string err;
-  for (int p = 0; p < 3; ++p) EXPECT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+  for (int p = 0; p < 3; ++p) EXPECT_EQ(PNT_OK, r.render_pass(nullptr, nullptr)) << pnt_last_error_message();
   const std::string path = dir() + "/good.ckpt";
-  EXPECT_TRUE(r.save_checkpoint(path, &err)) << err;
+  EXPECT_EQ(PNT_OK, r.save_checkpoint(path)) << pnt_last_error_message();
   return read_all(path);
 }
 bool all_finite(const std::vector<float> &v) {
@@ -325,7 +327,7 @@ TEST(Hardening3, CheckpointMutantsWithRecomputedChecksumNeverGiveNaN) {
     std::memcpy(&d[d.size() - 4], &crc, 4);
     write_all(path, d);
     std::string err;
-    if (!r.load_checkpoint(path, &err)) continue;
+    if (r.load_checkpoint(path) != PNT_OK) continue;
     ++accepted;
     std::vector<float> img, a, b, c, e;
     r.image(&img);
@@ -364,7 +366,7 @@ TEST(Hardening3, CheckpointStoresTheScheduleThroughItsOwnVersionedState) {
   ASSERT_GT(good.size(), 64u);
   CheckpointData c;
   std::string err;
-  ASSERT_TRUE(decode_checkpoint(good, "good.ckpt", CheckpointExpect(), &c, &err)) << err;
+  ASSERT_EQ(PNT_OK, decode_checkpoint(good, "good.ckpt", CheckpointExpect(), &c)) << pnt_last_error_message();
   ASSERT_EQ(c.schedule.substr(0, 8), "PNTSCHED");
   pnt_schedule *s = nullptr;
   ASSERT_EQ(pnt_schedule_load(c.schedule.data(), c.schedule.size(), &s), PNT_OK);
@@ -376,13 +378,15 @@ TEST(Hardening3, CheckpointStoresTheScheduleThroughItsOwnVersionedState) {
   ASSERT_NE(at, std::string::npos);
   std::string d = good;
   d[at + 16 + 68] = char(d[at + 16 + 68] ^ 1);  // its pass count (payload offset 68)
-  EXPECT_FALSE(decode_checkpoint(with_checkpoint_crc(d), "bad.ckpt", CheckpointExpect(), &c, &err));
+  EXPECT_NE(PNT_OK, decode_checkpoint(with_checkpoint_crc(d), "bad.ckpt", CheckpointExpect(), &c));
+  err = pnt_last_error_message();
   EXPECT_NE(err.find("schedule"), std::string::npos) << err;
   // a version-5 checkpoint (the raw struct)
   d = good;
   const uint32_t v5 = 5;
   std::memcpy(&d[8], &v5, 4);
-  EXPECT_FALSE(decode_checkpoint(with_checkpoint_crc(d), "old.ckpt", CheckpointExpect(), &c, &err));
+  EXPECT_NE(PNT_OK, decode_checkpoint(with_checkpoint_crc(d), "old.ckpt", CheckpointExpect(), &c));
+  err = pnt_last_error_message();
   EXPECT_NE(err.find("version 5 is of an older pnt-render"), std::string::npos) << err;
   EXPECT_NE(err.find("reads version 6"), std::string::npos) << err;
 }
@@ -399,7 +403,7 @@ std::unique_ptr<Medium> corner_blob(float k, float g, const Scene &s, float ampl
   pm.gaussians[0] = {{0.2f, 0.2f, 0.2f}, 0.03f, amplitude};  // exactly 0 at the centre
   std::unique_ptr<Medium> m;
   std::string err;
-  EXPECT_TRUE(Medium::create_analytic(pm, k, Rgb(0.9f), g, s.boundary, &m, &err)) << err;
+  EXPECT_EQ(PNT_OK, Medium::create_analytic(pm, k, Rgb(0.9f), g, s.boundary, &m)) << pnt_last_error_message();
   return m;
 }
 
@@ -511,16 +515,16 @@ struct WarmRender {
     rs.grid_res = 2;
     rs.delta = 1e-4f;
     std::string err;
-    EXPECT_TRUE(r.setup(s, rs, &err)) << err;
+    EXPECT_EQ(PNT_OK, r.setup(s, rs)) << pnt_last_error_message();
     r.set_image_passes(n);
   }
   void until(uint64_t image_passes) {
     std::string err;
-    while (r.image_passes() < image_passes) ASSERT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+    while (r.image_passes() < image_passes) ASSERT_EQ(PNT_OK, r.render_pass(nullptr, nullptr)) << pnt_last_error_message();
   }
   void passes(uint64_t k) {
     std::string err;
-    for (uint64_t i = 0; i < k; ++i) ASSERT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+    for (uint64_t i = 0; i < k; ++i) ASSERT_EQ(PNT_OK, r.render_pass(nullptr, nullptr)) << pnt_last_error_message();
   }
 };
 
@@ -546,11 +550,11 @@ TEST(Hardening3, ResumeWithMorePassesEqualsUninterruptedOrIsRefused) {
   {
     WarmRender first(32);
     first.passes(2);
-    ASSERT_TRUE(first.r.save_checkpoint(ck, &err)) << err;
+    ASSERT_EQ(PNT_OK, first.r.save_checkpoint(ck)) << pnt_last_error_message();
   }
   WarmRender resumed(64);
-  ASSERT_TRUE(resumed.r.load_checkpoint(ck, &err)) << err;
-  ASSERT_TRUE(resumed.r.set_image_passes(64, &err)) << err;
+  ASSERT_EQ(PNT_OK, resumed.r.load_checkpoint(ck)) << pnt_last_error_message();
+  ASSERT_EQ(PNT_OK, resumed.r.set_image_passes(64)) << pnt_last_error_message();
   resumed.until(64);
   std::vector<float> got;
   resumed.r.image(&got);
@@ -563,13 +567,14 @@ TEST(Hardening3, ResumeWithMorePassesEqualsUninterruptedOrIsRefused) {
     WarmRender eight(8);
     eight.until(8);
     ASSERT_EQ(1u, eight.r.warmup_passes());
-    ASSERT_TRUE(eight.r.save_checkpoint(ck, &err)) << err;
+    ASSERT_EQ(PNT_OK, eight.r.save_checkpoint(ck)) << pnt_last_error_message();
   }
   WarmRender again(64);
-  ASSERT_TRUE(again.r.load_checkpoint(ck, &err)) << err;
-  EXPECT_FALSE(again.r.set_image_passes(64, &err));
+  ASSERT_EQ(PNT_OK, again.r.load_checkpoint(ck)) << pnt_last_error_message();
+  EXPECT_NE(PNT_OK, again.r.set_image_passes(64));
+  err = pnt_last_error_message();
   EXPECT_TRUE(has(err, "--passes 64") && has(err, "uninterrupted")) << err;
-  EXPECT_TRUE(again.r.set_image_passes(8, &err)) << err;
+  EXPECT_EQ(PNT_OK, again.r.set_image_passes(8)) << pnt_last_error_message();
 }
 
 TEST(Hardening3, CliResumeWithMorePassesAfterTheCapIsRefused) {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "pnt_fail.h"
 #include "simd_internal.h"
 
 #include <pnt/pnt_kernel.h>
@@ -20,10 +21,6 @@
 
 namespace pnt_simd {
 namespace {
-
-pnt_status Fail(pnt_status status, const char *message) {
-  return pnt_set_error(status, "%s", message);
-}
 
 // Face positions per axis, float, from the same formula as pnt's DDA.
 struct FaceTable {
@@ -55,16 +52,16 @@ void BuildView(const pnt_grid *grid, GridView *view, FaceTable *table) {
 pnt_status CheckNanoVdb(const void *grid) {
 #ifdef PNT_SIMD_HAVE_NANOVDB
   if (reinterpret_cast<uintptr_t>(grid) % NANOVDB_DATA_ALIGNMENT != 0)
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "nanovdb_grid is not 32-byte aligned");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "nanovdb_grid is not 32-byte aligned");
   const auto *g = static_cast<const nanovdb::NanoGrid<float> *>(grid);
   if (!g->isValid())
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "nanovdb_grid: not a NanoVDB grid (bad magic)");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "nanovdb_grid: not a NanoVDB grid (bad magic)");
   if (g->gridType() != nanovdb::GridType::Float)
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "nanovdb_grid: not a float grid");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "nanovdb_grid: not a float grid");
   return PNT_OK;
 #else
   (void)grid;
-  return Fail(PNT_ERROR_UNSUPPORTED_VERSION, "pnt_simd was built without NanoVDB");
+  return pnt_fail(PNT_ERROR_UNSUPPORTED_VERSION, "pnt_simd was built without NanoVDB");
 #endif
 }
 
@@ -111,26 +108,26 @@ int RayIsValid(const float o[3], const float d[3], float t_min, float t_max) {
 // struct entry points.
 pnt_status Validate(const pnt_simd_tracker *tr) {
   if (!tr->grid || (!tr->density.evaluate && !tr->medium && !tr->nanovdb_grid))
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no grid or density");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "tracker has no grid or density");
   if (tr->density.evaluate) {
     if (!DensityIsUsable(tr->density))
-      return Fail(PNT_ERROR_INVALID_ARGUMENT,
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                   "density.user is NULL, or its pnt_scalar_density has no density function");
   } else if (tr->nanovdb_grid) {
     pnt_status st = CheckNanoVdb(tr->nanovdb_grid);
     if (st != PNT_OK) return st;
   } else if (pnt_medium_validate(tr->medium) != PNT_OK) {
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, pnt_last_error_message());
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "%s", pnt_last_error_message());
   }
   if (!ModeIsValid(&tr->mode))
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
   if (!(tr->adaptive_floor > 0.0f && tr->adaptive_floor <= 1.0f))
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
   if (!(tr->density_scale >= 0.0f && tr->density_scale < INFINITY))
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "density_scale must be finite and >= 0");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "density_scale must be finite and >= 0");
   if (!(tr->probe_rate >= 0.0f && tr->probe_rate < INFINITY) ||
       !(tr->probe_decay >= 0.0f && tr->probe_decay < INFINITY))
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "probe_rate and probe_decay must be finite, >= 0");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "probe_rate and probe_decay must be finite, >= 0");
   return PNT_OK;
 }
 
@@ -139,14 +136,14 @@ pnt_status Validate(const pnt_simd_tracker *tr) {
 pnt_status Setup(const pnt_simd_tracker *tr, const GridView &view, const pnt_ray_batch *rays,
                  pnt_rng *rngs, void *out, Job *job, std::vector<uint8_t> *valid) {
   if (!rays || !rngs || !out)
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
   if (rays->count && (!rays->origins || !rays->directions))
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "ray batch without origins/directions");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "ray batch without origins/directions");
   if (tr->mode == PNT_MAJORANT_PROGRESSIVE) {
     if (!tr->recorder)
-      return Fail(PNT_ERROR_INVALID_ARGUMENT, "progressive mode needs the thread's recorder");
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "progressive mode needs the thread's recorder");
     if (pnt_recorder_grid(tr->recorder) != tr->grid)
-      return Fail(PNT_ERROR_MISMATCH, "recorder is bound to another grid");
+      return pnt_fail(PNT_ERROR_MISMATCH, "recorder is bound to another grid");
   }
   std::memset(job, 0, sizeof *job);
   job->mode = tr->mode;
@@ -181,7 +178,7 @@ pnt_status Setup(const pnt_simd_tracker *tr, const GridView &view, const pnt_ray
     const float tmax = rays->t_max ? rays->t_max[i] : INFINITY;
     if (!RayIsValid(rays->origins + 3 * i, rays->directions + 3 * i, tmin, tmax)) {
       (*valid)[i] = 0;
-      st = Fail(PNT_ERROR_INVALID_ARGUMENT,
+      st = pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                 "invalid ray (NaN/Inf origin or direction, or bad t range)");
     }
   }
@@ -210,7 +207,7 @@ void AddCounts(pnt_tracker_counts *to, const Job &job, size_t calls) {
 // The scalar trackers' work-bound error, when a ray of the call passed it.
 pnt_status OverBudget(const Job &job) {
   if (!job.over_budget) return PNT_OK;
-  return Fail(PNT_ERROR_TOO_LARGE,
+  return pnt_fail(PNT_ERROR_TOO_LARGE,
               "a ray needs more than PNT_TRACKER_MAX_EXPECTED_STEPS expected tentative "
               "steps (zero or tiny direction with an infinite or huge t range, or an "
               "outlier majorant): stopped, estimate 0 / escaped with weight 0");
@@ -231,7 +228,7 @@ size_t ZeroOverflowed(size_t n, float *estimates) {
 
 pnt_status OverflowError(size_t overflowed) {
   if (!overflowed) return PNT_OK;
-  return pnt_set_error(PNT_ERROR_OUT_OF_RANGE,
+  return pnt_fail(PNT_ERROR_OUT_OF_RANGE,
                        "transmittance weight overflowed on %zu ray(s) (densities far above "
                        "the fixed majorant): estimate set to 0", overflowed);
 }
@@ -243,7 +240,7 @@ pnt_status Transmittance(const pnt_simd_tracker *tr, const GridView &view,
                          const pnt_ray_batch *rays, pnt_rng *rngs, float *estimates) {
   const int est_id = EnumBits(&est);
   if (!(est_id >= 0 && est_id < PNT_ESTIMATOR_COUNT)) // the kernel header's list
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "unknown transmittance estimator");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown transmittance estimator");
   Job job;
   std::vector<uint8_t> valid;
   pnt_status st = Setup(tr, view, rays, rngs, estimates, &job, &valid);
@@ -380,7 +377,7 @@ pnt_status pnt_simd_estimate_transmittance(pnt_simd_tracker *tracker,
                                            pnt_transmittance_estimator est,
                                            const pnt_ray_batch *rays,
                                            pnt_rng *rngs, float *estimates) {
-  if (!tracker) return Fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
+  if (!tracker) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
   GridView view;
   FaceTable table;
   pnt_status st = Validate(tracker);
@@ -392,7 +389,7 @@ pnt_status pnt_simd_estimate_transmittance(pnt_simd_tracker *tracker,
 pnt_status pnt_simd_sample_free_flight(pnt_simd_tracker *tracker,
                                        const pnt_ray_batch *rays,
                                        pnt_rng *rngs, pnt_collision *out) {
-  if (!tracker) return Fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
+  if (!tracker) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
   GridView view;
   FaceTable table;
   pnt_status st = Validate(tracker);
@@ -418,9 +415,9 @@ namespace {
 
 // A setter's common checks: an object that can still change.
 pnt_status Settable(const pnt_simd_object *obj) {
-  if (!obj) return Fail(PNT_ERROR_INVALID_ARGUMENT, "SIMD tracker object is NULL");
+  if (!obj) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "SIMD tracker object is NULL");
   if (obj->committed)
-    return Fail(PNT_ERROR_INVALID_ARGUMENT,
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                 "SIMD tracker object is committed (read-only): create another one");
   return PNT_OK;
 }
@@ -429,9 +426,9 @@ pnt_status Settable(const pnt_simd_object *obj) {
 pnt_status AddSource(pnt_simd_object *obj, const void *what) {
   pnt_status st = Settable(obj);
   if (st != PNT_OK) return st;
-  if (!what) return Fail(PNT_ERROR_INVALID_ARGUMENT, "density source is NULL");
+  if (!what) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "density source is NULL");
   if (obj->sources)
-    return Fail(PNT_ERROR_INVALID_ARGUMENT,
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
                 "SIMD tracker object already has a density source (one per object)");
   obj->sources = 1;
   return PNT_OK;
@@ -439,9 +436,9 @@ pnt_status AddSource(pnt_simd_object *obj, const void *what) {
 
 // The calls' common checks: a committed object and a call state.
 pnt_status Usable(const pnt_simd_object *obj, const pnt_simd_call *call) {
-  if (!obj || !call) return Fail(PNT_ERROR_INVALID_ARGUMENT, "NULL SIMD tracker object or call");
+  if (!obj || !call) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL SIMD tracker object or call");
   if (!obj->committed)
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "SIMD tracker object is not committed");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "SIMD tracker object is not committed");
   return PNT_OK;
 }
 
@@ -459,11 +456,11 @@ pnt_simd_tracker ForCall(const pnt_simd_object *obj, const pnt_simd_call *call) 
 extern "C" {
 
 pnt_status pnt_simd_object_create(const pnt_grid *grid, pnt_simd_object **out) {
-  if (!out) return Fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
+  if (!out) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "out is NULL");
   *out = nullptr;
-  if (!grid) return Fail(PNT_ERROR_INVALID_ARGUMENT, "grid is NULL");
+  if (!grid) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "grid is NULL");
   pnt_simd_object *obj = new (std::nothrow) pnt_simd_object;
-  if (!obj) return Fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate the SIMD tracker object");
+  if (!obj) return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate the SIMD tracker object");
   pnt_simd_tracker_init(&obj->settings, grid, nullptr);
   *out = obj;
   return PNT_OK;
@@ -493,7 +490,7 @@ pnt_status pnt_simd_object_set_density_scale(pnt_simd_object *obj, float scale) 
   pnt_status st = Settable(obj);
   if (st != PNT_OK) return st;
   if (!(scale >= 0.0f && scale < INFINITY))
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "density_scale must be finite and >= 0");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "density_scale must be finite and >= 0");
   obj->settings.density_scale = scale;
   return PNT_OK;
 }
@@ -501,7 +498,7 @@ pnt_status pnt_simd_object_set_density_scale(pnt_simd_object *obj, float scale) 
 pnt_status pnt_simd_object_set_mode(pnt_simd_object *obj, pnt_majorant_mode mode) {
   pnt_status st = Settable(obj);
   if (st != PNT_OK) return st;
-  if (!ModeIsValid(&mode)) return Fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
+  if (!ModeIsValid(&mode)) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "unknown majorant mode");
   obj->settings.mode = mode;
   return PNT_OK;
 }
@@ -516,7 +513,7 @@ pnt_status pnt_simd_object_set_adaptive_floor(pnt_simd_object *obj, float floor)
   pnt_status st = Settable(obj);
   if (st != PNT_OK) return st;
   if (!(floor > 0.0f && floor <= 1.0f))
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "adaptive_floor must be in (0, 1]");
   obj->settings.adaptive_floor = floor;
   return PNT_OK;
 }
@@ -525,7 +522,7 @@ pnt_status pnt_simd_object_set_probes(pnt_simd_object *obj, float rate, float de
   pnt_status st = Settable(obj);
   if (st != PNT_OK) return st;
   if (!(rate >= 0.0f && rate < INFINITY) || !(decay >= 0.0f && decay < INFINITY))
-    return Fail(PNT_ERROR_INVALID_ARGUMENT, "probe_rate and probe_decay must be finite, >= 0");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "probe_rate and probe_decay must be finite, >= 0");
   obj->settings.probe_rate = rate;
   obj->settings.probe_decay = decay;
   return PNT_OK;

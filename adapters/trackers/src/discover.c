@@ -38,9 +38,9 @@ static pnt_status discover_begin(pnt_tracker *tracker, pnt_tr_walk *walk, const 
                                  const float direction[3], float t_min, float t_max,
                                  uint32_t points, pnt_rng *rng) {
   if (points < 1u || points > 65536u)
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery points must be in 1..65536");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery points must be in 1..65536");
   if (tracker && tracker->mode != PNT_MAJORANT_PROGRESSIVE)
-    return pnt_tr_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery needs progressive mode");
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "discovery needs progressive mode");
   const pnt_status st = pnt_tr_begin(tracker, walk, origin, direction, t_min, t_max, rng);
   if (st == PNT_OK) walk->probe_probability = 0.0f;
   return st;
