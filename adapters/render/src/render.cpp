@@ -902,7 +902,9 @@ pnt_status Renderer::load_checkpoint(const std::string &path) {
     workers_[t]->recorder = std::move(fresh[t]);  // the old one is freed here
     workers_[t]->tracker.recorder = workers_[t]->recorder.get();
     workers_[t]->tracker.grid = g.get();
-    if (workers_[t]->simd) workers_[t]->simd->rebind(g.get(), workers_[t]->recorder.get());
+    if (workers_[t]->simd &&
+        (st = workers_[t]->simd->rebind(g.get(), workers_[t]->recorder.get())) != PNT_OK)
+      return pnt_fail(st, "%s: SIMD tracker: %s", path.c_str(), pnt_last_error_message());
   }
   grid_ = std::move(g);
   passes_ = c.passes;

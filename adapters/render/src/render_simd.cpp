@@ -11,20 +11,6 @@
 
 namespace pntr {
 
-namespace {
-
-// extinction = scale x (pnt's vectorised pnt_medium density).
-void scaled_medium_density(const pnt_density_packet *packet) {
-  const SimdPath &path = *static_cast<const SimdPath *>(packet->user);
-  pnt_density_packet inner = *packet;
-  inner.user = const_cast<pnt_medium *>(path.medium);
-  pnt_simd_medium_density(&inner);
-  for (unsigned i = 0; i < packet->width; ++i)
-    if (packet->valid[i]) packet->density[i] = path.scale * packet->density[i];
-}
-
-}  // namespace
-
 std::string simd_backend_name() { return std::string("simd-") + pnt_simd_chosen_target(); }
 
 std::unique_ptr<SimdPath> SimdPath::create(const RenderSettings &settings, const pnt_grid *grid,
@@ -39,31 +25,57 @@ std::unique_ptr<SimdPath> SimdPath::create(const RenderSettings &settings, const
     return nullptr;
   }
   std::unique_ptr<SimdPath> p(new SimdPath);
-  pnt_simd_tracker_init(&p->tracker, grid, nullptr);
-  p->tracker.mode = mode;
-  p->tracker.recorder = mode == PNT_MAJORANT_PROGRESSIVE ? recorder : nullptr;
-  p->tracker.walk_on = settings.walk_on ? 1 : 0;
+  pnt_simd_tracker_init(&p->settings, grid, nullptr);
+  p->settings.mode = mode;
+  p->call.recorder = mode == PNT_MAJORANT_PROGRESSIVE ? recorder : nullptr;
+  p->settings.walk_on = settings.walk_on ? 1 : 0;
   if (mode == PNT_MAJORANT_PROGRESSIVE) {
-    p->tracker.probe_rate = settings.probe_rate;
-    p->tracker.probe_decay = settings.probe_decay;
+    p->settings.probe_rate = settings.probe_rate;
+    p->settings.probe_decay = settings.probe_decay;
   }
   float scale = 1.0f;
   p->medium = medium.vector_medium(&scale);
   const void *nano = p->medium ? nullptr : medium.nanovdb_grid(&scale);
   if (nano && pnt_simd_has_nanovdb()) {
-    p->tracker.nanovdb_grid = nano;  // vectorised lerps, one accessor per lane
-    p->tracker.density_scale = scale;
+    p->settings.nanovdb_grid = nano;  // vectorised lerps, one accessor per lane
+    p->settings.density_scale = scale;
   } else if (p->medium) {
-    p->scale = scale;
-    p->tracker.density = pnt_simd_medium_packet(p->medium);
-    p->tracker.density.evaluate = scaled_medium_density;
-    p->tracker.density.user = p.get();
+    p->settings.medium = p->medium;   // pnt's vectorised medium packet x the scale
+    p->settings.density_scale = scale;
   } else {
     p->scalar.density = &Medium::extinction_fn;
     p->scalar.user = const_cast<Medium *>(&medium);
-    p->tracker.density = {pnt_simd_scalar_density, &p->scalar, 1};
+    p->settings.density = {pnt_simd_scalar_density, &p->scalar, 1};
+  }
+  if (p->commit() != PNT_OK) {
+    *why = std::string("the SIMD tracker refused the medium: ") + pnt_last_error_message();
+    return nullptr;
   }
   return p;
+}
+
+pnt_status SimdPath::commit() {
+  pnt_simd_object_destroy(tracker);
+  tracker = nullptr;
+  pnt_simd_object *obj = nullptr;
+  pnt_status st = pnt_simd_object_create(settings.grid, &obj);
+  if (st == PNT_OK && settings.density.evaluate)
+    st = pnt_simd_object_set_density(obj, settings.density);
+  else if (st == PNT_OK && settings.nanovdb_grid)
+    st = pnt_simd_object_set_nanovdb(obj, settings.nanovdb_grid);
+  else if (st == PNT_OK)
+    st = pnt_simd_object_set_medium(obj, settings.medium);
+  if (st == PNT_OK) st = pnt_simd_object_set_density_scale(obj, settings.density_scale);
+  if (st == PNT_OK) st = pnt_simd_object_set_mode(obj, settings.mode);
+  if (st == PNT_OK) st = pnt_simd_object_set_walk_on(obj, settings.walk_on);
+  if (st == PNT_OK) st = pnt_simd_object_set_probes(obj, settings.probe_rate, settings.probe_decay);
+  if (st == PNT_OK) st = pnt_simd_object_commit(obj);
+  if (st != PNT_OK) {
+    pnt_simd_object_destroy(obj);
+    return st;
+  }
+  tracker = obj;
+  return PNT_OK;
 }
 
 // Queues the ray of path k (render space o, d over [t0, t1]) in medium space.
@@ -113,7 +125,8 @@ size_t Renderer::simd_free_flights(SimdPath &sp, std::vector<PathState> &paths,
   sp.hits.resize(n);
   sp.want_ray_paths(n);
   const pnt_ray_batch batch = queued_batch(sp);
-  if (pnt_simd_sample_free_flight(&sp.tracker, &batch, sp.rngs.data(), sp.hits.data()) ==
+  if (pnt_simd_object_sample_free_flight(sp.tracker, &sp.call, &batch, sp.rngs.data(),
+                                         sp.hits.data()) ==
       PNT_ERROR_TOO_LARGE)
     ++sp.too_large;
   for (size_t q = 0; q < n; ++q) {
@@ -157,8 +170,9 @@ void Renderer::simd_shadow_rays(SimdPath &sp, std::vector<PathState> &paths,
     if (!sp.index.empty()) {
       sp.want_ray_paths(sp.index.size());
       const pnt_ray_batch batch = queued_batch(sp);
-      if (pnt_simd_estimate_transmittance(&sp.tracker, settings_.nee, &batch, sp.rngs.data(),
-                                          sp.T.data()) == PNT_ERROR_TOO_LARGE)
+      if (pnt_simd_object_estimate_transmittance(sp.tracker, &sp.call, settings_.nee, &batch,
+                                                 sp.rngs.data(), sp.T.data()) ==
+          PNT_ERROR_TOO_LARGE)
         ++sp.too_large;
       for (size_t q = 0; q < sp.index.size(); ++q) {
         paths[sp.index[q]].path += sp.ray_path[q];
@@ -224,13 +238,13 @@ void Renderer::render_rows_batch_simd(SimdPath &sp, int y0, int y1, pnt_tracker_
         camera_ray(x, y, jx, jy, &paths[k].o, &paths[k].d);
       }
     }
-  const pnt_tracker_counts before = sp.tracker.counts;
+  const pnt_tracker_counts before = sp.call.counts;
   while (simd_free_flights(sp, paths, rngs) > 0) {
     simd_shadow_rays(sp, paths, rngs);
     simd_scatter(paths, rngs);
   }
-  const uint64_t evals = sp.tracker.counts.evaluations - before.evaluations;
-  const uint64_t exceeded = sp.tracker.counts.exceeded - before.exceeded;
+  const uint64_t evals = sp.call.counts.evaluations - before.evaluations;
+  const uint64_t exceeded = sp.call.counts.exceeded - before.exceeded;
   const uint64_t pixels = uint64_t(width_) * uint64_t(y1 - y0);
   for (uint64_t j = 0; j < pixels; ++j) {
     const size_t i = size_t(y0) * size_t(width_) + size_t(j);
@@ -257,13 +271,13 @@ void Renderer::render_rows_batch_simd(SimdPath &sp, int y0, int y1, pnt_tracker_
   }
   counts->evaluations += evals;
   counts->exceeded += exceeded;
-  counts->invalid += sp.tracker.counts.invalid - before.invalid;
-  counts->probes += sp.tracker.counts.probes - before.probes;
-  counts->probe_exceeded += sp.tracker.counts.probe_exceeded - before.probe_exceeded;
-  counts->segments += sp.tracker.counts.segments - before.segments;
-  counts->calls += sp.tracker.counts.calls - before.calls;
-  counts->path_length += sp.tracker.counts.path_length - before.path_length;
-  counts->initial_path_length += sp.tracker.counts.initial_path_length - before.initial_path_length;
+  counts->invalid += sp.call.counts.invalid - before.invalid;
+  counts->probes += sp.call.counts.probes - before.probes;
+  counts->probe_exceeded += sp.call.counts.probe_exceeded - before.probe_exceeded;
+  counts->segments += sp.call.counts.segments - before.segments;
+  counts->calls += sp.call.counts.calls - before.calls;
+  counts->path_length += sp.call.counts.path_length - before.path_length;
+  counts->initial_path_length += sp.call.counts.initial_path_length - before.initial_path_length;
 }
 
 // About 2048 paths per batch: full vectors for most of each bounce (a

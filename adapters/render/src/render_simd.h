@@ -44,10 +44,11 @@ struct RenderSettings;
 
 // One worker thread's SIMD tracker and wavefront buffers (never shared).
 struct SimdPath {
-  pnt_simd_tracker tracker;
+  pnt_simd_tracker settings;     // what create() chose (a record: traced through `tracker`)
+  pnt_simd_object *tracker = nullptr; // the committed tracker over `settings`
+  pnt_simd_call call{};          // this worker's recorder, counts and per-ray outputs
   pnt_scalar_density scalar{};   // the per-lane fallback density
   const pnt_medium *medium = nullptr;
-  float scale = 1.0f;            // extinction = scale * pnt_medium density
   // Wavefront buffers, reused from row to row.
   std::vector<float> o, d, t0, t1;
   std::vector<pnt_rng> rngs;
@@ -57,20 +58,30 @@ struct SimdPath {
   std::vector<double> ray_path, ray_initial; // per queued ray: the indicator
   uint64_t too_large = 0;        // batches that returned TOO_LARGE (render.cpp)
 
+  SimdPath() = default;
+  SimdPath(const SimdPath &) = delete;
+  SimdPath &operator=(const SimdPath &) = delete;
+  ~SimdPath() { pnt_simd_object_destroy(tracker); }
+
   // Points the tracker's per-ray indicator outputs at n entries.
   void want_ray_paths(size_t n) {
     ray_path.resize(n);
     ray_initial.resize(n);
-    tracker.ray_path_lengths = ray_path.data();
-    tracker.ray_initial_path_lengths = ray_initial.data();
+    call.ray_path_lengths = ray_path.data();
+    call.ray_initial_path_lengths = ray_initial.data();
   }
+
+  // Creates and commits the tracker object from `settings` (on its grid).
+  pnt_status commit();
 
   // A SIMD path for this worker, or nullptr with *why set when the
   // settings need the scalar path. `recorder` is the worker's.
-  // Points the tracker at a new grid and recorder (a resumed checkpoint).
-  void rebind(const pnt_grid *grid, pnt_recorder *recorder) {
-    tracker.grid = grid;
-    if (tracker.recorder) tracker.recorder = recorder;
+  // Points the tracker at a new grid and recorder (a resumed checkpoint):
+  // a new committed object on that grid.
+  pnt_status rebind(const pnt_grid *grid, pnt_recorder *recorder) {
+    settings.grid = grid;
+    if (call.recorder) call.recorder = recorder;
+    return commit();
   }
 
   static std::unique_ptr<SimdPath> create(const RenderSettings &settings, const pnt_grid *grid,
