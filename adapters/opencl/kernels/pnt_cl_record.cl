@@ -77,13 +77,10 @@ float pnt_cl_clamp(pnt_cl_recorder *rec, uint cell, float density,
   rec->evaluations++;
   if (cell < rec->cell_count && density <= majorant && density >= 0.0f)
     return density; /* the common case; NaN fails both tests */
-  if (cell >= rec->cell_count || isnan(density) || density < 0.0f) {
+  const pnt_k_density k = pnt_k_sanitize(density, majorant); /* the kernel header's rule */
+  if (cell >= rec->cell_count || k.invalid) {
     rec->invalid++;
-    return 0.0f;
-  }
-  if (isinf(density)) {
-    rec->invalid++;
-    return majorant;
+    return cell < rec->cell_count ? k.value : 0.0f;
   }
   rec->clamps++;
   pnt_cl_record_exceeded(rec, cell, density);

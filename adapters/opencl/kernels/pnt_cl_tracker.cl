@@ -133,10 +133,11 @@ __kernel void pnt_cl_transmittance(
         break;
       }
       float rate = m, c = 0.0f;
-      if (estimator == PNT_K_EST_ADAPTIVE_RATIO) rate = have_mu ? fmax(m - mu_last, f * m) : m;
+      if (estimator == PNT_K_EST_ADAPTIVE_RATIO)
+        rate = have_mu ? pnt_k_adaptive_rate(m, mu_last, f) : m;
       if (estimator == PNT_K_EST_RESIDUAL_RATIO) {
         c = PNT_K_RESIDUAL_CONTROL * m;
-        rate = fmax(m - c, c);
+        rate = pnt_k_residual_rate(m, c);
         w *= exp(-c * (s1 - s0));
       }
       float t = s0, seg_end = s1;
@@ -153,27 +154,30 @@ __kernel void pnt_cl_transmittance(
         if (mode == PNT_K_MODE_PROGRESSIVE) {
           mu = pnt_cl_clamp(&rec, seg_cell, raw, m);
         } else {
-          float value = raw;
+          const pnt_k_density k = pnt_k_sanitize(raw, m); /* the kernel header's rule */
           rec.evaluations++;
-          if (!(raw >= 0.0f)) { value = 0.0f; rec.invalid++; }
-          else if (isinf(raw)) { value = m; rec.invalid++; }
-          const int exceeded = value > m;
-          rec.clamps += (uint)exceeded;
-          mu = (mode == PNT_K_MODE_CLAMPED && exceeded) ? m : value;
+          rec.invalid += (uint)k.invalid;
+          rec.clamps += (uint)(k.value > m);
+          mu = mode == PNT_K_MODE_CLAMPED ? pnt_k_clamp_to(k.value, m) : k.value;
         }
         if (estimator == PNT_K_EST_TRACK_LENGTH) {
-          if (pnt_cl_rng_next_float(&rng) * m < mu) { w = 0.0f; running = 0; seg_end = t; break; }
+          if (pnt_k_track_length_collides(pnt_cl_rng_next_float(&rng), mu, m)) {
+            w = 0.0f;
+            running = 0;
+            seg_end = t;
+            break;
+          }
           continue;
         }
         if (estimator == PNT_K_EST_RATIO) {
-          w *= 1.0f - mu / m;
+          w = pnt_k_ratio_update(w, mu, m);
         } else if (estimator == PNT_K_EST_RESIDUAL_RATIO) {
-          w *= 1.0f - (mu - c) / rate;
+          w = pnt_k_residual_update(w, mu, c, rate);
         } else {
-          w *= (m - mu) / rate;
+          w = pnt_k_adaptive_update(w, mu, m, rate);
           mu_last = mu;
           have_mu = 1;
-          rate = fmax(m - mu, f * m);
+          rate = pnt_k_adaptive_rate(m, mu, f);
         }
         if (w == 0.0f && !walk_on) { running = 0; seg_end = t; break; }
       }

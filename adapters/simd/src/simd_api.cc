@@ -280,6 +280,20 @@ pnt_status FreeFlight(const pnt_simd_tracker *tr, const GridView &view,
   return st != PNT_OK ? st : OverBudget(job);
 }
 
+// A call of the struct entry points: the whole struct validated and the
+// grid viewed for this one call (the committed object does both once).
+struct StructCall {
+  GridView view;
+  FaceTable table;
+};
+
+pnt_status BeginStructCall(const pnt_simd_tracker *tr, StructCall *c) {
+  if (!tr) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
+  const pnt_status st = Validate(tr);
+  if (st == PNT_OK) BuildView(tr->grid, &c->view, &c->table);
+  return st;
+}
+
 }  // namespace
 
 
@@ -377,25 +391,19 @@ pnt_status pnt_simd_estimate_transmittance(pnt_simd_tracker *tracker,
                                            pnt_transmittance_estimator est,
                                            const pnt_ray_batch *rays,
                                            pnt_rng *rngs, float *estimates) {
-  if (!tracker) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
-  GridView view;
-  FaceTable table;
-  pnt_status st = Validate(tracker);
-  if (st != PNT_OK) return st;
-  BuildView(tracker->grid, &view, &table);
-  return Transmittance(tracker, view, &tracker->counts, est, rays, rngs, estimates);
+  StructCall c;
+  const pnt_status st = BeginStructCall(tracker, &c);
+  return st != PNT_OK ? st
+                      : Transmittance(tracker, c.view, &tracker->counts, est, rays, rngs,
+                                      estimates);
 }
 
 pnt_status pnt_simd_sample_free_flight(pnt_simd_tracker *tracker,
                                        const pnt_ray_batch *rays,
                                        pnt_rng *rngs, pnt_collision *out) {
-  if (!tracker) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL tracker, rays, rngs or output");
-  GridView view;
-  FaceTable table;
-  pnt_status st = Validate(tracker);
-  if (st != PNT_OK) return st;
-  BuildView(tracker->grid, &view, &table);
-  return FreeFlight(tracker, view, &tracker->counts, rays, rngs, out);
+  StructCall c;
+  const pnt_status st = BeginStructCall(tracker, &c);
+  return st != PNT_OK ? st : FreeFlight(tracker, c.view, &tracker->counts, rays, rngs, out);
 }
 
 }  // extern "C"
