@@ -133,8 +133,7 @@ __kernel void pnt_cl_transmittance(
         break;
       }
       float rate = m, c = 0.0f;
-      if (estimator == PNT_K_EST_ADAPTIVE_RATIO)
-        rate = have_mu ? pnt_k_adaptive_rate(m, mu_last, f) : m;
+      if (estimator == PNT_K_EST_ADAPTIVE_RATIO) rate = have_mu ? pnt_k_adaptive_rate(m, mu_last, f) : m;
       if (estimator == PNT_K_EST_RESIDUAL_RATIO) {
         c = PNT_K_RESIDUAL_CONTROL * m;
         rate = pnt_k_residual_rate(m, c);
@@ -162,10 +161,7 @@ __kernel void pnt_cl_transmittance(
         }
         if (estimator == PNT_K_EST_TRACK_LENGTH) {
           if (pnt_k_track_length_collides(pnt_cl_rng_next_float(&rng), mu, m)) {
-            w = 0.0f;
-            running = 0;
-            seg_end = t;
-            break;
+            w = 0.0f; running = 0; seg_end = t; break;
           }
           continue;
         }
