@@ -42,7 +42,7 @@ uint64_t ClDigest(uint32_t medium_index, pnt_majorant_mode mode) {
   for (size_t i = 0; i < rays.n; i += 5) t_max[i] = 1.1f;
   GoldenHash h;
   for (int pass = 0; pass < 2; ++pass) {
-    for (int e = 0; e < PNT_ESTIMATOR_COUNT; ++e) {
+    for (int e = 0; e < kGoldenEstimators; ++e) {
       pnt_cl_trace_desc td;
       pnt_cl_trace_desc_init(&td);
       td.estimator = (pnt_transmittance_estimator)e;

@@ -15,6 +15,10 @@
 
 #include <pnt/pnt_trackers.h>
 
+// The estimators the digests were recorded with (ratio, track-length,
+// residual ratio, adaptive ratio): a later estimator does not change them.
+constexpr int kGoldenEstimators = 4;
+
 struct GoldenHash {
   uint64_t h = 1469598103934665603ull;
   void Bytes(const void *p, size_t n) {

@@ -110,7 +110,7 @@ uint64_t SimdDigest(int medium_index, pnt_majorant_mode mode, int source, bool o
     }
     Tracker t(object, settings);
     std::vector<float> est(rays.n);
-    for (int e = 0; e < PNT_ESTIMATOR_COUNT; ++e) {
+    for (int e = 0; e < kGoldenEstimators; ++e) {
       h.Add(t.Estimate(e, &batch, rays.rngs.data(), est.data()));
       h.AddAll(est);
       h.AddAll(path);

@@ -60,7 +60,7 @@ uint64_t ScalarDigest(int medium_index, pnt_majorant_mode mode) {
   GoldenHash h;
   for (int pass = 0; pass < 2; ++pass) {
     tr.walk_on = pass == 0;
-    for (int e = 0; e < PNT_ESTIMATOR_COUNT; ++e) {
+    for (int e = 0; e < kGoldenEstimators; ++e) {
       for (size_t i = 0; i < rays.n; ++i) {
         float est = -1.0f;
         const pnt_status st = pnt_estimate_transmittance(
