@@ -118,3 +118,31 @@ TEST(TrackerGolden, ScalarOutputsBitIdenticalToRecorded) {
 }
 
 } // namespace
+
+namespace {
+
+// The names come from the kernel header's lists: parse inverts name, and
+// anything else (NULL, "", a prefix, "unknown") is refused unchanged.
+TEST(TrackerNames, ParseInvertsNameAndRefusesOthers) {
+  for (int e = 0; e < PNT_ESTIMATOR_COUNT; ++e) {
+    pnt_transmittance_estimator out = PNT_ESTIMATOR_RATIO;
+    const char *name = pnt_estimator_name((pnt_transmittance_estimator)e);
+    EXPECT_EQ(pnt_estimator_parse(name, &out), 1) << name;
+    EXPECT_EQ((int)out, e);
+  }
+  for (const char *bad : {"", "rat", "ratios", "unknown", "Ratio"}) {
+    pnt_transmittance_estimator out = PNT_ESTIMATOR_TRACK_LENGTH;
+    EXPECT_EQ(pnt_estimator_parse(bad, &out), 0) << bad;
+    EXPECT_EQ(out, PNT_ESTIMATOR_TRACK_LENGTH);
+  }
+  pnt_transmittance_estimator out = PNT_ESTIMATOR_RATIO;
+  EXPECT_EQ(pnt_estimator_parse(nullptr, &out), 0);
+  EXPECT_EQ(pnt_estimator_parse("ratio", nullptr), 0);
+  EXPECT_STREQ(pnt_k_estimator_name(PNT_ESTIMATOR_COUNT), "unknown");
+  EXPECT_STREQ(pnt_majorant_mode_name(PNT_MAJORANT_PROGRESSIVE), "progressive");
+  EXPECT_STREQ(pnt_free_flight_name(PNT_FREE_FLIGHT_WEIGHTED_DELTA), "weighted-delta");
+  EXPECT_STREQ(pnt_medium_kind_name(PNT_MEDIUM_CLOUD), "cloud");
+  EXPECT_STREQ(pnt_k_medium_name(-1), "unknown");
+}
+
+} // namespace
