@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* pnt_cl_rng.cl: pnt_rng (adapters/trackers/include/pnt/pnt_trackers.h) on a
- * device, from the shared kernel header (include/pnt/pnt_kernel.h, embedded
+ * device, from the shared kernel header (adapters/kernel/include/pnt/pnt_kernel.h, embedded
  * before this file): the same hash, the same stream, the same floats. */
 typedef struct pnt_cl_rng {
   uint key0, key1, counter;

@@ -68,7 +68,7 @@ struct pnt_cl_recorder {
 };
 
 /* Embedded kernel sources (generated from kernels/ at build time). */
-extern const char pnt_cl_source_kernel_header[]; /* include/pnt/pnt_kernel.h */
+extern const char pnt_cl_source_kernel_header[]; /* adapters/kernel/include/pnt/pnt_kernel.h */
 extern const char pnt_cl_source_record[];
 extern const char pnt_cl_source_rng[];
 extern const char pnt_cl_source_media[];
