@@ -74,6 +74,7 @@ import mitsuba as mi
 import numpy as np
 
 import pnt
+from pnt import kernel_spec
 from . import dda, params as _params, progressive_render, tracking
 
 def _one(mask):
@@ -273,9 +274,10 @@ class PntVolpathMixin:
         sigma_s = dr.select(support, sigma_s, 0.0)
         sigma_t = dr.select(support, sigma_t, 0.0)
         d = dr.max(sigma_t)
-        # pnt's rule (pnt_recorder.h): NaN or negative densities are empty
-        # space, +inf is clamped to the majorant; both count as invalid and
-        # are never recorded. select(), not a product: NaN * 0 is NaN.
+        # pnt's rule (pnt_k_sanitize in pnt_kernel.h, via pnt.kernel_spec):
+        # NaN or negative densities are empty space, +inf is clamped to the
+        # majorant; both count as invalid and are never recorded. select(),
+        # not a product: NaN * 0 is NaN.
         finite = dr.all((sigma_t >= 0) & (sigma_t < dr.inf)) & \
             dr.all((sigma_s >= 0) & (sigma_s < dr.inf))
         infinite = active & (d == dr.inf)
@@ -284,9 +286,10 @@ class PntVolpathMixin:
         clamped = good & (d > maj)
         dr.scatter_reduce(dr.ReduceOp.Max, g.max_density, d, cell, clamped)
         scale = dr.select(clamped, maj / d, 1.0)
-        mei.sigma_s = dr.select(good, sigma_s * scale, 0.0)
+        empty = kernel_spec.INVALID_DENSITY
+        mei.sigma_s = dr.select(good, sigma_s * scale, empty)
         mei.sigma_t = dr.select(good, sigma_t * scale,
-                                dr.select(infinite, maj, 0.0))
+                                dr.select(infinite, maj, empty))
         mei.combined_extinction = mi.Spectrum(maj)
         mei.sigma_n = mei.combined_extinction - mei.sigma_t
         return mei, clamped, invalid
