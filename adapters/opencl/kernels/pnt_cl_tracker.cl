@@ -51,7 +51,7 @@ int pnt_cl_start(const pnt_cl_grid *g, const float o[3], const float d[3],
     step[a] = d[a] > 0.0f ? 1 : (d[a] < 0.0f ? -1 : 0);
     const float p = isfinite(lo_t) ? o[a] + lo_t * d[a] : o[a];
     const float f = (p - g->box_min[a]) / (g->box_max[a] - g->box_min[a]) * (float)g->res[a];
-    const int c = f <= 0.0f ? 0 : (f >= (float)g->res[a] ? g->res[a] - 1 : (int)f);
+    const int c = pnt_k_entry_cell(f, g->res[a]);
     cell[a] = c;
     next_t[a] = step[a] == 0 ? INFINITY
                              : (g->faces[a][step[a] > 0 ? c + 1 : c] - o[a]) * inv[a];

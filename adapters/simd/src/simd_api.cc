@@ -323,7 +323,7 @@ int StartRay(const GridView &g, const float o[3], const float d[3], float t_min,
     const double lo = g.box_min[a], hi = g.box_max[a];
     const int32_t res = g.res[a];
     const double f = (p - lo) / (hi - lo) * res;
-    const int32_t c = f <= 0.0 ? 0 : (f >= res ? res - 1 : (int32_t)f);
+    const int32_t c = pnt_k_entry_cell_d(f, res);
     out->cell[a] = c;
     if (out->step[a] == 0) {
       out->next_t[a] = INFINITY;

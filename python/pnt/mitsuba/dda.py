@@ -54,9 +54,10 @@ def walk_start(g, ray, t_start, t_end, active):
     t = mi.Float(dr.maximum(t_in, t_start))
     t_stop = mi.Float(dr.minimum(t_out, t_end))
     go = mi.Bool(active) & (t < t_stop)
-    # Cell of the entry point, nudged inside along the ray.
-    t_mid = dr.minimum(t + 1e-5 * dr.maximum(1, dr.abs(t)), 0.5 * (t + t_stop))
-    p = (ray.o + ray.d * t_mid - bmin) / size
+    # Cell of the entry point clamped into the grid, as the kernel header's
+    # pnt_k_entry_cell (no nudge along the ray): a start on a cell face
+    # walks a zero-length piece into the neighbour, like the C DDA.
+    p = (ray.o + ray.d * t - bmin) / size
     c = dr.clip(mi.Vector3i(dr.floor(p)), 0, mi.Vector3i(g.res) - 1)
     positive = ray.d >= 0
     step = dr.select(positive, mi.Vector3i(1), mi.Vector3i(-1))

@@ -190,6 +190,22 @@ PNT_K_FN int pnt_k_ray_valid(float ox, float oy, float oz, float dx, float dy, f
          PNT_K_ISFINITE(t_min) && !(t_max != t_max) && t_max >= t_min;
 }
 
+/* ---- Entry cell ----------------------------------------------------------
+ * The cell of an axis a ray enters: f = (p - box_min) / (box_max -
+ * box_min) x res at the clipped entry point p (the origin for an unbounded
+ * start), clamped into [0, res - 1]; the walk then steps along the
+ * direction (no nudge of the entry point). The core's DDA uses the same
+ * rule in double (lib/traversal.c); the SIMD set-up calls the double
+ * version, OpenCL the float one. */
+PNT_K_FN pnt_k_i32 pnt_k_entry_cell(float f, pnt_k_i32 res) {
+  return f <= 0.0f ? 0 : (f >= (float)res ? res - 1 : (pnt_k_i32)f);
+}
+#if !defined(__OPENCL_VERSION__)
+PNT_K_FN pnt_k_i32 pnt_k_entry_cell_d(double f, pnt_k_i32 res) {
+  return f <= 0.0 ? 0 : (f >= res ? res - 1 : (pnt_k_i32)f);
+}
+#endif
+
 /* ---- Density sanitising --------------------------------------------------
  * A density the estimators can use: NaN or negative -> 0, +inf -> the
  * segment majorant, anything else as it is; `invalid` says the raw value
