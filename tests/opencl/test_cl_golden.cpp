@@ -21,20 +21,10 @@
 namespace {
 
 uint64_t ClDigest(uint32_t medium_index, pnt_majorant_mode mode) {
-  pnt_medium m{};
-  std::vector<float> voxels(PNT_MEDIUM_STANDARD_VOXEL_COUNT);
-  EXPECT_EQ(pnt_medium_standard(medium_index, &m, voxels.data()), PNT_OK);
+  GoldenMedium med((int)medium_index);
   pnt_cl_medium *dev = nullptr;
-  EXPECT_EQ(pnt_cl_medium_create(g_ctx, &m, &dev), PNT_OK) << pnt_last_error_message();
-  pnt_grid_desc desc;
-  pnt_grid_desc_init(&desc);
-  desc.resolution[0] = desc.resolution[1] = desc.resolution[2] = 8;
-  desc.initial_majorant = 0.5f;
-  pnt_grid *grid = nullptr;
-  EXPECT_EQ(pnt_grid_create(&desc, &grid), PNT_OK);
-  std::vector<float> maj(pnt_grid_cell_count(grid));
-  for (size_t c = 0; c < maj.size(); ++c) maj[c] = c % 7 == 0 ? 0.5f : 0.3f + 0.9f * (float)(c % 13);
-  EXPECT_EQ(pnt_grid_set_majorants(grid, maj.data(), maj.size()), PNT_OK);
+  EXPECT_EQ(pnt_cl_medium_create(g_ctx, &med.m, &dev), PNT_OK) << pnt_last_error_message();
+  pnt_grid *grid = MakeGoldenGrid();
   pnt_cl_recorder *rec = nullptr;
   EXPECT_EQ(pnt_cl_recorder_create(g_ctx, grid, &rec), PNT_OK);
   TestRays rays = TestRays::Assorted(400, 3, 1, 1.2f, false);

@@ -13,6 +13,9 @@
 #include <cstring>
 #include <vector>
 
+#include <gtest/gtest.h>
+
+#include <pnt/pnt_media.h>
 #include <pnt/pnt_trackers.h>
 
 // The estimators the digests were recorded with (ratio, track-length,
@@ -72,4 +75,32 @@ inline float GoldenDensityFn(void *user, const float p[3]) {
   if (k == 2) return -1.0f;
   if (k == 3) return INFINITY;
   return g->inner(g->inner_user, p);
+}
+
+// Medium `index` of the standard set, then the hard set after it.
+struct GoldenMedium {
+  pnt_medium m{};
+  std::vector<float> voxels = std::vector<float>(PNT_MEDIUM_HARD_VOXEL_COUNT);
+  explicit GoldenMedium(int index) {
+    if (index < PNT_MEDIUM_STANDARD_COUNT)
+      EXPECT_EQ(pnt_medium_standard((uint32_t)index, &m, voxels.data()), PNT_OK);
+    else
+      EXPECT_EQ(pnt_medium_hard((uint32_t)(index - PNT_MEDIUM_STANDARD_COUNT), &m, voxels.data()),
+                PNT_OK);
+  }
+};
+
+// The digests' grid: 8^3 cells of the unit box, initial majorant 0.5, a
+// fixed majorant pattern (some cells still at 0.5, most bounding or not).
+inline pnt_grid *MakeGoldenGrid() {
+  pnt_grid_desc desc;
+  pnt_grid_desc_init(&desc);
+  desc.resolution[0] = desc.resolution[1] = desc.resolution[2] = 8;
+  desc.initial_majorant = 0.5f;
+  pnt_grid *grid = nullptr;
+  EXPECT_EQ(pnt_grid_create(&desc, &grid), PNT_OK);
+  std::vector<float> maj(pnt_grid_cell_count(grid));
+  for (size_t c = 0; c < maj.size(); ++c) maj[c] = c % 7 == 0 ? 0.5f : 0.3f + 0.9f * (float)(c % 13);
+  EXPECT_EQ(pnt_grid_set_majorants(grid, maj.data(), maj.size()), PNT_OK);
+  return grid;
 }

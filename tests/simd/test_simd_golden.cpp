@@ -24,18 +24,6 @@
 
 namespace {
 
-struct GoldenMedium {
-  pnt_medium m{};
-  std::vector<float> voxels = std::vector<float>(PNT_MEDIUM_HARD_VOXEL_COUNT);
-  explicit GoldenMedium(int index) {
-    if (index < PNT_MEDIUM_STANDARD_COUNT)
-      EXPECT_EQ(pnt_medium_standard((uint32_t)index, &m, voxels.data()), PNT_OK);
-    else
-      EXPECT_EQ(pnt_medium_hard((uint32_t)(index - PNT_MEDIUM_STANDARD_COUNT), &m, voxels.data()),
-                PNT_OK);
-  }
-};
-
 // The same calls through the committed object (pnt_simd_object) or the
 // plain struct (pnt_simd_tracker): both must give the recorded digests.
 struct Tracker {
@@ -75,15 +63,7 @@ uint64_t SimdDigest(int medium_index, pnt_majorant_mode mode, int source, bool o
   GoldenMedium med(medium_index);
   GoldenDensity gd{pnt_medium_density_fn, &med.m};
   pnt_scalar_density sd{GoldenDensityFn, &gd};
-  pnt_grid_desc desc;
-  pnt_grid_desc_init(&desc);
-  desc.resolution[0] = desc.resolution[1] = desc.resolution[2] = 8;
-  desc.initial_majorant = 0.5f;
-  pnt_grid *grid = nullptr;
-  EXPECT_EQ(pnt_grid_create(&desc, &grid), PNT_OK);
-  std::vector<float> maj(pnt_grid_cell_count(grid));
-  for (size_t c = 0; c < maj.size(); ++c) maj[c] = c % 7 == 0 ? 0.5f : 0.3f + 0.9f * (float)(c % 13);
-  EXPECT_EQ(pnt_grid_set_majorants(grid, maj.data(), maj.size()), PNT_OK);
+  pnt_grid *grid = MakeGoldenGrid();
   pnt_recorder *rec = nullptr;
   EXPECT_EQ(pnt_recorder_create(grid, &rec), PNT_OK);
   TestRays rays = TestRays::Assorted(400, 3, 1, 1.2f, false);
