@@ -304,12 +304,15 @@ PNT_API void pnt_grid_learning_summary(const pnt_grid *grid,
                                        pnt_grid_learning_stats *stats);
 
 /* The learning state (per-cell flags, largest density seen, evaluation
- * counts), for checkpoints: a renderer that saves the majorants
+ * counts; on a grid with a control also the control's evidence: lowest
+ * density, count and sum), for checkpoints: a renderer that saves the majorants
  * (pnt_io.h) and wants a resumed render to be bit-identical saves this too,
  * and restores it after the majorants and pnt_grid_set_learning. Native
  * byte order, with a small header (cell count): for checkpoints read back on
  * the same kind of machine, not an exchange format. Priors are not part of
- * it (the renderer sets them again). Size 0 when the grid does not learn. */
+ * it (the renderer sets them again). Size 0 when the grid neither learns nor
+ * has a control. Version 2 since the control; version-1 states (no control
+ * part) still load on a learning grid and leave its control as it is. */
 PNT_API uint64_t pnt_grid_learning_state_size(const pnt_grid *grid);
 
 /* Writes the state into buffer (size >= pnt_grid_learning_state_size).
@@ -319,11 +322,89 @@ PNT_API pnt_status pnt_grid_save_learning_state(const pnt_grid *grid, void *buff
                                                 uint64_t size, uint64_t *written);
 
 /* Restores a state written by pnt_grid_save_learning_state on a grid of the
- * same cell count that learns. Everything is checked before anything
- * changes: INVALID_ARGUMENT (NULL, grid does not learn, bad header, flag
- * bits or densities), MISMATCH (size or cell count). Not during a pass. */
+ * same cell count that learns (and has a control when the state has one;
+ * the control and floor are then recomputed from it and the current
+ * majorants, so restore the majorants first). Everything is checked before
+ * anything changes: INVALID_ARGUMENT (NULL, grid neither learns nor has a
+ * control, bad header, flag bits or densities), MISMATCH (size, cell count,
+ * or the state's parts do not match the grid's learning / control). Not
+ * during a pass. */
 PNT_API pnt_status pnt_grid_load_learning_state(pnt_grid *grid, const void *buffer,
                                                 uint64_t size);
+
+/* ---- Learned control (residual ratio tracking) ---------------------------
+ *
+ * Residual ratio tracking (Novak et al. 2014) splits the density into a
+ * control mu_c, whose transmittance exp(-mu_c L) is exact, and a residual
+ * mu - mu_c, tracked at a rate that bounds |mu - mu_c|. A black-box density
+ * gives no control and no bound on the residual from below, so a grid can
+ * LEARN both per cell, as it learns majorants. Opt-in: a grid without it
+ * has no control arrays and pnt_clamp does no extra work on it.
+ *
+ * Per cell the grid keeps, over all passes: lowest[c], the smallest valid
+ * density evaluated in the cell (pnt_clamp, pnt_clamp_residual,
+ * pnt_recorder_record_control; undershoots included), and the number and
+ * sum of the evaluated densities, each first clamped to the majorant of its
+ * pass. THE RULE, applied at every pass boundary after the majorant steps
+ * (raise, tightening, inference, priors) and after set_majorants / fill /
+ * load, with m the cell's new majorant and lower(x) = max(0, x -
+ * delta_absolute - delta_relative * x) (the raise's deltas, downwards):
+ *     floor[c]   = min(lower(lowest[c]), lower(m))       (0 if never evaluated)
+ *     control[c] = min(max(mean[c], floor[c]), m)         (0 if never evaluated)
+ * so 0 <= floor < m (strictly: m > 0 and a delta > 0) and floor <= control
+ * <= m in every cell; an unobserved cell has floor 0 and control 0, where
+ * residual ratio tracking is plain ratio tracking. Both are pure functions
+ * of the evidence and the current majorant, fixed for a whole pass and
+ * computed from earlier passes only. A majorant tightened or set below the
+ * control pulls the control (and the floor) down with it.
+ *
+ * Why every pass is exact: during a pass the grid is fixed and a residual
+ * tracker clamps each density into [floor, majorant] of its cell
+ * (pnt_clamp_residual), so for the clamped medium |mu - control| <=
+ * pnt_grid_residual_majorant, which is all residual ratio tracking needs to
+ * be unbiased for any fixed control. Why the method is consistent: a
+ * density below its floor is clamped UP (bias), recorded as an undershoot
+ * and lowers lowest[c]; a cell whose density lies below its floor on a set
+ * of positive measure that rays cross is evaluated there with positive
+ * probability every pass (its residual majorant is > 0 because floor < m),
+ * and the margin (the deltas) makes a floor below the infimum reached after
+ * finitely many passes, exactly as the raise's delta does for the majorant.
+ * The control itself never affects exactness, only variance.
+ *
+ * Memory: 28 bytes per cell on the grid (lowest, count, sum, floor,
+ * control); each recorder adds 16 bytes per cell it evaluated, in pages of
+ * 4096 cells allocated on first use. Grid files (pnt_io.h) hold majorants
+ * only; the control's evidence is part of the learning state below
+ * (pnt_grid_save_learning_state).
+ */
+
+/* Gives the grid a learned control. Choose it right after pnt_grid_create:
+ * allowed only before the first pass ends and while no recorder is bound to
+ * the grid (recorders cache what the control needs). Calling it again on a
+ * grid that has a control is a no-op (PNT_OK). Errors: INVALID_ARGUMENT
+ * (NULL grid; a pass already ended; a recorder exists -- the message says
+ * which), OUT_OF_MEMORY; nothing changes on error. Not during a pass. */
+PNT_API pnt_status pnt_grid_enable_control(pnt_grid *grid);
+
+/* 1 when the grid has a learned control, 0 otherwise (and for NULL). */
+PNT_API int pnt_grid_has_control(const pnt_grid *grid);
+
+/* Per-cell control density mu_c, cell_count floats, or NULL without a
+ * control. Read-only; changes only at pass boundaries (like the majorants),
+ * so a device tracker may upload it once per pass. */
+PNT_API const float *pnt_grid_controls(const pnt_grid *grid);
+
+/* Per-cell learned LOWER bound of the density (the floor a residual clamp
+ * uses), cell_count floats, or NULL without a control. Invariant per cell:
+ * 0 <= floor <= control <= majorant, and floor < majorant. Same lifetime as
+ * pnt_grid_controls. */
+PNT_API const float *pnt_grid_floors(const pnt_grid *grid);
+
+/* max(majorant - control, control - floor) of one cell: the bound on
+ * |mu - control| for the density clamped into [floor, majorant], i.e. the
+ * tentative-point rate of residual ratio tracking. Without a control it is
+ * the majorant (control 0, floor 0); 0 for NULL or a cell out of range. */
+PNT_API float pnt_grid_residual_majorant(const pnt_grid *grid, uint32_t cell);
 
 #ifdef __cplusplus
 }

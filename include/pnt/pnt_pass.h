@@ -62,7 +62,10 @@ typedef struct pnt_pass_stats {
 
 /* Ends a pass: merges the recorders (all bound to `grid`; n may be 0), raises
  * the exceeded cells, resets the recorders and, if stats is not NULL, fills
- * it. Not thread-safe: no other thread may use the grid or these recorders
+ * it. On a grid with a learned control (pnt_grid_enable_control) it also
+ * folds the recorders' control statistics into the grid and applies the
+ * control rule of pnt_grid.h after the majorant steps.
+ * Not thread-safe: no other thread may use the grid or these recorders
  * during the call. Errors: INVALID_ARGUMENT (NULL grid, NULL array with n>0,
  * a NULL or repeated recorder), MISMATCH (a recorder of another grid),
  * OUT_OF_MEMORY (nothing changed). */
@@ -81,7 +84,9 @@ PNT_API pnt_status pnt_grid_end_pass(pnt_grid *grid,
  * it from pnt_recorder_counts_init (every field 0) so that fields you do not
  * count are 0, not stack garbage. Non-finite or negative path lengths are
  * dropped and counted as one invalid record. n_cells must equal the cell
- * count (MISMATCH otherwise). The array is not modified.
+ * count (MISMATCH otherwise). The array is not modified. A grid with a
+ * learned control is refused (INVALID_ARGUMENT): use
+ * pnt_grid_end_pass_dense_control.
  *
  * Device note: for non-negative IEEE floats, a < b exactly when their bit
  * patterns compare so as unsigned 32-bit integers, so a kernel can keep the
@@ -100,7 +105,8 @@ PNT_API pnt_status pnt_grid_end_pass_dense(pnt_grid *grid,
  * observations and counts, the grid afterwards equals the one
  * pnt_grid_end_pass gives from those recorders, bit for bit. On a grid
  * with the paper's rule the observations are ignored. Errors:
- * INVALID_ARGUMENT (NULL; an observed maximum negative or not finite),
+ * INVALID_ARGUMENT (NULL; an observed maximum negative or not finite; a grid
+ * with a control: use pnt_grid_end_pass_dense_control),
  * MISMATCH (n_cells); nothing changes then. */
 PNT_API pnt_status pnt_grid_end_pass_dense_observed(pnt_grid *grid,
                                                     const float *max_density,
@@ -109,6 +115,32 @@ PNT_API pnt_status pnt_grid_end_pass_dense_observed(pnt_grid *grid,
                                                     uint64_t n_cells,
                                                     const pnt_recorder_counts *counts,
                                                     pnt_pass_stats *stats);
+
+/* The dense boundary of a grid with a learned control
+ * (pnt_grid_enable_control): pnt_grid_end_pass_dense_observed plus the
+ * pass's control statistics, dense, as pnt_recorder_export_control gives
+ * them (seen_min +Inf or anything for a cell with seen_count_control 0).
+ * seen_max and seen_count may both be NULL (then exceeded cells count as
+ * observed by their maximum, as in pnt_grid_end_pass_dense); they are
+ * ignored on a grid that does not learn. Given the union of the recorders'
+ * arrays the grid afterwards equals the one pnt_grid_end_pass gives, up to
+ * the rounding of the summed densities (pnt_recorder_export_control).
+ * pnt_grid_end_pass_dense and pnt_grid_end_pass_dense_observed refuse a
+ * grid with a control (INVALID_ARGUMENT: they would drop the undershoots,
+ * and a floor that never lowers keeps its bias). Errors: INVALID_ARGUMENT
+ * (NULL; grid without a control; only one of seen_max / seen_count; an
+ * observed maximum, seen minimum (for a counted cell) or sum negative or
+ * not finite), MISMATCH (n_cells); nothing changes then. */
+PNT_API pnt_status pnt_grid_end_pass_dense_control(pnt_grid *grid,
+                                                   const float *max_density,
+                                                   const float *seen_max,
+                                                   const uint64_t *seen_count,
+                                                   const float *seen_min,
+                                                   const double *seen_sum,
+                                                   const uint64_t *seen_count_control,
+                                                   uint64_t n_cells,
+                                                   const pnt_recorder_counts *counts,
+                                                   pnt_pass_stats *stats);
 
 #ifdef __cplusplus
 }

@@ -157,6 +157,50 @@ PNT_API pnt_status pnt_recorder_export_observations(const pnt_recorder *recorder
                                                     uint64_t *seen_count,
                                                     uint64_t n_cells);
 
+/* The clamp query of residual ratio tracking over a learned control
+ * (pnt_grid_enable_control): returns density clamped into [floor,
+ * majorant] of its cell (pnt_grid_floors), records an excess above exactly
+ * as pnt_clamp does, records an undershoot below the floor (it lowers the
+ * floor at the pass boundary), accumulates the cell's control statistics,
+ * observes for a learning grid, and counts the evaluation (an undershoot is
+ * not counted in `clamps`, which counts excess only). Invalid densities and
+ * cells as pnt_clamp (NaN/negative -> 0 is then below the floor but NOT
+ * raised to it: it counts as invalid and returns 0). On a grid without a
+ * control it is pnt_clamp. Not thread-safe on one recorder. */
+PNT_API float pnt_clamp_residual(pnt_recorder *recorder, uint32_t cell, float density);
+
+/* For vectorised trackers that clamp into [floor, majorant] themselves:
+ * notes one valid density evaluated in `cell` in the control statistics
+ * (lowest density, hence an undershoot; count; sum) WITHOUT counting an
+ * evaluation, recording an excess or observing. Pair it with
+ * pnt_recorder_record (the excess), pnt_recorder_observe (learning grids)
+ * and pnt_recorder_add_counts. A no-op for an invalid density or a grid
+ * without a control; a bad cell counts as invalid. pnt_clamp and
+ * pnt_clamp_residual do this themselves on a grid with a control.
+ * Memory: 16 bytes per cell, in pages of 4096 cells allocated on first use.
+ * A failed allocation counts as `dropped` and sets the floor of that page's
+ * cells to 0 for good at the next boundary: the safe side, because a floor
+ * can only bias by being too HIGH (a lost undershoot would keep it there),
+ * and 0 is below every density; the cells then cost like ratio tracking. */
+PNT_API void pnt_recorder_record_control(pnt_recorder *recorder, uint32_t cell,
+                                         float density);
+
+/* This pass's control statistics into dense arrays, merged: seen_min[c] =
+ * min(seen_min[c], smallest valid density evaluated in c), seen_sum[c] +=
+ * the sum of the evaluated densities each clamped to the cell's majorant,
+ * seen_count[c] += their number. Start from +Inf / 0 / 0 (a reduction over
+ * processes is an element-wise min, sum, sum); the arrays go to
+ * pnt_grid_end_pass_dense_control. A page lost to a failed allocation
+ * exports seen_min 0 for its cells (see pnt_recorder_record_control).
+ * Nothing is added on a grid without a control. The sum is kept in fixed
+ * point per recorder, so pnt_grid_end_pass is independent of how the
+ * evaluations were split between recorders; summing exported doubles may
+ * differ from it in the last bits of the control, never in exactness.
+ * Errors: INVALID_ARGUMENT (NULL), MISMATCH (n_cells); arrays unchanged. */
+PNT_API pnt_status pnt_recorder_export_control(const pnt_recorder *recorder,
+                                               float *seen_min, double *seen_sum,
+                                               uint64_t *seen_count, uint64_t n_cells);
+
 /* Forgets all records and counters (the merge does this itself). */
 PNT_API void pnt_recorder_reset(pnt_recorder *recorder);
 

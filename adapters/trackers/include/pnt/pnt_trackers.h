@@ -180,7 +180,9 @@ typedef struct pnt_tracker {
   int walk_on;
   float adaptive_floor;        /* f in lambda = max(mu_bar - mu, f mu_bar);
                                   in (0, 1], default 0.1                    */
-  pnt_control_fn control;      /* residual ratio tracking; NULL: mu_bar/2   */
+  pnt_control_fn control;      /* residual ratio tracking; NULL: the grid's
+                                  learned control if it has one, else
+                                  mu_bar/2                                  */
   void *control_user;
   /* Discovery probes (PROGRESSIVE only). NOT part of the paper's method; off
    * by default (probe_rate 0). Problem they address: a cell still at the
@@ -248,7 +250,14 @@ PNT_API void pnt_tracker_reset_counts(pnt_tracker *tracker);
  * RESIDUAL_RATIO control c = control(segment) (>= 0), rate
  *                r = max(m - c, c); weight *= exp(-c (t1 - t0)) per segment
  *                and *= 1 - (mu(x) - c)/r per point. (mu <= m gives factors
- *                in [0, 2].)
+ *                in [0, 2].) With tracker->control NULL on a grid with a
+ *                learned control (pnt_grid_enable_control): c =
+ *                pnt_grid_controls()[cell], floor f = pnt_grid_floors()[cell],
+ *                r = max(m - c, c - f), and mu is clamped into [f, m]
+ *                (CLAMPED; PROGRESSIVE through pnt_clamp_residual, which
+ *                records excess and undershoot); r = 0 (f = c = m) makes the
+ *                segment exactly exp(-c (t1 - t0)). With control NULL on a
+ *                grid without a control: c = m/2, as before.
  * ADAPTIVE_RATIO the paper's estimator. Rate lambda(t) is piecewise
  *                constant and predictable: at the ray start lambda = m;
  *                after a point x with density mu, lambda =
