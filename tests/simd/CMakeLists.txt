@@ -4,7 +4,7 @@ if(NOT TARGET pnt_simd)
   return()
 endif()
 add_executable(pnt_simd_tests test_simd_tracker.cpp test_simd_path.cpp
-  test_simd_bad_input.cpp c_callers.c)
+  test_simd_bad_input.cpp test_simd_residual_control.cpp c_callers.c)
 target_link_libraries(pnt_simd_tests PRIVATE pnt::simd GTest::gtest_main)
 target_include_directories(pnt_simd_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/shared)
 target_compile_options(pnt_simd_tests PRIVATE -Wall -Wextra)
