@@ -47,6 +47,8 @@ void BuildView(const pnt_grid *grid, GridView *view, FaceTable *table) {
   view->all_faces = table->all.data();
   for (int a = 0; a < 3; ++a) view->faces[a] = view->all_faces + view->face_offset[a];
   view->majorants = pnt_grid_majorants(grid);
+  view->controls = pnt_grid_controls(grid);  // NULL without a control
+  view->floors = pnt_grid_floors(grid);
   view->cell_count = pnt_grid_cell_count(grid);
 }
 
@@ -184,6 +186,8 @@ pnt_status Prepare(pnt_simd_tracker *tr, const pnt_ray_batch *rays,
   pnt_grid_get_learning(tr->grid, &learn);
   job->observe = tr->mode == PNT_MAJORANT_PROGRESSIVE && (learn.flags & PNT_LEARN_OBSERVE);
   BuildView(tr->grid, &job->grid, table);
+  const bool control = job->grid.controls && job->grid.floors;
+  job->control_stats = tr->mode == PNT_MAJORANT_PROGRESSIVE && control;
   job->rays = rays;
   job->rngs = rngs;
   valid->assign(rays->count, 1);
@@ -357,6 +361,8 @@ pnt_status pnt_simd_estimate_transmittance(pnt_simd_tracker *tracker,
     if (!valid[i]) estimates[i] = 0.0f;
   job.task = kTransmittance;
   job.estimator = est;
+  job.learned_control = est == PNT_ESTIMATOR_RESIDUAL_RATIO && job.grid.controls &&
+                        job.grid.floors;
   job.estimates = estimates;
   RunJob(&job);
   AddCounts(tracker, job, rays->count);

@@ -16,6 +16,10 @@ struct GridView {
   float box_min[3], box_max[3];
   int32_t res[3];
   const float *majorants;
+  // The learned control (pnt_grid_enable_control): per-cell control and
+  // floor, both NULL on a grid without one.
+  const float *controls;
+  const float *floors;
   uint32_t cell_count;
   const float *faces[3]; // res[a] + 1 face positions per axis (float)
   const float *all_faces; // the three tables back to back
@@ -42,6 +46,12 @@ struct Job {
   float initial_majorant;  // the grid's m0 (segments still at it are probed)
   const uint8_t *cell_flags; // pnt_grid_cell_flags: unobserved cells, or NULL
   int observe;             // PROGRESSIVE on a learning grid: report evaluations
+  // PROGRESSIVE on a grid with a control: every valid evaluation also goes
+  // to pnt_recorder_record_control (as pnt_clamp / pnt_clamp_residual do).
+  int control_stats;
+  // RESIDUAL_RATIO on a grid with a control: the learned control and floor
+  // replace m/2 (the scalar tracker's rule with tracker->control NULL).
+  int learned_control;
   GridView grid;
   const pnt_ray_batch *rays;
   pnt_rng *rngs;

@@ -348,6 +348,9 @@ struct alignas(64) LaneState {
   int32_t seg_cell[kMaxLanes];
   int32_t unobs[kMaxLanes]; // -1: seg_cell is unobserved (pnt_grid_cell_unobserved)
   float t[kMaxLanes], w[kMaxLanes], mu_last[kMaxLanes], lambda[kMaxLanes];
+  // Residual ratio tracking over the grid's learned control: the current
+  // segment's control, floor and rate max(m - control, control - floor).
+  float ctrl[kMaxLanes], flo[kMaxLanes], rate[kMaxLanes];
   int32_t have_mu[kMaxLanes];
   uint32_t key0[kMaxLanes], key1[kMaxLanes], counter[kMaxLanes];
   uint32_t probe_key0[kMaxLanes], probe_key1[kMaxLanes], probe_counter[kMaxLanes];
@@ -586,6 +589,19 @@ struct Runner {
     }
   }
 
+  // A grid with a control: every evaluation goes into the cell's control
+  // statistics (pnt_recorder_record_control skips invalid densities), as
+  // pnt_clamp and pnt_clamp_residual do in the scalar tracker.
+  void RecordControl(DF df, MF hit, VF raw) {
+    const DI di;
+    alignas(64) float raw_c[kMaxLanes];
+    alignas(64) int32_t hit_c[kMaxLanes];
+    hn::Store(raw, df, raw_c);
+    hn::Store(hn::VecFromMask(di, hn::RebindMask(di, hit)), di, hit_c);
+    for (size_t i = 0; i < lanes; ++i)
+      if (hit_c[i]) pnt_recorder_record_control(job.recorder, (uint32_t)s.seg_cell[i], raw_c[i]);
+  }
+
   // A learning grid: every evaluated cell is observed (pnt_recorder_observe).
   void ObserveHits(DF df, MF hit, VF raw) {
     const DI di;
@@ -647,7 +663,18 @@ struct Runner {
         const VF lambda = hn::IfThenElse(have, adapted, m);
         hn::Store(hn::IfThenElse(got, lambda, hn::Load(df, s.lambda)), df, s.lambda);
       } else if (job.estimator == PNT_ESTIMATOR_RESIDUAL_RATIO && job.task == kTransmittance) {
-        const VF c = hn::Mul(hn::Set(df, PNT_K_RESIDUAL_CONTROL), m);
+        VF c = hn::Mul(hn::Set(df, PNT_K_RESIDUAL_CONTROL), m);
+        if (job.learned_control) {
+          // The cell's learned control and floor (pnt_grid_controls /
+          // pnt_grid_floors), fixed for the pass, as the scalar tracker.
+          const VI cell = hn::IfThenElseZero(hn::RebindMask(di, got), hn::Load(di, s.seg_cell));
+          c = hn::GatherIndex(df, job.grid.controls, cell);
+          const VF f = hn::GatherIndex(df, job.grid.floors, cell);
+          const VF r = hn::Max(hn::Sub(m, c), hn::Sub(c, f));
+          hn::Store(hn::IfThenElse(got, c, hn::Load(df, s.ctrl)), df, s.ctrl);
+          hn::Store(hn::IfThenElse(got, f, hn::Load(df, s.flo)), df, s.flo);
+          hn::Store(hn::IfThenElse(got, r, hn::Load(df, s.rate)), df, s.rate);
+        }
         const VF len = hn::Sub(hn::Load(df, s.seg_t1), t0);
         const VF w = hn::Load(df, s.w);
         hn::Store(hn::IfThenElse(got, hn::Mul(w, hn::Exp(df, hn::Neg(hn::Mul(c, len)))), w), df, s.w);
@@ -736,6 +763,10 @@ struct Runner {
     }
     VF mu = value;
     if (job.mode != PNT_MAJORANT_FIXED) mu = hn::Min(value, m);
+    if (job.learned_control && job.mode != PNT_MAJORANT_FIXED)
+      // Into [floor, m] as pnt_clamp_residual; NaN/negative stay 0 (invalid,
+      // never raised to the floor).
+      mu = hn::IfThenElse(nonneg, hn::Max(mu, hn::Load(df, s.flo)), mu);
     if (job.mode == PNT_MAJORANT_PROGRESSIVE && any_odd) {
       // Rare: hand the raw densities of exceeded/invalid lanes to the
       // recorder, which keeps the per-cell maximum (and counts invalid).
@@ -746,6 +777,7 @@ struct Runner {
         if (flags[i]) pnt_recorder_record(job.recorder, (uint32_t)s.seg_cell[i], raw_a[i]);
       clamps += n_exc;
     }
+    if (job.control_stats && n_hit) RecordControl(df, hit, raw);
     // Estimator updates for the lanes that hit a tentative point.
     MF stop = hn::FirstN(df, 0); // all false
     if (free_flight || est == PNT_ESTIMATOR_TRACK_LENGTH) {
@@ -781,8 +813,12 @@ struct Runner {
     } else if (est == PNT_ESTIMATOR_RATIO) {
       w = hn::IfThenElse(hit, hn::Mul(w, hn::Sub(hn::Set(df, 1.0f), hn::Div(mu, m))), w);
     } else if (est == PNT_ESTIMATOR_RESIDUAL_RATIO) {
-      const VF c = hn::Mul(hn::Set(df, PNT_K_RESIDUAL_CONTROL), m);
-      const VF r = hn::Max(hn::Sub(m, c), c);
+      VF c = hn::Mul(hn::Set(df, PNT_K_RESIDUAL_CONTROL), m);
+      VF r = hn::Max(hn::Sub(m, c), c);
+      if (job.learned_control) {
+        c = hn::Load(df, s.ctrl);
+        r = hn::Load(df, s.rate);
+      }
       w = hn::IfThenElse(hit, hn::Mul(w, hn::Sub(hn::Set(df, 1.0f), hn::Div(hn::Sub(mu, c), r))), w);
     } else { // adaptive ratio
       const VF f = hn::Set(df, job.adaptive_floor);
@@ -833,13 +869,23 @@ struct Runner {
       const VF m = hn::Load(df, s.maj);
       VF rate = m;
       if (!free_flight && est == PNT_ESTIMATOR_ADAPTIVE_RATIO) rate = hn::Load(df, s.lambda);
-      if (!free_flight && est == PNT_ESTIMATOR_RESIDUAL_RATIO) rate = hn::Mul(hn::Set(df, PNT_K_RESIDUAL_CONTROL), m);
-      const VF u = NextFloat(df, stepping, s.key0, s.key1, s.counter);
+      MF drawing = stepping;
+      if (!free_flight && est == PNT_ESTIMATOR_RESIDUAL_RATIO) {
+        if (job.learned_control) {
+          // Rate 0 (floor = control = m): the segment is exactly
+          // exp(-c L); no draw, no point (the scalar tracker skips it).
+          rate = hn::Load(df, s.rate);
+          drawing = hn::And(stepping, hn::Gt(rate, hn::Zero(df)));
+        } else {
+          rate = hn::Mul(hn::Set(df, PNT_K_RESIDUAL_CONTROL), m);
+        }
+      }
+      const VF u = NextFloat(df, drawing, s.key0, s.key1, s.counter);
       const VF dt = hn::Div(hn::Neg(hn::Log(df, hn::Sub(hn::Set(df, 1.0f), u))), rate);
       const VF t = hn::Load(df, s.t);
       const VF next = Advance(df, t, dt);
       const VF t1 = hn::Load(df, s.seg_t1);
-      const MF hit = hn::And(stepping, hn::Lt(next, t1));
+      const MF hit = hn::And(drawing, hn::Lt(next, t1));
       const MF leave = hn::AndNot(hit, stepping);
       if (!free_flight && est == PNT_ESTIMATOR_ADAPTIVE_RATIO) {
         const VF w = hn::Load(df, s.w);

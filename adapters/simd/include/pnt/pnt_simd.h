@@ -111,8 +111,17 @@ void pnt_simd_tracker_init(pnt_simd_tracker *tracker, const pnt_grid *grid,
 int pnt_simd_has_nanovdb(void);
 
 /* Estimates the transmittance of every ray of the batch with one estimator
- * (RATIO, TRACK_LENGTH = delta tracking, RESIDUAL_RATIO with the default
- * control m/2, ADAPTIVE_RATIO), like pnt_estimate_transmittance. rngs[i] is
+ * (RATIO, TRACK_LENGTH = delta tracking, RESIDUAL_RATIO, ADAPTIVE_RATIO),
+ * like pnt_estimate_transmittance. RESIDUAL_RATIO follows the scalar
+ * tracker with tracker->control NULL: on a grid with a learned control
+ * (pnt_grid_enable_control) each segment's control and floor come from
+ * pnt_grid_controls / pnt_grid_floors, the rate is max(m - control,
+ * control - floor) (a segment of rate 0 draws nothing) and the density is
+ * clamped into [floor, m] (CLAMPED, PROGRESSIVE); on a grid without one the
+ * control is m/2. In PROGRESSIVE mode on a grid with a control every
+ * estimator and free flight also hands each evaluated density to
+ * pnt_recorder_record_control, so the recorder's control statistics are
+ * those pnt_clamp / pnt_clamp_residual would have kept. rngs[i] is
  * ray i's stream and advances exactly as the scalar tracker's would.
  * Errors: INVALID_ARGUMENT (NULL, no density source, bad
  * estimator/mode/floor, a ray with
