@@ -6,7 +6,11 @@
  *    statistics (path lengths to rounding: another summation order);
  *  - a local failure on one rank (a recorder of another grid, a grid with
  *    another pass count) makes every rank fail, changes nothing, and the
- *    next pass works: no rank hangs.
+ *    next pass works: no rank hangs;
+ *  - all of it again on grids with a learned control (pnt_grid_enable_control,
+ *    samples through pnt_clamp_residual): majorants and floors bit for bit,
+ *    controls the same bits on every rank and equal to one process's up to
+ *    the rounding of the summed densities.
  * Prints "mpi_end_pass: K ranks ok" on rank 0 and exits 0, else non-zero. */
 #include <pnt/pnt_mpi.h>
 
@@ -53,50 +57,77 @@ static void sample(uint32_t pass, uint32_t k, uint32_t *cell, float *density, do
   *path = 0.01 + uniform(&s);
 }
 
-/* The clamp a tracker would make, plus the indicator's path. */
+/* The clamp a tracker would make (a residual tracker's on a grid with a
+ * control), plus the indicator's path. */
 static void feed(const pnt_grid *g, pnt_recorder *rec, uint32_t pass, uint32_t k) {
   uint32_t cell;
   float density;
   double path;
   sample(pass, k, &cell, &density, &path);
-  (void)pnt_clamp(rec, cell, density);
+  if (pnt_grid_has_control(g))
+    (void)pnt_clamp_residual(rec, cell, density);
+  else
+    (void)pnt_clamp(rec, cell, density);
   const int initial = pnt_grid_majorant(g, cell) == pnt_grid_initial_majorant(g);
   pnt_recorder_add_path(rec, path, initial ? path : 0.0);
 }
 
-static pnt_grid *new_grid(void) {
+static pnt_grid *new_grid(int control) {
   pnt_grid_desc d;
   const float lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
   pnt_grid_desc_init_box(&d, lo, hi, RES);
   d.delta_relative = 0.05f;
   pnt_grid *g = NULL;
   if (pnt_grid_create(&d, &g) != PNT_OK) return NULL;
+  if (control && pnt_grid_enable_control(g) != PNT_OK) {
+    pnt_grid_destroy(g);
+    return NULL;
+  }
   return g;
 }
 
-/* Every rank's majorants equal rank 0's, bit for bit. */
-static void check_same_on_every_rank(const pnt_grid *g, MPI_Comm comm, int pass) {
-  const uint32_t cells = pnt_grid_cell_count(g);
+/* Every rank's array (majorants, floors, controls) equals rank 0's, bit
+ * for bit. */
+static void check_array_on_every_rank(const float *values, uint32_t cells, MPI_Comm comm,
+                                      int pass, const char *what) {
   float *root = (float *)malloc(cells * sizeof *root);
-  memcpy(root, pnt_grid_majorants(g), cells * sizeof *root);
+  memcpy(root, values, cells * sizeof *root);
   MPI_Bcast(root, (int)cells, MPI_FLOAT, 0, comm);
-  CHECK(memcmp(root, pnt_grid_majorants(g), cells * sizeof *root) == 0,
-        "pass %d: grid differs from rank 0's", pass);
+  CHECK(memcmp(root, values, cells * sizeof *root) == 0, "pass %d: %s differ from rank 0's",
+        pass, what);
   free(root);
 }
 
-int main(int argc, char **argv) {
-  MPI_Init(&argc, &argv);
-  MPI_Comm comm;
-  MPI_Comm_dup(MPI_COMM_WORLD, &comm);
-  MPI_Comm_set_errhandler(comm, MPI_ERRORS_RETURN);
-  int size = 1;
-  MPI_Comm_rank(comm, &g_rank);
-  MPI_Comm_size(comm, &size);
+static void check_same_on_every_rank(const pnt_grid *g, MPI_Comm comm, int pass) {
+  const uint32_t cells = pnt_grid_cell_count(g);
+  check_array_on_every_rank(pnt_grid_majorants(g), cells, comm, pass, "majorants");
+  if (!pnt_grid_has_control(g)) return;
+  check_array_on_every_rank(pnt_grid_floors(g), cells, comm, pass, "floors");
+  check_array_on_every_rank(pnt_grid_controls(g), cells, comm, pass, "controls");
+}
 
-  pnt_grid *grid = new_grid(), *reference = new_grid(), *other = new_grid();
+/* A grid with a control: the floors as one process learns them, bit for
+ * bit; the controls (means of the evaluated densities) to the rounding of
+ * the summed doubles. */
+static void check_control_as_one_process(const pnt_grid *g, const pnt_grid *ref, uint32_t pass) {
+  if (!pnt_grid_has_control(g)) return;
+  const uint32_t cells = pnt_grid_cell_count(g);
+  CHECK(memcmp(pnt_grid_floors(g), pnt_grid_floors(ref), cells * 4) == 0,
+        "pass %u: merged floors differ from the one-process floors", pass);
+  int positive = 0;
+  for (uint32_t c = 0; c < cells; ++c) {
+    const float a = pnt_grid_controls(g)[c], b = pnt_grid_controls(ref)[c];
+    CHECK(fabsf(a - b) <= 1e-6f * b, "pass %u cell %u: control %.9g vs %.9g", pass, c, a, b);
+    positive += b > 0.0f;
+  }
+  CHECK(pass == 0 || positive > 0, "pass %u: no cell has a control", pass);
+}
+
+static void run(MPI_Comm comm, int size, int control) {
+  pnt_grid *grid = new_grid(control), *reference = new_grid(control), *other = new_grid(control);
   pnt_recorder *recs[RECORDERS] = {NULL}, *ref = NULL, *foreign = NULL;
-  CHECK(grid && reference && other, "grid creation");
+  CHECK(grid && reference && other, "grid creation (control %d)", control);
+  if (!(grid && reference && other)) return;
   for (int i = 0; i < RECORDERS; ++i) pnt_recorder_create(grid, &recs[i]);
   pnt_recorder_create(reference, &ref);
   pnt_recorder_create(other, &foreign);
@@ -146,6 +177,7 @@ int main(int argc, char **argv) {
     MPI_Bcast(r0, 2, MPI_DOUBLE, 0, comm);
     CHECK(memcmp(r0, mine, sizeof r0) == 0, "pass %u: statistics differ from rank 0's", pass);
     check_same_on_every_rank(grid, comm, (int)pass);
+    check_control_as_one_process(grid, reference, pass);
   }
 
   /* a rank whose grid has another pass count: every rank refuses */
@@ -164,6 +196,18 @@ int main(int argc, char **argv) {
   pnt_grid_destroy(grid);
   pnt_grid_destroy(reference);
   pnt_grid_destroy(other);
+}
+
+int main(int argc, char **argv) {
+  MPI_Init(&argc, &argv);
+  MPI_Comm comm;
+  MPI_Comm_dup(MPI_COMM_WORLD, &comm);
+  MPI_Comm_set_errhandler(comm, MPI_ERRORS_RETURN);
+  int size = 1;
+  MPI_Comm_rank(comm, &g_rank);
+  MPI_Comm_size(comm, &size);
+  run(comm, size, 0);
+  run(comm, size, 1);
   int failures = g_failures, total = 0;
   MPI_Allreduce(&failures, &total, 1, MPI_INT, MPI_SUM, comm);
   if (g_rank == 0) printf("mpi_end_pass: %d ranks %s (%d failed checks)\n", size, total ? "FAILED" : "ok", total);

@@ -2,6 +2,7 @@
 /* The multi-process pass boundary: agree, max-reduce, sum, end the pass. */
 #include <pnt/pnt_mpi.h>
 
+#include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 
@@ -172,6 +173,85 @@ static pnt_status export_local(pnt_grid *grid, pnt_recorder *const *recorders, s
   return PNT_OK;
 }
 
+/* A grid with a learned control: its recorders' control statistics, dense
+ * (lowest density, sum, count per cell) and, on a learning grid, its
+ * observations. */
+typedef struct control_arrays {
+  float *seen_max;     /* learning grids only, else NULL */
+  uint64_t *seen_count;
+  float *seen_min;
+  double *seen_sum;
+  uint64_t *control_count;
+} control_arrays;
+
+static void free_control(control_arrays *a) {
+  free(a->seen_max);
+  free(a->seen_count);
+  free(a->seen_min);
+  free(a->seen_sum);
+  free(a->control_count);
+}
+
+static pnt_status export_control(pnt_grid *grid, pnt_recorder *const *recorders, size_t n,
+                                 uint64_t cells, control_arrays *a) {
+  const size_t k = cells ? (size_t)cells : 1u;
+  if (grid_learns(grid)) {
+    a->seen_max = (float *)calloc(k, sizeof *a->seen_max);
+    a->seen_count = (uint64_t *)calloc(k, sizeof *a->seen_count);
+    if (!a->seen_max || !a->seen_count)
+      return pnt_set_error(PNT_ERROR_OUT_OF_MEMORY, "pnt_mpi_end_pass: observations");
+  }
+  a->seen_min = (float *)malloc(k * sizeof *a->seen_min);
+  a->seen_sum = (double *)calloc(k, sizeof *a->seen_sum);
+  a->control_count = (uint64_t *)calloc(k, sizeof *a->control_count);
+  if (!a->seen_min || !a->seen_sum || !a->control_count)
+    return pnt_set_error(PNT_ERROR_OUT_OF_MEMORY, "pnt_mpi_end_pass: control statistics");
+  for (uint64_t c = 0; c < cells; ++c) a->seen_min[c] = INFINITY;
+  for (size_t i = 0; i < n; ++i) { /* recorders and size checked by export_local */
+    if (a->seen_max)
+      (void)pnt_recorder_export_observations(recorders[i], a->seen_max, a->seen_count, cells);
+    (void)pnt_recorder_export_control(recorders[i], a->seen_min, a->seen_sum, a->control_count,
+                                      cells);
+  }
+  return PNT_OK;
+}
+
+/* The control statistics reduced like the maxima: MIN of the lowest
+ * densities, SUM of the counts (uint64, exact); the sums are added on rank
+ * 0 and broadcast, so every rank ends the pass on the same bits (an
+ * allreduce of doubles may round differently on different ranks). */
+static pnt_status end_pass_control(pnt_grid *grid, float *max_density, control_arrays *a,
+                                   uint64_t n_cells, const pnt_recorder_counts *counts,
+                                   MPI_Comm comm, pnt_pass_stats *stats) {
+  const int n = (int)n_cells;
+  int rank = 0;
+  int rc = MPI_Comm_rank(comm, &rank);
+  if (rc != MPI_SUCCESS) return mpi_fail(rc, "MPI_Comm_rank");
+  rc = MPI_Allreduce(MPI_IN_PLACE, max_density, n, MPI_FLOAT, MPI_MAX, comm);
+  if (rc != MPI_SUCCESS) return mpi_fail(rc, "MPI_Allreduce (cell maxima)");
+  if (a->seen_max) {
+    rc = MPI_Allreduce(MPI_IN_PLACE, a->seen_max, n, MPI_FLOAT, MPI_MAX, comm);
+    if (rc != MPI_SUCCESS) return mpi_fail(rc, "MPI_Allreduce (observed maxima)");
+    rc = MPI_Allreduce(MPI_IN_PLACE, a->seen_count, n, MPI_UINT64_T, MPI_SUM, comm);
+    if (rc != MPI_SUCCESS) return mpi_fail(rc, "MPI_Allreduce (observation counts)");
+  }
+  rc = MPI_Allreduce(MPI_IN_PLACE, a->seen_min, n, MPI_FLOAT, MPI_MIN, comm);
+  if (rc != MPI_SUCCESS) return mpi_fail(rc, "MPI_Allreduce (lowest densities)");
+  rc = MPI_Allreduce(MPI_IN_PLACE, a->control_count, n, MPI_UINT64_T, MPI_SUM, comm);
+  if (rc != MPI_SUCCESS) return mpi_fail(rc, "MPI_Allreduce (control counts)");
+  rc = MPI_Reduce(rank == 0 ? MPI_IN_PLACE : a->seen_sum, rank == 0 ? a->seen_sum : NULL, n,
+                  MPI_DOUBLE, MPI_SUM, 0, comm);
+  if (rc != MPI_SUCCESS) return mpi_fail(rc, "MPI_Reduce (density sums)");
+  rc = MPI_Bcast(a->seen_sum, n, MPI_DOUBLE, 0, comm);
+  if (rc != MPI_SUCCESS) return mpi_fail(rc, "MPI_Bcast (density sums)");
+  pnt_recorder_counts merged;
+  const pnt_status status = reduce_counts(counts, comm, &merged);
+  if (status != PNT_OK) return status;
+  return pnt_grid_end_pass_dense_control(grid, max_density, a->seen_max, a->seen_count,
+                                         a->seen_min, a->seen_sum, a->control_count, n_cells,
+                                         &merged, stats);
+}
+
 pnt_status pnt_mpi_end_pass(pnt_grid *grid, pnt_recorder *const *recorders, size_t n_recorders,
                             MPI_Comm comm, pnt_pass_stats *stats) {
   float *dense = NULL;
@@ -179,7 +259,21 @@ pnt_status pnt_mpi_end_pass(pnt_grid *grid, pnt_recorder *const *recorders, size
   pnt_status local = export_local(grid, recorders, n_recorders, &dense, &sum);
   const uint64_t cells = local == PNT_OK ? pnt_grid_cell_count(grid) : 0;
   /* Every rank has the same grid (agree() checks it), so all take the same
-   * branch; a learning grid also sends its observations. */
+   * branch; a learning grid also sends its observations, a grid with a
+   * learned control its control statistics (the dense boundaries without
+   * them refuse such a grid). */
+  if (local == PNT_OK && pnt_grid_has_control(grid)) {
+    control_arrays arrays = {NULL, NULL, NULL, NULL, NULL};
+    local = export_control(grid, recorders, n_recorders, cells, &arrays);
+    pnt_status status = agree(local == PNT_OK ? grid : NULL, local, comm);
+    if (status == PNT_OK)
+      status = end_pass_control(grid, dense, &arrays, cells, &sum, comm, stats);
+    free_control(&arrays);
+    free(dense);
+    if (status == PNT_OK)
+      for (size_t i = 0; i < n_recorders; ++i) pnt_recorder_reset(recorders[i]);
+    return status;
+  }
   if (local == PNT_OK && grid_learns(grid)) {
     float *seen_max = (float *)calloc(cells ? cells : 1, sizeof *seen_max);
     uint64_t *seen_count = (uint64_t *)calloc(cells ? cells : 1, sizeof *seen_count);

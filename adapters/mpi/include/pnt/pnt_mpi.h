@@ -17,6 +17,15 @@
  *     summed in rank order on every rank, so every rank gets the same bits.
  *     (A different number of ranks sums in another order: the lengths may
  *     differ in the last bits, as between thread counts in one process.)
+ *   - on a grid with a learned control (pnt_grid_enable_control): each
+ *     rank's control statistics (pnt_recorder_export_control): MIN of the
+ *     lowest densities, SUM of the counts (uint64), the density sums added
+ *     on rank 0 and broadcast (the same bits on every rank; another number
+ *     of ranks may round the sums, so the controls, differently in the last
+ *     bits, never the floors or majorants), then
+ *     pnt_grid_end_pass_dense_control; a learning grid's observations go
+ *     with them. Cost: one more allreduce of 4 and one of 8 bytes a cell,
+ *     a reduce and a broadcast of 8 bytes a cell.
  * The statistics, and so every decision the schedule takes from them
  * (discovery rounds, warm-up), are the same on every rank.
  *
@@ -60,7 +69,9 @@ pnt_status pnt_mpi_end_pass(pnt_grid *grid, pnt_recorder *const *recorders,
  * floats, changed in place to the element-wise max over ranks) and
  * `counts` (may be NULL: none) over comm and ends the pass with them.
  * `local_status` PNT_OK, or the status of a local failure, which makes every
- * rank fail as above. Collective like pnt_mpi_end_pass. */
+ * rank fail as above. Collective like pnt_mpi_end_pass. A grid with a
+ * learned control is refused (INVALID_ARGUMENT, on every rank): its
+ * control statistics do not travel in these arrays; use pnt_mpi_end_pass. */
 pnt_status pnt_mpi_end_pass_dense(pnt_grid *grid, float *max_density,
                                   uint64_t n_cells,
                                   const pnt_recorder_counts *counts,
