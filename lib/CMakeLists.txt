@@ -10,6 +10,7 @@ set(PNT_CORE_SOURCES
   recorder.c
   pass.c
   learn.c
+  control.c
   schedule.c
   io.c
   file_guard.c

@@ -128,6 +128,7 @@ pnt_status pnt_grid_create(const pnt_grid_desc *desc, pnt_grid **out) {
 void pnt_grid_destroy(pnt_grid *grid) {
   if (!grid) return;
   pnt_grid_free_learning(grid);
+  pnt_grid_free_control(grid);
   free(grid->majorants);
   free(grid);
 }

@@ -5,6 +5,7 @@
  * (or in set-up calls), on one thread. */
 #include <float.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "pnt_internal.h"
@@ -52,6 +53,7 @@ void pnt_grid_free_learning(pnt_grid *grid) {
   grid->pyramid = NULL;
   grid->pyramid_size = 0;
   grid->learn.flags = 0;
+  pnt_grid_update_hot_flags(grid);
 }
 
 /* Flags from the values alone: observed iff != initial, or exact. */
@@ -66,6 +68,7 @@ static void flags_from_values(pnt_grid *grid) {
 }
 
 void pnt_grid_values_changed(pnt_grid *grid) {
+  pnt_grid_update_control(grid); /* keeps its evidence, follows the values */
   if (!grid->cell_flags) return;
   flags_from_values(grid);
   if (grid->seen_max) memset(grid->seen_max, 0, (size_t)grid->cell_count * sizeof(float));
@@ -100,6 +103,7 @@ pnt_status pnt_grid_set_learning(pnt_grid *grid, const pnt_learn_desc *desc) {
     grid->pyramid = NULL;
     grid->pyramid_size = 0;
     grid->learn = *desc;
+    pnt_grid_update_hot_flags(grid);
     if (!grid->prior) {
       free(grid->cell_flags);
       grid->cell_flags = NULL;
@@ -130,6 +134,7 @@ pnt_status pnt_grid_set_learning(pnt_grid *grid, const pnt_learn_desc *desc) {
     flags_from_values(grid);
   }
   grid->learn = *desc;
+  pnt_grid_update_hot_flags(grid);
   return PNT_OK;
 }
 
@@ -187,6 +192,7 @@ pnt_status pnt_grid_set_prior(pnt_grid *grid, const float *floors, const uint8_t
       if (grid->majorants[c] < f) grid->majorants[c] = f;
     }
   }
+  pnt_grid_update_control(grid);
   return PNT_OK;
 }
 
@@ -373,19 +379,34 @@ void pnt_grid_learn(pnt_grid *grid) {
 
 /* ---- State for checkpoints ---------------------------------------------- */
 
-static const char kStateMagic[8] = {'P', 'N', 'T', 'L', 'R', 'N', '1', '\0'};
+/* Version 1: the learning part only. Version 2: header word 12..15 says
+ * which parts follow (STATE_LEARN, STATE_CONTROL), learning part first. */
+static const char kStateMagic1[8] = {'P', 'N', 'T', 'L', 'R', 'N', '1', '\0'};
+static const char kStateMagic2[8] = {'P', 'N', 'T', 'L', 'R', 'N', '2', '\0'};
 #define STATE_HEADER 16u
+#define STATE_LEARN 1u
+#define STATE_CONTROL 2u
+
+static uint64_t learn_part_size(const pnt_grid *grid) {
+  return (uint64_t)grid->cell_count * (1u + sizeof(float) + sizeof(uint32_t));
+}
+
+static uint32_t state_parts(const pnt_grid *grid) {
+  return (learning(grid) ? STATE_LEARN : 0u) | (grid->ctl_control ? STATE_CONTROL : 0u);
+}
 
 uint64_t pnt_grid_learning_state_size(const pnt_grid *grid) {
-  if (!grid || !learning(grid)) return 0;
-  return STATE_HEADER + (uint64_t)grid->cell_count * (1u + sizeof(float) + sizeof(uint32_t));
+  if (!grid || !state_parts(grid)) return 0;
+  return STATE_HEADER + (learning(grid) ? learn_part_size(grid) : 0u) +
+         pnt_control_state_size(grid);
 }
 
 pnt_status pnt_grid_save_learning_state(const pnt_grid *grid, void *buffer, uint64_t size,
                                         uint64_t *written) {
   if (written) *written = 0;
   if (!grid || !buffer) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL argument to save_learning_state");
-  if (!learning(grid)) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "the grid does not learn");
+  if (!state_parts(grid))
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "the grid neither learns nor has a control");
   const uint64_t need = pnt_grid_learning_state_size(grid);
   if (size < need) {
     if (written) *written = need;
@@ -394,37 +415,70 @@ pnt_status pnt_grid_save_learning_state(const pnt_grid *grid, void *buffer, uint
   }
   unsigned char *b = (unsigned char *)buffer;
   const size_t cells = grid->cell_count;
-  memcpy(b, kStateMagic, 8);
+  const uint32_t parts = state_parts(grid);
+  memcpy(b, kStateMagic2, 8);
   memcpy(b + 8, &grid->cell_count, 4);
-  memset(b + 12, 0, 4);
-  memcpy(b + STATE_HEADER, grid->cell_flags, cells);
-  memcpy(b + STATE_HEADER + cells, grid->seen_max, cells * sizeof(float));
-  memcpy(b + STATE_HEADER + cells * 5, grid->seen_count, cells * sizeof(uint32_t));
+  memcpy(b + 12, &parts, 4);
+  unsigned char *p = b + STATE_HEADER;
+  if (parts & STATE_LEARN) {
+    memcpy(p, grid->cell_flags, cells);
+    memcpy(p + cells, grid->seen_max, cells * sizeof(float));
+    memcpy(p + cells * 5, grid->seen_count, cells * sizeof(uint32_t));
+    p += learn_part_size(grid);
+  }
+  if (parts & STATE_CONTROL) pnt_control_state_write(grid, p);
   if (written) *written = need;
   return PNT_OK;
 }
 
 pnt_status pnt_grid_load_learning_state(pnt_grid *grid, const void *buffer, uint64_t size) {
   if (!grid || !buffer) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL argument to load_learning_state");
-  if (!learning(grid)) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "the grid does not learn");
+  if (!state_parts(grid))
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "the grid neither learns nor has a control");
   const unsigned char *b = (const unsigned char *)buffer;
-  if (size < STATE_HEADER || memcmp(b, kStateMagic, 8) != 0)
+  if (size < STATE_HEADER ||
+      (memcmp(b, kStateMagic1, 8) != 0 && memcmp(b, kStateMagic2, 8) != 0))
     return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "not a pnt learning state");
-  uint32_t cells;
+  const int v1 = memcmp(b, kStateMagic1, 8) == 0;
+  uint32_t cells, parts = STATE_LEARN;
   memcpy(&cells, b + 8, 4);
-  if (cells != grid->cell_count || size != pnt_grid_learning_state_size(grid))
+  if (!v1) memcpy(&parts, b + 12, 4);
+  if (parts & ~(STATE_LEARN | STATE_CONTROL))
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "learning state: unknown parts 0x%x", parts);
+  /* A version-1 state has no control part: it leaves the control as it is. */
+  const uint32_t want = v1 ? (state_parts(grid) & STATE_LEARN) : state_parts(grid);
+  if (parts != want || !parts)
+    return pnt_fail(PNT_ERROR_MISMATCH,
+                    "learning state holds %s%s%s, the grid %s%s%s",
+                    parts & STATE_LEARN ? "learning" : "", parts == 3u ? " and " : "",
+                    parts & STATE_CONTROL ? "a control" : "",
+                    want & STATE_LEARN ? "learns" : "", want == 3u ? " and " : "",
+                    want & STATE_CONTROL ? "has a control" : (want ? "" : "does not learn"));
+  const uint64_t expect = STATE_HEADER + ((parts & STATE_LEARN) ? learn_part_size(grid) : 0u) +
+                          ((parts & STATE_CONTROL) ? pnt_control_state_size(grid) : 0u);
+  if (cells != grid->cell_count || size != expect)
     return pnt_fail(PNT_ERROR_MISMATCH, "learning state of %u cells (%llu bytes) for a grid of %u",
                     cells, (unsigned long long)size, grid->cell_count);
   const unsigned char *flags = b + STATE_HEADER;
-  for (uint32_t c = 0; c < cells; ++c) {
-    float m;
-    memcpy(&m, flags + (size_t)cells + 4 * (size_t)c, 4);
-    if (flags[c] & ~(PNT_CELL_OBSERVED | PNT_CELL_INHERITED | PNT_CELL_EXACT) ||
-        !isfinite(m) || m < 0.0f)
-      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "learning state: bad entry for cell %u", c);
+  if (parts & STATE_LEARN)
+    for (uint32_t c = 0; c < cells; ++c) {
+      float m;
+      memcpy(&m, flags + (size_t)cells + 4 * (size_t)c, 4);
+      if (flags[c] & ~(PNT_CELL_OBSERVED | PNT_CELL_INHERITED | PNT_CELL_EXACT) ||
+          !isfinite(m) || m < 0.0f)
+        return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "learning state: bad entry for cell %u", c);
+    }
+  const unsigned char *control =
+      flags + ((parts & STATE_LEARN) ? learn_part_size(grid) : 0u);
+  if (parts & STATE_CONTROL) {
+    pnt_status st = pnt_control_state_check(grid, control);
+    if (st != PNT_OK) return st;
   }
-  memcpy(grid->cell_flags, flags, cells);
-  memcpy(grid->seen_max, flags + cells, (size_t)cells * sizeof(float));
-  memcpy(grid->seen_count, flags + (size_t)cells * 5, (size_t)cells * sizeof(uint32_t));
+  if (parts & STATE_LEARN) {
+    memcpy(grid->cell_flags, flags, cells);
+    memcpy(grid->seen_max, flags + cells, (size_t)cells * sizeof(float));
+    memcpy(grid->seen_count, flags + (size_t)cells * 5, (size_t)cells * sizeof(uint32_t));
+  }
+  if (parts & STATE_CONTROL) pnt_control_state_read(grid, control);
   return PNT_OK;
 }

@@ -115,8 +115,10 @@ pnt_status pnt_grid_end_pass(pnt_grid *grid, pnt_recorder *const *recorders,
   }
   finish_indicator(s);
   for (size_t i = 0; i < n_recorders; ++i) pnt_grid_merge_observations(grid, recorders[i]);
+  pnt_grid_merge_control(grid, recorders, n_recorders); /* before the raises */
   if (n_recorders > 0) apply_map(grid, source, s);
   pnt_grid_learn(grid);
+  pnt_grid_update_control(grid);
   pnt_excess_map_free(&merged);
   for (size_t i = 0; i < n_recorders; ++i) pnt_recorder_reset(recorders[i]);
   grid->pass_count++;
@@ -128,8 +130,9 @@ pnt_status pnt_grid_end_pass(pnt_grid *grid, pnt_recorder *const *recorders,
  * pnt_grid_end_pass's order), the raises, the learning rule. Without dense
  * observations an exceeded cell counts as observed by its maximum. */
 static void end_pass_dense(pnt_grid *grid, const float *max_density, const float *seen_max,
-                           const uint64_t *seen_count, const pnt_recorder_counts *counts,
-                           pnt_pass_stats *stats) {
+                           const uint64_t *seen_count, const float *seen_min,
+                           const double *seen_sum, const uint64_t *seen_count_control,
+                           const pnt_recorder_counts *counts, pnt_pass_stats *stats) {
   pnt_pass_stats local;
   pnt_pass_stats *s = stats ? stats : &local;
   begin_stats(grid, s);
@@ -143,6 +146,7 @@ static void end_pass_dense(pnt_grid *grid, const float *max_density, const float
   }
   finish_indicator(s);
   if (seen_max) pnt_grid_merge_dense_observations(grid, seen_max, seen_count);
+  if (seen_min) pnt_grid_merge_dense_control(grid, seen_min, seen_sum, seen_count_control);
   for (uint32_t c = 0; c < grid->cell_count; ++c) {
     const float d = max_density[c];
     if (!isfinite(d) || d < 0.0f) {
@@ -153,7 +157,26 @@ static void end_pass_dense(pnt_grid *grid, const float *max_density, const float
     apply_cell(grid, c, d, s);
   }
   pnt_grid_learn(grid);
+  pnt_grid_update_control(grid);
   grid->pass_count++;
+}
+
+/* The plain dense boundaries would drop the undershoots of a control grid
+ * (its floors could never come down): refuse instead. */
+static pnt_status refuse_control(const char *fn) {
+  return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
+                  "%s: the grid has a learned control, whose undershoots this call would "
+                  "drop; use pnt_grid_end_pass_dense_control",
+                  fn);
+}
+
+static pnt_status check_observed(const pnt_grid *grid, const float *seen_max,
+                                 const uint64_t *seen_count) {
+  for (uint32_t c = 0; c < grid->cell_count; ++c)
+    if (seen_count[c] && !(isfinite(seen_max[c]) && seen_max[c] >= 0.0f))
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
+                      "observed maximum of cell %u is negative or not finite", c);
+  return PNT_OK;
 }
 
 pnt_status pnt_grid_end_pass_dense(pnt_grid *grid, const float *max_density,
@@ -164,7 +187,8 @@ pnt_status pnt_grid_end_pass_dense(pnt_grid *grid, const float *max_density,
   if (n_cells != grid->cell_count)
     return pnt_fail(PNT_ERROR_MISMATCH, "dense array has %llu cells, grid has %u",
                     (unsigned long long)n_cells, grid->cell_count);
-  end_pass_dense(grid, max_density, NULL, NULL, counts, stats);
+  if (grid->ctl_control) return refuse_control("end_pass_dense");
+  end_pass_dense(grid, max_density, NULL, NULL, NULL, NULL, NULL, counts, stats);
   return PNT_OK;
 }
 
@@ -177,10 +201,43 @@ pnt_status pnt_grid_end_pass_dense_observed(pnt_grid *grid, const float *max_den
   if (n_cells != grid->cell_count)
     return pnt_fail(PNT_ERROR_MISMATCH, "dense arrays have %llu cells, grid has %u",
                     (unsigned long long)n_cells, grid->cell_count);
-  for (uint32_t c = 0; c < grid->cell_count; ++c)
-    if (seen_count[c] && !(isfinite(seen_max[c]) && seen_max[c] >= 0.0f))
+  if (grid->ctl_control) return refuse_control("end_pass_dense_observed");
+  pnt_status st = check_observed(grid, seen_max, seen_count);
+  if (st != PNT_OK) return st;
+  end_pass_dense(grid, max_density, seen_max, seen_count, NULL, NULL, NULL, counts, stats);
+  return PNT_OK;
+}
+
+pnt_status pnt_grid_end_pass_dense_control(pnt_grid *grid, const float *max_density,
+                                           const float *seen_max, const uint64_t *seen_count,
+                                           const float *seen_min, const double *seen_sum,
+                                           const uint64_t *seen_count_control,
+                                           uint64_t n_cells, const pnt_recorder_counts *counts,
+                                           pnt_pass_stats *stats) {
+  if (!grid || !max_density || !seen_min || !seen_sum || !seen_count_control)
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "NULL argument to end_pass_dense_control");
+  if (!grid->ctl_control)
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
+                    "end_pass_dense_control: the grid has no control (pnt_grid_enable_control)");
+  if (!seen_max != !seen_count)
+    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
+                    "end_pass_dense_control: give both seen_max and seen_count, or neither");
+  if (n_cells != grid->cell_count)
+    return pnt_fail(PNT_ERROR_MISMATCH, "dense arrays have %llu cells, grid has %u",
+                    (unsigned long long)n_cells, grid->cell_count);
+  if (seen_max) {
+    pnt_status st = check_observed(grid, seen_max, seen_count);
+    if (st != PNT_OK) return st;
+  }
+  for (uint32_t c = 0; c < grid->cell_count; ++c) {
+    if (!(seen_min[c] >= 0.0f)) /* NaN or negative; +Inf is "none" */
       return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
-                      "observed maximum of cell %u is negative or not finite", c);
-  end_pass_dense(grid, max_density, seen_max, seen_count, counts, stats);
+                      "seen minimum of cell %u is negative or NaN (%g)", c, seen_min[c]);
+    if (!(isfinite(seen_sum[c]) && seen_sum[c] >= 0.0))
+      return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
+                      "seen sum of cell %u is negative or not finite (%g)", c, seen_sum[c]);
+  }
+  end_pass_dense(grid, max_density, seen_max, seen_count, seen_min, seen_sum,
+                 seen_count_control, counts, stats);
   return PNT_OK;
 }

@@ -24,7 +24,19 @@ struct pnt_grid {
   float *prior;           /* NULL or cell_count floors (0: none)      */
   float *pyramid;         /* scratch: the block maxima above the grid */
   uint64_t pyramid_size;  /* floats in pyramid                        */
+  /* Learned control (control.c; pnt_grid.h "Learned control"), all NULL
+   * without one. Evidence over all passes, and the rule's result. */
+  float *ctl_lowest;      /* smallest valid density evaluated (+Inf: none) */
+  uint64_t *ctl_count;    /* evaluations in the control statistics    */
+  double *ctl_sum;        /* their densities, clamped to the pass's majorant */
+  float *ctl_floor;       /* the learned lower bound                  */
+  float *ctl_control;     /* the control density                      */
+  /* What pnt_clamp must note besides clamping: PNT_LEARN_OBSERVE from
+   * learn.flags, PNT_HOT_CONTROL with a control. One load on the hot path. */
+  uint32_t hot_flags;
+  _Atomic uint32_t recorder_count; /* live recorders bound to the grid */
 };
+#define PNT_HOT_CONTROL 0x80000000u
 
 /* One cell's observations in one recorder's pass (a page of them). */
 typedef struct pnt_observation {
@@ -58,7 +70,21 @@ struct pnt_recorder {
    * recorder evaluated, not the grid size. */
   pnt_observation **obs_pages;
   uint32_t obs_page_count;
+  /* Control statistics of a grid with a control: pages allocated on first
+   * use; the page table and ctl_lost exist from creation. */
+  const float *floors;    /* grid->ctl_floor, NULL without a control  */
+  struct pnt_control_obs **ctl_pages;
+  uint8_t *ctl_lost;      /* per page: a record was dropped (floor -> 0) */
 };
+
+/* One cell's control statistics in one recorder's pass. The sum is fixed
+ * point in units of majorant / 2^32, so recorders add up exactly (the merge
+ * is independent of how evaluations were split). */
+typedef struct pnt_control_obs {
+  float min;  /* smallest valid density (meaningful when n > 0) */
+  uint32_t n; /* valid evaluations (saturating)                 */
+  uint64_t q; /* sum of min(density, majorant) / majorant * 2^32 */
+} pnt_control_obs;
 
 /* The core's own name for the public pnt_set_error (pnt_common.h). */
 #define pnt_fail pnt_set_error
@@ -120,6 +146,31 @@ void pnt_grid_learn(pnt_grid *grid);
 /* After set_majorants / fill / load: the learning state restarts from the
  * values (observed iff != initial majorant, or exact prior). */
 void pnt_grid_values_changed(pnt_grid *grid);
+
+/* Learned control (control.c). */
+/* Frees the control arrays of a grid. */
+void pnt_grid_free_control(pnt_grid *grid);
+/* learn.flags or the control changed: recompute hot_flags. */
+void pnt_grid_update_hot_flags(pnt_grid *grid);
+/* The rule of pnt_grid.h: floor and control from the evidence and the
+ * current majorants (no allocation, cannot fail; no-op without control). */
+void pnt_grid_update_control(pnt_grid *grid);
+/* Recorder side: page table at creation; one valid evaluation; reset; free. */
+int pnt_recorder_control_init(pnt_recorder *recorder);
+void pnt_recorder_control_slow(pnt_recorder *recorder, uint32_t cell, float density);
+void pnt_recorder_control_clear(pnt_recorder *recorder);
+void pnt_recorder_control_free(pnt_recorder *recorder);
+/* Folds the recorders' control pages into the grid's evidence (before the
+ * raises: the sums are in units of the pass's majorants). */
+void pnt_grid_merge_control(pnt_grid *grid, pnt_recorder *const *recorders, size_t n);
+/* Dense control statistics (checked) into the evidence. */
+void pnt_grid_merge_dense_control(pnt_grid *grid, const float *seen_min,
+                                  const double *seen_sum, const uint64_t *seen_count);
+/* The control part of the learning state (learn.c's save/load). */
+uint64_t pnt_control_state_size(const pnt_grid *grid);
+void pnt_control_state_write(const pnt_grid *grid, unsigned char *out);
+pnt_status pnt_control_state_check(const pnt_grid *grid, const unsigned char *in);
+void pnt_control_state_read(pnt_grid *grid, const unsigned char *in);
 
 uint32_t pnt_crc32(uint32_t crc, const void *data, size_t size);
 

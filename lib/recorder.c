@@ -2,6 +2,7 @@
 /* Recorders: the clamp query and the sparse per-thread max-density map. */
 #include <float.h>
 #include <math.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -101,6 +102,13 @@ pnt_status pnt_recorder_create(const pnt_grid *grid, pnt_recorder **out) {
   rec->grid = grid;
   rec->majorants = grid->majorants;
   rec->cell_count = grid->cell_count;
+  if (!pnt_recorder_control_init(rec)) {
+    free(rec);
+    return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "cannot allocate the recorder's control pages");
+  }
+  /* Counted so that pnt_grid_enable_control can refuse a bound grid; the
+   * grid is otherwise only read. */
+  atomic_fetch_add(&((pnt_grid *)grid)->recorder_count, 1u);
   *out = rec;
   return PNT_OK;
 }
@@ -116,6 +124,8 @@ void pnt_recorder_destroy(pnt_recorder *recorder) {
   if (!recorder) return;
   pnt_excess_map_free(&recorder->map);
   free_pages(recorder);
+  pnt_recorder_control_free(recorder);
+  atomic_fetch_sub(&((pnt_grid *)recorder->grid)->recorder_count, 1u);
   free(recorder);
 }
 
@@ -145,9 +155,13 @@ void pnt_recorder_observe_slow(pnt_recorder *rec, uint32_t cell, float density) 
   if (density > o->max) o->max = density;
 }
 
-/* Hot-path guard: one load of the grid's flags. */
+/* Hot-path guard of the clamps: one load of the grid's flags (learning
+ * observations, control statistics); nothing more on a plain grid. */
 static inline void observe(pnt_recorder *rec, uint32_t cell, float density) {
-  if (rec->grid->learn.flags & PNT_LEARN_OBSERVE) pnt_recorder_observe_slow(rec, cell, density);
+  const uint32_t f = rec->grid->hot_flags;
+  if (!f) return;
+  if (f & PNT_LEARN_OBSERVE) pnt_recorder_observe_slow(rec, cell, density);
+  if (f & PNT_HOT_CONTROL) pnt_recorder_control_slow(rec, cell, density);
 }
 
 void pnt_recorder_observe(pnt_recorder *recorder, uint32_t cell, float density) {
@@ -156,7 +170,8 @@ void pnt_recorder_observe(pnt_recorder *recorder, uint32_t cell, float density) 
     recorder->counts.invalid++;
     return;
   }
-  observe(recorder, cell, density);
+  if (recorder->grid->learn.flags & PNT_LEARN_OBSERVE)
+    pnt_recorder_observe_slow(recorder, cell, density);
 }
 
 static void clear_pages(pnt_recorder *rec) {
@@ -194,6 +209,19 @@ float pnt_clamp(pnt_recorder *recorder, uint32_t cell, float density) {
     observe(recorder, cell, density);
     const float majorant = recorder->majorants[cell];
     if (density <= majorant && density >= 0.0f) return density;
+  }
+  return clamp_slow(recorder, cell, density);
+}
+
+float pnt_clamp_residual(pnt_recorder *recorder, uint32_t cell, float density) {
+  if (!recorder) return 0.0f;
+  if (!recorder->floors) return pnt_clamp(recorder, cell, density);
+  recorder->counts.evaluations++;
+  if (cell < recorder->cell_count) {
+    observe(recorder, cell, density); /* an undershoot lowers the floor from here */
+    const float majorant = recorder->majorants[cell], floor = recorder->floors[cell];
+    if (density <= majorant && density >= floor) return density;
+    if (density < floor && density >= 0.0f) return floor;
   }
   return clamp_slow(recorder, cell, density);
 }
@@ -298,6 +326,7 @@ void pnt_recorder_reset(pnt_recorder *recorder) {
   if (!recorder) return;
   pnt_excess_map_clear(&recorder->map);
   clear_pages(recorder);
+  pnt_recorder_control_clear(recorder);
   memset(&recorder->counts, 0, sizeof recorder->counts);
 }
 

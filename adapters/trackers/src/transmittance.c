@@ -41,10 +41,73 @@ static float control_density(const pnt_tracker *tr, const pnt_segment *seg) {
   return PNT_K_RESIDUAL_CONTROL * seg->majorant;
 }
 
+/* pnt_tr_density for the learned control: the density clamped into
+ * [floor, m] (CLAMPED; PROGRESSIVE through pnt_clamp_residual, which also
+ * records the excess and the undershoot), raw in FIXED. Same counts and
+ * invalid-value rules. */
+static pnt_tr_sample residual_density(pnt_tracker *tr, const pnt_segment *seg, float floor,
+                                      const float o[3], const float d[3], float t) {
+  const float p[3] = {o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]};
+  const float raw = tr->density(tr->density_user, p);
+  float value = raw;
+  pnt_tr_sample s;
+  tr->counts.evaluations += 1;
+  if (!(raw >= 0.0f)) { /* NaN or negative */
+    value = 0.0f;
+    tr->counts.invalid += 1;
+  } else if (raw == INFINITY) {
+    value = seg->majorant;
+    tr->counts.invalid += 1;
+  }
+  s.exceeded = value > seg->majorant;
+  tr->counts.exceeded += (uint64_t)s.exceeded;
+  switch (tr->mode) {
+  case PNT_MAJORANT_CLAMPED:
+    s.mu = s.exceeded ? seg->majorant : (value < floor ? floor : value);
+    break;
+  case PNT_MAJORANT_PROGRESSIVE:
+    s.mu = pnt_clamp_residual(tr->recorder, seg->cell, raw);
+    break;
+  default:
+    s.mu = value;
+    break;
+  }
+  return s;
+}
+
+/* Residual ratio tracking over the grid's learned control: per segment
+ * c = control, f = floor of its cell, rate r = max(m - c, c - f) (the bound
+ * on |mu - c| for mu clamped into [f, m]); r = 0 means f = c = m, and the
+ * segment is exactly exp(-c L). */
+static float residual_learned(pnt_tracker *tr, pnt_tr_walk *walk,
+                              const float o[3], const float d[3], pnt_rng *rng) {
+  const float *controls = pnt_grid_controls(tr->grid), *floors = pnt_grid_floors(tr->grid);
+  float w = 1.0f;
+  pnt_segment seg;
+  while (pnt_tr_next_segment(tr, walk, &seg)) {
+    const float m = seg.majorant, c = controls[seg.cell], f = floors[seg.cell];
+    const float r = fmaxf(m - c, c - f);
+    w *= expf(-c * (seg.t1 - seg.t0));
+    if (!(r > 0.0f)) continue;
+    float t = seg.t0;
+    for (;;) {
+      t = pnt_tr_advance(t, pnt_tr_step(rng, r));
+      if (t >= seg.t1) break;
+      pnt_tr_sample s = residual_density(tr, &seg, f, o, d, t);
+      w *= 1.0f - (s.mu - c) / r;
+      if (w == 0.0f && !tr->walk_on) { pnt_tr_finish(tr, walk, t); return 0.0f; }
+    }
+  }
+  pnt_tr_finish(tr, walk, INFINITY);
+  return w;
+}
+
 /* Residual ratio tracking: exp(-c L) per segment, rate r = max(m - c, c),
  * weight *= 1 - (mu - c)/r per point. */
 static float residual_ratio(pnt_tracker *tr, pnt_tr_walk *walk,
                             const float o[3], const float d[3], pnt_rng *rng) {
+  if (!tr->control && pnt_grid_has_control(tr->grid))
+    return residual_learned(tr, walk, o, d, rng);
   float w = 1.0f;
   pnt_segment seg;
   while (pnt_tr_next_segment(tr, walk, &seg)) {
