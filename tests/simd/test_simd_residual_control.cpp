@@ -229,6 +229,17 @@ TEST_P(SimdLearnedControl, ResidualIsUnbiasedForTheClampedMedium) {
   const TestMedium med((uint32_t)GetParam());
   pnt_grid *grid = LearnedControlGrid(med.m, 3);
   ASSERT_TRUE(pnt_grid_has_control(grid));
+  // The SIMD passes have taught the grid: controls > 0, and on the smooth
+  // media floors > 0 (the clamp from below is exercised). The hard media's
+  // features are far smaller than a cell: every cell holds empty space, so
+  // their floors are 0 and only the control is learned.
+  int floored = 0, controlled = 0;
+  for (uint32_t c = 0; c < pnt_grid_cell_count(grid); ++c) {
+    floored += pnt_grid_floors(grid)[c] > 0;
+    controlled += pnt_grid_controls(grid)[c] > 0;
+  }
+  EXPECT_GT(controlled, 0) << med.name;
+  if (GetParam() < PNT_MEDIUM_STANDARD_COUNT) EXPECT_GT(floored, 0) << med.name;
   for (int ray = 0; ray < 2; ++ray) {
     const float *o = ray ? kO2 : kO, *d = ray ? kD2 : kD;
     const double T = std::exp(-ResidualClampedDepth(med.m, 1.0f, grid, o, d, true));
