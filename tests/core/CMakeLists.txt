@@ -10,7 +10,8 @@ add_executable(pnt_core_tests
   test_bad_files.cpp
   test_indicator.cpp
   test_schedule.cpp
-  test_learning.cpp)
+  test_learning.cpp
+  test_control.cpp)
 target_link_libraries(pnt_core_tests PRIVATE pnt::pnt GTest::gtest_main)
 target_compile_options(pnt_core_tests PRIVATE -Wall -Wextra)
 gtest_discover_tests(pnt_core_tests DISCOVERY_MODE PRE_TEST
