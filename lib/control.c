@@ -41,11 +41,10 @@ void pnt_grid_free_control(pnt_grid *grid) {
 pnt_status pnt_grid_enable_control(pnt_grid *grid) {
   if (!grid) return pnt_fail(PNT_ERROR_INVALID_ARGUMENT, "grid is NULL");
   if (grid->ctl_control) return PNT_OK;
-  if (grid->pass_count > 0)
-    return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,
-                    "enable_control: %llu passes already ended on the grid (enable the "
-                    "control right after pnt_grid_create)",
-                    (unsigned long long)grid->pass_count);
+  /* A grid with passes behind it (a checkpoint's deserialized grid, a
+   * loaded file) may get one too: without evidence its control and floor
+   * are 0 (ratio tracking) until passes record some or
+   * pnt_grid_load_learning_state restores a checkpoint's. */
   const uint32_t bound = atomic_load(&grid->recorder_count);
   if (bound)
     return pnt_fail(PNT_ERROR_INVALID_ARGUMENT,

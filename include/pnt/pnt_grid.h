@@ -378,12 +378,16 @@ PNT_API pnt_status pnt_grid_load_learning_state(pnt_grid *grid, const void *buff
  * (pnt_grid_save_learning_state).
  */
 
-/* Gives the grid a learned control. Choose it right after pnt_grid_create:
- * allowed only before the first pass ends and while no recorder is bound to
- * the grid (recorders cache what the control needs). Calling it again on a
- * grid that has a control is a no-op (PNT_OK). Errors: INVALID_ARGUMENT
- * (NULL grid; a pass already ended; a recorder exists -- the message says
- * which), OUT_OF_MEMORY; nothing changes on error. Not during a pass. */
+/* Gives the grid a learned control. Choose it right after pnt_grid_create
+ * (or pnt_grid_deserialize / pnt_grid_load when restoring a checkpoint,
+ * before pnt_grid_load_learning_state): allowed while no recorder is bound
+ * to the grid (recorders cache what the control needs). On a grid whose
+ * passes already ended the control starts without evidence (control and
+ * floor 0 in every cell: ratio tracking) until passes record some or the
+ * learning state restores it. Calling it again on a grid that has a
+ * control is a no-op (PNT_OK). Errors: INVALID_ARGUMENT (NULL grid; a
+ * recorder exists), OUT_OF_MEMORY; nothing changes on error. Not during a
+ * pass. */
 PNT_API pnt_status pnt_grid_enable_control(pnt_grid *grid);
 
 /* 1 when the grid has a learned control, 0 otherwise (and for NULL). */

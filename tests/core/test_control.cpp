@@ -41,7 +41,7 @@ TEST(Control, AGridWithoutControlHasNoArraysAndItsResidualMajorantIsTheMajorant)
   EXPECT_EQ(pnt_grid_floors(nullptr), nullptr);
 }
 
-TEST(Control, EnableControlIsRefusedAfterAPassEndedOrWithABoundRecorder) {
+TEST(Control, EnableControlIsRefusedWithABoundRecorderAndAllowedAfterPasses) {
   EXPECT_EQ(pnt_grid_enable_control(nullptr), PNT_ERROR_INVALID_ARGUMENT);
   GridPtr g = make_grid(make_desc(4, 2, 2));
   {
@@ -51,11 +51,14 @@ TEST(Control, EnableControlIsRefusedAfterAPassEndedOrWithABoundRecorder) {
     EXPECT_EQ(pnt_grid_has_control(g.get()), 0);  // nothing changed
   }
   // the recorder is gone: allowed again
+  // a grid with passes behind it (a checkpoint's deserialized grid) may get
+  // one, without evidence: control and floor 0 everywhere
   GridPtr h = make_grid(make_desc(4, 2, 2));
   ASSERT_EQ(pnt_grid_end_pass(h.get(), nullptr, 0, nullptr), PNT_OK);
-  EXPECT_EQ(pnt_grid_enable_control(h.get()), PNT_ERROR_INVALID_ARGUMENT);
-  EXPECT_NE(std::strstr(pnt_last_error_message(), "pass"), nullptr);
-  EXPECT_EQ(pnt_grid_has_control(h.get()), 0);
+  ASSERT_EQ(pnt_grid_enable_control(h.get()), PNT_OK);
+  EXPECT_EQ(pnt_grid_has_control(h.get()), 1);
+  for (uint32_t c = 0; c < 16; ++c)
+    EXPECT_TRUE(pnt_grid_controls(h.get())[c] == 0.0f && pnt_grid_floors(h.get())[c] == 0.0f);
   ASSERT_EQ(pnt_grid_enable_control(g.get()), PNT_OK);
   EXPECT_EQ(pnt_grid_enable_control(g.get()), PNT_OK);  // again: a no-op
   EXPECT_EQ(pnt_grid_has_control(g.get()), 1);
