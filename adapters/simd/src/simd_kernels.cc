@@ -586,6 +586,8 @@ struct Runner {
       else if (raw > s.maj[i]) ++probe_exceeded;
       pnt_recorder_record(job.recorder, (uint32_t)s.seg_cell[i], raw);
       if (job.observe) pnt_recorder_observe(job.recorder, (uint32_t)s.seg_cell[i], raw);
+      // as pnt_tr_probe: a probe lowers floors too
+      if (job.control_stats) pnt_recorder_record_control(job.recorder, (uint32_t)s.seg_cell[i], raw);
     }
   }
 
