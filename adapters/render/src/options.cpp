@@ -177,7 +177,8 @@ const std::vector<Option> kOptions = {
      [](O &o, const char *v) { return parse_tracker(v, &o.rs); }},
     {"", "--free-flight", "F", "delta (default) | weighted-delta",
      [](O &o, const char *v) { return parse_free_flight(v, &o.rs); }},
-    {"", "--nee", "E", "ratio (default) | adaptive-ratio | track-length | residual-ratio",
+    {"", "--nee", "E", "ratio (default) | adaptive-ratio | track-length | residual-ratio\n"
+     "(progressive: over the grid's learned control and floor; else control m/2)",
      [](O &o, const char *v) { return parse_nee(v, &o.rs); }},
     {"", "--no-walk-on", "", "stop ratio tracking once its weight is 0",
      [](O &o, const char *) { o.rs.walk_on = false; return true; }},

@@ -97,6 +97,13 @@ bool Renderer::setup_grid(std::string *err) {
     *err = std::string("majorant grid: ") + pnt_last_error_message();
     return false;
   }
+  // --nee residual-ratio learns its control with the majorants (chosen now,
+  // before any recorder); fixed grids keep the tracker's default m/2.
+  if (settings.mode == MajorantMode::Progressive && settings.nee == PNT_ESTIMATOR_RESIDUAL_RATIO &&
+      pnt_grid_enable_control(grid_.get()) != PNT_OK) {
+    *err = std::string("learned control: ") + pnt_last_error_message();
+    return false;
+  }
   if (settings.mode == MajorantMode::Progressive && settings.learning != PNT_LEARN_PAPER) {
     pnt_learn_desc ld;
     pnt_learn_desc_init(&ld);
@@ -898,8 +905,10 @@ bool Renderer::restore_learning(pnt_grid *g, const std::string &state, std::stri
   pnt_grid_desc gd;
   pnt_grid_get_desc(g, &gd);
   if (settings_.prior && !set_prior(g, gd, err)) return false;  // priors are not in the state
-  if (ld.flags && (pnt_grid_set_learning(g, &ld) != PNT_OK ||
-                   pnt_grid_load_learning_state(g, state.data(), lsize) != PNT_OK)) {
+  const bool control = pnt_grid_has_control(grid_.get());  // its evidence is in the state
+  if ((control && pnt_grid_enable_control(g) != PNT_OK) ||
+      (ld.flags && pnt_grid_set_learning(g, &ld) != PNT_OK) ||
+      (lsize && pnt_grid_load_learning_state(g, state.data(), lsize) != PNT_OK)) {
     *err = std::string("learning state: ") + pnt_last_error_message();
     return false;
   }
@@ -911,7 +920,8 @@ bool Renderer::load_checkpoint(const std::string &path, std::string *err) {
   // of a FIFO or device, never more than a checkpoint can hold.
   // Bound: this render's film plus the largest grid the core allows.
   const uint64_t max_bytes = uint64_t(width_) * uint64_t(height_) * kFilmBytesPerPixel +
-                             uint64_t(PNT_MAX_CELLS) * 13u + (uint64_t(1) << 20);  // majorants + learning state
+                             uint64_t(PNT_MAX_CELLS) * 33u +  // majorants, learning state, control
+                             (uint64_t(1) << 20);
   std::string data;
   if (!read_regular_file(path, max_bytes, &data, err)) return false;
   CheckpointExpect expect;
