@@ -45,7 +45,7 @@ endforeach()
 # pnt-render under mpirun: the same image and grid for K = 1..4, resume with
 # another K, a killed rank ends the job, a rank that cannot start stops all.
 if(TARGET pnt-render)
-  foreach(mode identical resume kill startfail)
+  foreach(mode identical resume kill startfail control)
     add_test(NAME mpi_render_${mode}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_render_mpi.sh ${mode}
                      $<TARGET_FILE:pnt-render> ${CMAKE_CURRENT_BINARY_DIR}/render_${mode}

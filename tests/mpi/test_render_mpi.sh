@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: Apache-2.0
 # pnt-render under mpirun (CTest, label mpi). Usage:
-#   test_render_mpi.sh identical|resume|kill|startfail PNT_RENDER WORKDIR MPIRUN...
+#   test_render_mpi.sh identical|resume|kill|startfail|control PNT_RENDER WORKDIR MPIRUN...
 # identical: one process and mpirun -np 1..4 give the same image (EXR with
 #   AOVs), the same learned grid (bytes) and the same counters;
 # resume: a checkpoint written by 2 ranks resumed by 3 gives what one
@@ -11,7 +11,9 @@
 # startfail: one rank that cannot start (a missing --load-grid file), or one
 #   started with other settings, makes every rank exit 1 before any pass,
 #   with a message, and writes nothing (mpirun's MPMD form gives that one
-#   rank its own command line).
+#   rank its own command line);
+# control: --nee residual-ratio (a grid with a learned control) under
+#   mpirun -np 2, 3 runs and learns what one process learns.
 set -u
 mode=$1 render=$2 work=$3
 shift 3
@@ -103,6 +105,25 @@ startfail)
   grep -q "different scenes or settings" b.log || { cat b.log; fail "no message for different settings"; }
   [ ! -e b/img.exr ] || fail "an image was written"
   echo "a rank that cannot start, or starts with other settings: every rank exits 1"
+  ;;
+control)
+  # --nee residual-ratio: the grid's learned control travels with the pass
+  # boundary (pnt_mpi_end_pass), so K ranks learn what one process learns
+  # (majorants and floors exactly, controls up to the rounding of summed
+  # densities): same evaluation counts within 1%, same image to that
+  # rounding (reported, not required, when not bit for bit).
+  args=("${common[@]}" --passes 5 --nee residual-ratio)
+  "$render" "${args[@]}" -o one/img.exr --stats one/s.json || fail "residual-ratio, one process"
+  evals() { grep -o '"evaluations": [0-9]*' "$1" | head -1 | grep -o '[0-9]*$'; }
+  for k in 2 3; do
+    "${mpirun[@]}" "$k" "$render" "${args[@]}" -o k$k/img.exr --stats k$k/s.json \
+      || fail "residual-ratio, mpirun -np $k"
+    a=$(evals one/s.json) b=$(evals k$k/s.json)
+    [ -n "$a" ] && [ -n "$b" ] || fail "no evaluation counts"
+    [ $(( (a > b ? a - b : b - a) * 100 )) -le "$a" ] || fail "K=$k: $b evaluations vs $a"
+    if cmp -s one/img.exr k$k/img.exr; then echo "K=$k: image bit-identical to one process"
+    else echo "K=$k: image differs from one process in rounding"; fi
+  done
   ;;
 *) fail "unknown mode $mode" ;;
 esac
