@@ -10,7 +10,7 @@ gtest_discover_tests(pnt_trackers_unit_tests DISCOVERY_MODE PRE_TEST)
 
 # The statistical tests: heavy (millions of density evaluations), so not run
 # in the sanitizer builds; pnt_tracker_tests covers the same code there.
-add_executable(pnt_tracker_stat_tests test_unbiased.cpp test_progressive.cpp)
+add_executable(pnt_tracker_stat_tests test_unbiased.cpp test_progressive.cpp test_control.cpp)
 target_link_libraries(pnt_tracker_stat_tests PRIVATE pnt::media pnt::trackers GTest::gtest_main)
 target_compile_options(pnt_tracker_stat_tests PRIVATE ${PNT_WARNINGS})
 gtest_discover_tests(pnt_tracker_stat_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS nosan)

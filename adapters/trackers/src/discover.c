@@ -20,6 +20,7 @@ static float probe_at(pnt_tracker *tr, pnt_tr_walk *walk, const pnt_segment *seg
   /* same invalid-value rules as pnt_clamp: NaN/Inf are never recorded */
   pnt_recorder_record(tr->recorder, seg->cell, raw);
   pnt_recorder_observe(tr->recorder, seg->cell, raw);
+  pnt_recorder_record_control(tr->recorder, seg->cell, raw); /* lowers floors too */
   pnt_recorder_add_counts(tr->recorder, 1, (uint64_t)exceeded);
   return raw >= 0.0f && raw < INFINITY ? raw : -1.0f;
 }

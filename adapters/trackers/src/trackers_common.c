@@ -128,6 +128,7 @@ void pnt_tr_probe(pnt_tracker *tr, pnt_tr_walk *walk, const pnt_segment *seg) {
   /* same invalid-value rules as pnt_clamp: NaN/Inf are never recorded */
   pnt_recorder_record(tr->recorder, seg->cell, raw);
   pnt_recorder_observe(tr->recorder, seg->cell, raw);
+  pnt_recorder_record_control(tr->recorder, seg->cell, raw); /* lowers floors too */
 }
 
 const char *pnt_estimator_name(pnt_transmittance_estimator est) {
