@@ -162,3 +162,21 @@ HAS_INITIAL_MAJORANT = hasattr(lib, "pnt_grid_initial_majorant")
 if HAS_INITIAL_MAJORANT:
     lib.pnt_grid_initial_majorant.restype = _c.c_float
     lib.pnt_grid_initial_majorant.argtypes = [_grid_p]
+
+# Optional (ABI 1, additive): the learned control of residual ratio tracking.
+HAS_CONTROL = hasattr(lib, "pnt_grid_enable_control")
+if HAS_CONTROL:
+    for _name, (_res, _args) in {
+        "pnt_grid_enable_control": (_c.c_int, [_grid_p]),
+        "pnt_grid_has_control": (_c.c_int, [_grid_p]),
+        "pnt_grid_controls": (_c.POINTER(_c.c_float), [_grid_p]),
+        "pnt_grid_floors": (_c.POINTER(_c.c_float), [_grid_p]),
+        "pnt_grid_residual_majorant": (_c.c_float, [_grid_p, _c.c_uint32]),
+        "pnt_grid_end_pass_dense_control": (
+            _c.c_int, [_grid_p, _c.c_void_p, _c.c_void_p, _c.c_void_p, _c.c_void_p,
+                       _c.c_void_p, _c.c_void_p, _c.c_uint64,
+                       _c.POINTER(RecorderCounts), _c.POINTER(PassStats)]),
+    }.items():
+        _fn = getattr(lib, _name)
+        _fn.restype = _res
+        _fn.argtypes = _args

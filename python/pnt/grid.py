@@ -16,7 +16,7 @@ import numpy as np
 
 from . import _lib
 from ._lib import lib
-from .errors import check, InvalidArgumentError
+from .errors import check, InvalidArgumentError, UnsupportedVersionError
 
 _DESC_KEYS = ("box_min", "box_max", "resolution", "initial_majorant",
               "delta_absolute", "delta_relative", "max_majorant")
@@ -296,6 +296,96 @@ class Grid:
         buf._pnt_owner = self._owner           # the C grid outlives the view
         view = np.frombuffer(memoryview(buf).toreadonly(), dtype=np.float32)
         return view.reshape(self.shape)
+
+    def _cell_view(self, ptr):
+        """A read-only float32 view (no copy) of a per-cell array of the C
+        grid, shaped like :attr:`majorants`, keeping the C grid alive."""
+        n = self.cell_count
+        buf = (ctypes.c_float * n).from_address(ctypes.addressof(ptr.contents))
+        buf._pnt_owner = self._owner
+        view = np.frombuffer(memoryview(buf).toreadonly(), dtype=np.float32)
+        return view.reshape(self.shape)
+
+    # ---- the learned control (residual ratio tracking; pnt_grid.h) -------
+    def _need_control_api(self):
+        if not _lib.HAS_CONTROL:
+            raise UnsupportedVersionError(
+                "pnt: this libpnt has no learned control (pnt_grid_enable_control)")
+
+    def enable_control(self):
+        """Gives the grid a learned per-cell control and floor
+        (pnt_grid_enable_control): call it before the first pass of this
+        process (no recorder exists on the Python side). A grid whose passes
+        already ended (a warm start) gets a control without evidence
+        (control and floor 0: ratio tracking) until passes teach it. Copies
+        and pickles of the grid (serialisation) hold the majorants only,
+        not the control."""
+        self._need_control_api()
+        check(lib.pnt_grid_enable_control(self._h()))
+
+    @property
+    def has_control(self):
+        return bool(_lib.HAS_CONTROL and lib.pnt_grid_has_control(self._h()))
+
+    @property
+    def controls(self):
+        """Read-only float32 view of the per-cell control density (shape as
+        :attr:`majorants`), None without a control. Changes at pass
+        boundaries only."""
+        if not self.has_control:
+            return None
+        return self._cell_view(lib.pnt_grid_controls(self._h()))
+
+    @property
+    def floors(self):
+        """Read-only float32 view of the per-cell learned lower bound of the
+        density (0 <= floor <= control <= majorant), None without a
+        control."""
+        if not self.has_control:
+            return None
+        return self._cell_view(lib.pnt_grid_floors(self._h()))
+
+    def residual_majorant(self, cell):
+        """max(majorant - control, control - floor) of one cell (x fastest
+        index): the rate of residual ratio tracking there."""
+        self._need_control_api()
+        cell = _uint(cell, 32, "cell")
+        if cell >= self.cell_count:
+            raise InvalidArgumentError("pnt: cell %d is outside the grid's %d cells"
+                                       % (cell, self.cell_count))
+        return float(lib.pnt_grid_residual_majorant(self._h(), cell))
+
+    def end_pass_dense_control(self, max_density, seen_min, seen_sum,
+                               seen_count, counts=None):
+        """The dense pass boundary of a grid with a control
+        (pnt_grid_end_pass_dense_control): the per-cell maximum as in
+        :meth:`end_pass_dense`, plus the pass's control statistics per cell:
+        seen_min the smallest valid density evaluated (anything, e.g. +inf,
+        where seen_count is 0), seen_sum the sum of the evaluated densities
+        each clamped to the cell's majorant, seen_count their number (all
+        cell_count long, x fastest). Returns :class:`PassStats`."""
+        self._need_control_api()
+        a = _floats(max_density, "max_density")
+        lo = _floats(seen_min, "seen_min")
+        try:
+            total = np.ascontiguousarray(seen_sum, dtype=np.float64).ravel()
+            count = np.ascontiguousarray(seen_count).ravel()
+        except (TypeError, ValueError) as e:
+            raise InvalidArgumentError("pnt: control statistics: %s" % e) from None
+        if count.dtype.kind not in "ui" or (count.size and count.min() < 0):
+            raise InvalidArgumentError("pnt: seen_count must hold integers >= 0")
+        count = count.astype(np.uint64)
+        for what, arr in (("seen_min", lo), ("seen_sum", total),
+                          ("seen_count", count)):
+            if arr.size != a.size:
+                raise InvalidArgumentError(
+                    "pnt: %s has %d entries, max_density %d" % (what, arr.size, a.size))
+        c = _make_counts({} if counts is None else counts)
+        s = _lib.PassStats()
+        check(lib.pnt_grid_end_pass_dense_control(
+            self._h(), a.ctypes.data, None, None, lo.ctypes.data, total.ctypes.data,
+            count.ctypes.data, a.size, ctypes.byref(c), ctypes.byref(s)))
+        return PassStats(**{n: getattr(s, n) for n, _ in s._fields_})
 
     @property
     def initial_majorant(self):
