@@ -22,7 +22,11 @@ class GridState:
     """The grid's geometry as Python scalars plus its majorant array.
 
     ``majorant`` is an evaluated mi.Float of cell_count entries (x fastest);
-    ``max_density`` the per-cell atomic-max buffer of the running pass."""
+    ``max_density`` the per-cell atomic-max buffer of the running pass. On a
+    grid with a learned control also ``control``, ``floor`` and ``rate``
+    (max(majorant - control, control - floor)), uploaded with the
+    majorants, and the pass's control statistics ``seen_min``, ``seen_sum``
+    and ``seen_count`` (None without a control)."""
 
     def __init__(self, box_min, box_max, resolution, initial_majorant):
         self.box_min = [float(v) for v in box_min]
@@ -34,6 +38,8 @@ class GridState:
         self.cell_count = self.res[0] * self.res[1] * self.res[2]
         self.majorant = None
         self.max_density = None
+        self.control = self.floor = self.rate = None
+        self.seen_min = self.seen_sum = self.seen_count = None
 
     def cell_index(self, c):
         """Flat cell index of integer coordinates c (mi.Vector3i)."""

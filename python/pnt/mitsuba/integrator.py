@@ -11,7 +11,12 @@ A null-scattering volumetric path tracer for Mitsuba 3 written in Dr.Jit
     real weights of null-scattering path integrals, so chromatic media work;
   * next-event estimation with multiple importance sampling (power
     heuristic) at surfaces and medium vertices; shadow rays by ratio
-    tracking;
+    tracking, or (``shadow_estimator="residual-ratio"``) by residual ratio
+    tracking over the grid's learned per-cell control and floor
+    (pnt_grid_enable_control): every density evaluation also goes into
+    per-cell minimum / sum / count buffers (``dr.scatter_reduce``), and
+    :meth:`end_pass` hands them to ``pnt.Grid.end_pass_dense_control``, which
+    learns the next pass's control;
   * every majorant comes from pnt's piecewise-constant grid (dda.py), never
     from the medium: the density is the medium's own
     ``get_scattering_coefficients`` (max over channels of sigma_t), so any
@@ -65,6 +70,10 @@ render (discovery, warm-up, passes; progressive_render.py).
    - |int|
    - Density evaluations per grid cell of each medium's box in every
      discovery round (0: camera rays only). Default 1.
+ * - shadow_estimator
+   - |string|
+   - "ratio" (default) or "residual-ratio" (over the learned control; the
+     grid gets one when the integrator makes it, or on a warm start).
 
 Every parameter is checked when the plugin is constructed (ValueError with
 the plugin's message).
@@ -115,6 +124,7 @@ class PntVolpathMixin:
         self.pass_spp = params.pass_spp
         self.schedule_settings = params.schedule
         self.sweep_points = params.sweep_points
+        self.residual = params.shadow_estimator == "residual-ratio"
         self.discover = False
         self.grid = None
         self.last_render = None
@@ -135,7 +145,11 @@ class PntVolpathMixin:
     def attach_grid(self, grid):
         """Uses an existing pnt.Grid (e.g. a warm start) from now on. The
         next render checks it against the scene's media box and resolution
-        (pnt.MismatchError when they differ) and starts a new schedule."""
+        (pnt.MismatchError when they differ) and starts a new schedule. With
+        residual-ratio shadow rays the grid gets a learned control if it
+        has none (without evidence: ratio tracking until passes teach it)."""
+        if self.residual and not grid.has_control:
+            grid.enable_control()
         self.grid = grid
         self._g = None
         self._schedule = None
@@ -175,8 +189,11 @@ class PntVolpathMixin:
         """A new grid with this plugin's resolution and policy over the
         media's box (:meth:`media_box`)."""
         lo, hi = self.media_box(scene, sensor)
-        return pnt.Grid(box_min=lo, box_max=hi,
+        grid = pnt.Grid(box_min=lo, box_max=hi,
                         resolution=self.grid_resolution, **self.policy)
+        if self.residual:
+            grid.enable_control()
+        return grid
 
     def prepare(self, scene, sensor=None):
         """Ties the grid to the scene: makes it on first use; afterwards the
@@ -207,8 +224,14 @@ class PntVolpathMixin:
                                     self.grid.initial_majorant)
             self._reset_buffers()
         if self._uploaded != self.grid.pass_count:
-            self._g.majorant = mi.Float(np.array(self.grid.majorants).ravel())
-            dr.make_opaque(self._g.majorant)
+            g = self._g
+            g.majorant = mi.Float(np.array(self.grid.majorants).ravel())
+            dr.make_opaque(g.majorant)
+            if self.residual:
+                g.control = mi.Float(np.array(self.grid.controls).ravel())
+                g.floor = mi.Float(np.array(self.grid.floors).ravel())
+                g.rate = dr.maximum(g.majorant - g.control, g.control - g.floor)
+                dr.make_opaque(g.control, g.floor, g.rate)
             self._uploaded = self.grid.pass_count
         return self._g
 
@@ -218,6 +241,11 @@ class PntVolpathMixin:
         self._counts = dr.zeros(mi.UInt64, 3)    # evaluations, clamps, invalid
         self._paths = dr.zeros(mi.Float64, 2)    # path, initial path
         dr.make_opaque(g.max_density, self._counts, self._paths)
+        if self.residual:                        # the control's evidence
+            g.seen_min = dr.full(mi.Float, dr.inf, g.cell_count)
+            g.seen_sum = dr.zeros(mi.Float64, g.cell_count)
+            g.seen_count = dr.zeros(mi.UInt32, g.cell_count)
+            dr.make_opaque(g.seen_min, g.seen_sum, g.seen_count)
 
     def pass_counts(self):
         """The running pass's counters (evaluates pending kernels)."""
@@ -233,7 +261,13 @@ class PntVolpathMixin:
         if self._g is None:
             raise RuntimeError("pnt_volpath: end_pass before any render")
         counts = self.pass_counts()
-        stats = self.grid.end_pass_dense(self._g.max_density.numpy(), counts)
+        g = self._g
+        if g.seen_min is not None:
+            stats = self.grid.end_pass_dense_control(
+                g.max_density.numpy(), g.seen_min.numpy(), g.seen_sum.numpy(),
+                g.seen_count.numpy().astype(np.uint64), counts)
+        else:
+            stats = self.grid.end_pass_dense(g.max_density.numpy(), counts)
         self._reset_buffers()
         return stats
 
@@ -283,6 +317,17 @@ class PntVolpathMixin:
         good = active & finite
         clamped = good & (d > maj)
         dr.scatter_reduce(dr.ReduceOp.Max, g.max_density, d, cell, clamped)
+        if g.seen_min is not None:
+            # The control's evidence (pnt_recorder_record_control): the
+            # lowest density, from the lowest channel so that the learned
+            # floor bounds every channel of a chromatic medium, and the sum
+            # and count of the densities clamped to the majorant.
+            dr.scatter_reduce(dr.ReduceOp.Min, g.seen_min, dr.min(sigma_t),
+                              cell, good)
+            dr.scatter_reduce(dr.ReduceOp.Add, g.seen_sum,
+                              mi.Float64(dr.minimum(d, maj)), cell, good)
+            dr.scatter_reduce(dr.ReduceOp.Add, g.seen_count, mi.UInt32(1),
+                              cell, good)
         scale = dr.select(clamped, maj / d, 1.0)
         mei.sigma_s = dr.select(good, sigma_s * scale, 0.0)
         mei.sigma_t = dr.select(good, sigma_t * scale,
@@ -449,8 +494,9 @@ class PntVolpathMixin:
 
     @dr.syntax
     def _transmittance(self, g, scene, sampler, ray, medium, active):
-        """Ratio tracking along a shadow ray to ray.maxt, through null
-        surfaces and medium transitions; blocked by any other surface."""
+        """Ratio (or residual ratio) tracking along a shadow ray to
+        ray.maxt, through null surfaces and medium transitions; blocked by
+        any other surface."""
         ray = mi.Ray3f(ray)
         med = mi.MediumPtr(medium)
         active = mi.Bool(active)
@@ -463,7 +509,9 @@ class PntVolpathMixin:
             si = scene.ray_intersect(probe, active)
             t_end = dr.minimum(si.t, remaining)
             in_med = active & (med != None)
-            tr_seg, ev = tracking.ratio_track(
+            track = tracking.residual_track if self.residual else \
+                tracking.ratio_track
+            tr_seg, ev = track(
                 g, self._density_fn(g, med, ray), ray, t_end, sampler, in_med)
             cnt = _add(cnt, ev)
             tr[in_med] = tr * tr_seg

@@ -23,6 +23,7 @@ class Params:
     pass_spp: int
     schedule: dict
     sweep_points: int
+    shadow_estimator: str = "ratio"
 
 
 def _fail(message):
@@ -73,6 +74,17 @@ def _check_policy(resolution, policy):
               lib.pnt_last_error_message().decode(errors="replace"))
 
 
+SHADOW_ESTIMATORS = ("ratio", "residual-ratio")
+
+
+def _choice(props, name, default, choices):
+    value = props.get(name, default)
+    if value not in choices:
+        _fail('"%s" must be one of %s (got %r)'
+              % (name, ", ".join('"%s"' % c for c in choices), value))
+    return value
+
+
 def read(props):
     """Params from the plugin's properties; ValueError naming the first bad
     one."""
@@ -106,4 +118,6 @@ def read(props):
         progressive=_boolean(props, "progressive", True),
         pass_spp=_integer(props, "pass_spp", 4, 1, 2 ** 20),
         schedule=sched,
-        sweep_points=_integer(props, "sweep_points", 8, 0, 64))
+        sweep_points=_integer(props, "sweep_points", 8, 0, 64),
+        shadow_estimator=_choice(props, "shadow_estimator", "ratio",
+                                 SHADOW_ESTIMATORS))

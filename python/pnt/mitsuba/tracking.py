@@ -140,3 +140,80 @@ def ratio_track(g, coefficients, ray, t_end, sampler, active):
         t[coll] = t_c
         go &= coll & dr.any(tr != 0)
     return tr, counters
+
+
+@dr.syntax
+def _march_residual(g, speed, t, t_stop, c, step, t_next, t_delta, tau, go):
+    """_march at each cell's residual rate g.rate (max(majorant - control,
+    control - floor)) instead of its majorant, also summing the control's
+    optical depth sum(control x length) over the walked pieces. A cell of
+    rate 0 is crossed without a point. Returns (hit, t_c, cell, t, c,
+    t_next, path, init_path, control_depth)."""
+    hit = mi.Bool(False)
+    t_c = mi.Float(dr.inf)
+    cell = mi.UInt32(0)
+    path, init_path = mi.Float(0.0), mi.Float(0.0)
+    depth = mi.Float(0.0)
+    tau = mi.Float(tau)
+    go = mi.Bool(go)
+    while go:
+        idx = g.cell_index(c)
+        rate = dr.gather(mi.Float, g.rate, idx, go)
+        mu = dr.gather(mi.Float, g.majorant, idx, go)
+        ctrl = dr.gather(mi.Float, g.control, idx, go)
+        t_seg = dr.minimum(dr.min(t_next), t_stop)
+        t_here = dr.select(rate > 0, t + tau / (rate * speed), dr.inf)
+        here = go & (t_here < t_seg)
+        used = dr.select(here, t_here - t, t_seg - t) * speed
+        path[go] += used
+        init_path[go & (mu == g.initial)] += used
+        depth[go] += ctrl * used
+        hit |= here
+        t_c[here] = t_here
+        cell[here] = idx
+        cross = go & ~here
+        tau[cross] = tau - rate * speed * (t_seg - t)
+        t_n, c_n, t_next_n, inside = dda.walk_step(g, t_stop, c, step, t_next,
+                                                   t_delta, cross)
+        t[cross] = t_n
+        c[cross] = c_n
+        t_next[cross] = t_next_n
+        go &= ~here & inside
+    return hit, t_c, cell, t, c, t_next, path, init_path, depth
+
+
+@dr.syntax
+def residual_track(g, coefficients, ray, t_end, sampler, active):
+    """Residual ratio tracking over the grid's learned control (pnt_grid.h)
+    along [0, t_end) of ray: returns (transmittance, counters). Per cell c
+    the control mu_c, floor f and rate r = max(majorant - mu_c, mu_c - f)
+    (g.control, g.floor, g.rate, uploaded per pass); exp(-int mu_c) is
+    exact, tentative points come at rate r and each multiplies by
+    1 - (sigma_t - mu_c) / r with sigma_t clamped into [f, majorant] (the
+    majorant clamp of `coefficients`, then the floor; invalid densities stay
+    0, as pnt_clamp_residual), so every factor lies in [0, 2]. Unbiased for
+    the clamped medium, like pnt's scalar and SIMD trackers."""
+    t, t_stop, c, step, t_next, t_delta, go = dda.walk_start(g, ray, 0.0,
+                                                             t_end, active)
+    speed = dr.norm(ray.d)
+    tr = mi.Spectrum(1.0)
+    counters = _no_counters()
+    depth = mi.Float(0.0)
+    while go:
+        tau = _exp_sample(sampler, go)
+        coll, t_c, idx, t, c, t_next, p_len, p_init, d_ctrl = _march_residual(
+            g, speed, t, t_stop, c, step, t_next, t_delta, tau, go)
+        depth += d_ctrl
+        maj = dr.gather(mi.Float, g.majorant, idx, coll)
+        mei, clamped, bad = coefficients(coll, t_c, idx, maj)
+        ctrl = dr.gather(mi.Float, g.control, idx, coll)
+        floor = dr.gather(mi.Float, g.floor, idx, coll)
+        rate = dr.gather(mi.Float, g.rate, idx, coll)
+        sigma_t = dr.select(bad, mei.sigma_t, dr.maximum(mei.sigma_t, floor))
+        tr[coll] = tr * (1.0 - (sigma_t - ctrl) / rate)
+        n_eval, n_clamp, n_bad, path, init_path = counters
+        counters = (n_eval + _one(coll), n_clamp + _one(clamped),
+                    n_bad + _one(bad), path + p_len, init_path + p_init)
+        t[coll] = t_c
+        go &= coll & dr.any(tr != 0)
+    return tr * dr.exp(-depth), counters
