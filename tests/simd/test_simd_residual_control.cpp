@@ -12,6 +12,7 @@
 #include <cstring>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pnt/pnt_simd.h"
@@ -239,7 +240,9 @@ TEST_P(SimdLearnedControl, ResidualIsUnbiasedForTheClampedMedium) {
     controlled += pnt_grid_controls(grid)[c] > 0;
   }
   EXPECT_GT(controlled, 0) << med.name;
-  if (GetParam() < PNT_MEDIUM_STANDARD_COUNT) EXPECT_GT(floored, 0) << med.name;
+  if (GetParam() < PNT_MEDIUM_STANDARD_COUNT) {
+    EXPECT_GT(floored, 0) << med.name;
+  }
   for (int ray = 0; ray < 2; ++ray) {
     const float *o = ray ? kO2 : kO, *d = ray ? kD2 : kD;
     const double T = std::exp(-ResidualClampedDepth(med.m, 1.0f, grid, o, d, true));
@@ -282,7 +285,8 @@ TEST(SimdLearnedControl, NegativeControlFloorsAboveTheDensityAreDetected) {
 // ray the scalar tracker's estimate and stream, the same evaluation count,
 // means within 3 standard errors of the difference, and the recorder the
 // same control statistics (the ratio estimator too: pnt_clamp records them
-// on a grid with a control).
+// on a grid with a control); CLAMPED mode (the floor clamp without records)
+// as well.
 TEST(SimdLearnedControl, SameAsTheScalarTrackerOnEveryTarget) {
   int tested = 0;
   for (const std::string &target : CompiledTargets()) {
@@ -292,7 +296,10 @@ TEST(SimdLearnedControl, SameAsTheScalarTrackerOnEveryTarget) {
       const TestMedium med(index);
       pnt_grid *grid = LearnedControlGrid(med.m, 2);
       const uint32_t cells = pnt_grid_cell_count(grid);
-      for (auto est : {PNT_ESTIMATOR_RESIDUAL_RATIO, PNT_ESTIMATOR_RATIO}) {
+      for (auto [est, mode] : {std::pair{PNT_ESTIMATOR_RESIDUAL_RATIO, PNT_MAJORANT_PROGRESSIVE},
+                               std::pair{PNT_ESTIMATOR_RATIO, PNT_MAJORANT_PROGRESSIVE},
+                               std::pair{PNT_ESTIMATOR_RESIDUAL_RATIO, PNT_MAJORANT_CLAMPED}}) {
+        const bool progressive = mode == PNT_MAJORANT_PROGRESSIVE;
         pnt_recorder *rec_simd = nullptr, *rec_scalar = nullptr;
         ASSERT_EQ(pnt_recorder_create(grid, &rec_simd), PNT_OK);
         ASSERT_EQ(pnt_recorder_create(grid, &rec_scalar), PNT_OK);
@@ -302,15 +309,15 @@ TEST(SimdLearnedControl, SameAsTheScalarTrackerOnEveryTarget) {
         pnt_ray_batch rays{start.o.data(), start.d.data(), nullptr, nullptr, n};
         pnt_simd_tracker st;
         pnt_simd_tracker_init(&st, grid, &med.m);
-        st.mode = PNT_MAJORANT_PROGRESSIVE;
-        st.recorder = rec_simd;
+        st.mode = mode;
+        st.recorder = progressive ? rec_simd : nullptr;
         std::vector<float> simd(n);
         ASSERT_EQ(pnt_simd_estimate_transmittance(&st, est, &rays, rngs.data(), simd.data()),
                   PNT_OK);
         pnt_tracker tr;
         pnt_tracker_init(&tr, grid, pnt_medium_density_fn, const_cast<pnt_medium *>(&med.m));
-        tr.mode = PNT_MAJORANT_PROGRESSIVE;
-        tr.recorder = rec_scalar;
+        tr.mode = mode;
+        tr.recorder = progressive ? rec_scalar : nullptr;
         std::vector<pnt_rng> srngs = start.rngs;
         std::vector<float> scalar(n, 0.0f);
         size_t same = 0, same_rng = 0;
@@ -320,7 +327,8 @@ TEST(SimdLearnedControl, SameAsTheScalarTrackerOnEveryTarget) {
           same += std::fabs(simd[i] - scalar[i]) <= 1e-4f * (1.0f + std::fabs(scalar[i]));
           same_rng += srngs[i].counter == rngs[i].counter;
         }
-        const std::string what = target + " " + med.name + " " + pnt_estimator_name(est);
+        const std::string what = target + " " + med.name + " " + pnt_estimator_name(est) + " " +
+                                 pnt_majorant_mode_name(mode);
         EXPECT_GE(same, n * 97 / 100) << what;
         EXPECT_GE(same_rng, n * 97 / 100) << what;
         const Moments a = Stats(simd), b = Stats(scalar);
@@ -328,6 +336,11 @@ TEST(SimdLearnedControl, SameAsTheScalarTrackerOnEveryTarget) {
             << what;
         EXPECT_NEAR((double)st.counts.evaluations / (double)tr.counts.evaluations, 1.0, 0.01)
             << what;
+        if (!progressive) {  // CLAMPED records nothing
+          pnt_recorder_destroy(rec_simd);
+          pnt_recorder_destroy(rec_scalar);
+          continue;
+        }
         // The control statistics: the same cells, counts and minima.
         std::vector<float> min_a(cells, INFINITY), min_b(cells, INFINITY);
         std::vector<double> sum_a(cells, 0.0), sum_b(cells, 0.0);

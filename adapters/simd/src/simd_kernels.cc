@@ -731,6 +731,30 @@ struct Runner {
     return hn::IfThenElseZero(hit, v);
   }
 
+  // The density the estimator uses, as the scalar tracker: min(value, m)
+  // unless FIXED; with the learned control also raised to the floor, where
+  // CLAMPED raises every value (NaN/negative are 0 by then) and PROGRESSIVE
+  // does as pnt_clamp_residual (invalid densities stay 0).
+  HWY_INLINE VF ClampedDensity(DF df, VF value, VF m, MF nonneg) {
+    if (job.mode == PNT_MAJORANT_FIXED) return value;
+    const VF mu = hn::Min(value, m);
+    if (!job.learned_control) return mu;
+    const VF raised = hn::Max(mu, hn::Load(df, s.flo));
+    return job.mode == PNT_MAJORANT_CLAMPED ? raised : hn::IfThenElse(nonneg, raised, mu);
+  }
+
+  // Rare: the raw densities of exceeded/invalid lanes (`odd`) to the
+  // recorder, which keeps the per-cell maximum (and counts invalid).
+  void RecordOdd(DF df, MF odd, VF raw) {
+    const DI di;
+    alignas(64) float raw_a[kMaxLanes];
+    alignas(64) int32_t flags[kMaxLanes];
+    hn::Store(raw, df, raw_a);
+    hn::Store(hn::VecFromMask(di, hn::RebindMask(di, odd)), di, flags);
+    for (size_t i = 0; i < lanes; ++i)
+      if (flags[i]) pnt_recorder_record(job.recorder, (uint32_t)s.seg_cell[i], raw_a[i]);
+  }
+
   // The density at the tentative points s.t of the lanes in `hit`: clamp,
   // record, update the estimator; lanes whose ray is settled finish.
   HWY_INLINE void Evaluate(DF df, MF hit) {
@@ -763,20 +787,9 @@ struct Runner {
       exceeded += n_exc;
       invalid += hn::CountTrue(df, bad);
     }
-    VF mu = value;
-    if (job.mode != PNT_MAJORANT_FIXED) mu = hn::Min(value, m);
-    if (job.learned_control && job.mode != PNT_MAJORANT_FIXED)
-      // Into [floor, m] as pnt_clamp_residual; NaN/negative stay 0 (invalid,
-      // never raised to the floor).
-      mu = hn::IfThenElse(nonneg, hn::Max(mu, hn::Load(df, s.flo)), mu);
+    const VF mu = ClampedDensity(df, value, m, nonneg);
     if (job.mode == PNT_MAJORANT_PROGRESSIVE && any_odd) {
-      // Rare: hand the raw densities of exceeded/invalid lanes to the
-      // recorder, which keeps the per-cell maximum (and counts invalid).
-      alignas(64) float raw_a[kMaxLanes];
-      hn::Store(raw, df, raw_a);
-      hn::Store(hn::VecFromMask(di, hn::RebindMask(di, hn::Or(exc, bad))), di, flags);
-      for (size_t i = 0; i < lanes; ++i)
-        if (flags[i]) pnt_recorder_record(job.recorder, (uint32_t)s.seg_cell[i], raw_a[i]);
+      RecordOdd(df, hn::Or(exc, bad), raw);
       clamps += n_exc;
     }
     if (job.control_stats && n_hit) RecordControl(df, hit, raw);
