@@ -1,11 +1,16 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* pnt core micro-benchmark: prints ns per clamp query (not exceeded and
  * exceeded), ns per traversed segment, and the pass-boundary merge time for
- * 10^3..10^6 exceeded cells recorded by 1 and 2 threads. Each figure is the
- * median of 7 repeats. Usage: pnt_core_bench [--quick] */
+ * 10^3..10^6 exceeded cells recorded by 1 and 2 threads; then the same
+ * clamps and merges on a grid with a learned control (pnt_clamp and
+ * pnt_clamp_residual) and the recorder memory with and without it. Each
+ * figure is the median of 7 repeats. Usage: pnt_core_bench [--quick] */
 #define _POSIX_C_SOURCE 200809L
 #include <pnt/pnt.h>
 
+#ifdef __GLIBC__
+#include <malloc.h> /* mallinfo2: the recorder memory table */
+#endif
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -38,18 +43,23 @@ static uint32_t next_u32(void) {
   return (uint32_t)(rng_state >> 16);
 }
 
+static int g_control; /* make_grid gives the grids a learned control */
+
 static pnt_grid *make_grid(uint32_t res, float initial) {
   pnt_grid_desc d;
   pnt_grid_desc_init(&d);
   d.resolution[0] = d.resolution[1] = d.resolution[2] = res;
   d.initial_majorant = initial;
   pnt_grid *g = NULL;
-  if (pnt_grid_create(&d, &g) != PNT_OK) {
+  if (pnt_grid_create(&d, &g) != PNT_OK || (g_control && pnt_grid_enable_control(g) != PNT_OK)) {
     fprintf(stderr, "grid: %s\n", pnt_last_error_message());
     exit(1);
   }
   return g;
 }
+
+typedef float (*clamp_fn)(pnt_recorder *, uint32_t, float);
+static clamp_fn g_clamp = pnt_clamp; /* the clamp bench_clamp times */
 
 /* ns per clamp over a precomputed stream of cells and densities. */
 static double bench_clamp(pnt_grid *g, int exceeded, size_t n) {
@@ -71,7 +81,7 @@ static double bench_clamp(pnt_grid *g, int exceeded, size_t n) {
     pnt_recorder_create(g, &rec);
     double t0 = now_ns();
     float acc = 0;
-    for (size_t i = 0; i < n; ++i) acc += pnt_clamp(rec, cells[i], dens[i]);
+    for (size_t i = 0; i < n; ++i) acc += g_clamp(rec, cells[i], dens[i]);
     t[r] = (now_ns() - t0) / (double)n;
     sink += acc;
     pnt_recorder_destroy(rec);
@@ -112,7 +122,7 @@ typedef struct fill_job {
 static void *fill(void *arg) {
   fill_job *j = arg;
   for (uint32_t i = 0; i < j->count; ++i)
-    pnt_clamp(j->rec, (j->first + i * j->stride) * 2654435761u % (1u << 24), 1.0f);
+    g_clamp(j->rec, (j->first + i * j->stride) * 2654435761u % (1u << 24), 1.0f);
   return NULL;
 }
 
@@ -162,5 +172,55 @@ int main(int argc, char **argv) {
   printf("\n| exceeded cells | merge, 1 recorder | merge, 2 recorders (2 threads) |\n|---|---|---|\n");
   for (uint32_t cells = 1000; cells <= (quick ? 10000u : 1000000u); cells *= 10)
     printf("| %u | %.3f ms | %.3f ms |\n", cells, bench_merge(cells, 1), bench_merge(cells, 2));
+
+  /* The learned control (pnt_grid_enable_control): the same clamps through
+   * pnt_clamp (it also keeps the control statistics) and pnt_clamp_residual
+   * (clamps into [floor, majorant]), and the merges (256^3 grid: the rule
+   * runs over every cell at each boundary). */
+  g_control = 1;
+  g = make_grid(128, 1.0f);
+  printf("\nWith a learned control (128^3 grid):\n\n| operation | pnt_clamp | pnt_clamp_residual |\n"
+         "|---|---|---|\n");
+  double a = bench_clamp(g, 2, n);
+  g_clamp = pnt_clamp_residual;
+  printf("| clamp, not exceeded, coherent cells | %.2f ns | %.2f ns |\n", a, bench_clamp(g, 2, n));
+  g_clamp = pnt_clamp;
+  a = bench_clamp(g, 0, n);
+  g_clamp = pnt_clamp_residual;
+  printf("| clamp, not exceeded, random cells | %.2f ns | %.2f ns |\n", a, bench_clamp(g, 0, n));
+  pnt_grid_fill(g, 0.01f);
+  g_clamp = pnt_clamp;
+  a = bench_clamp(g, 1, n);
+  g_clamp = pnt_clamp_residual;
+  printf("| clamp, exceeded (4096 hot cells) | %.2f ns | %.2f ns |\n", a, bench_clamp(g, 1, n));
+  pnt_grid_destroy(g);
+  g_clamp = pnt_clamp_residual;
+  printf("\n| exceeded cells | merge, 1 recorder, control | merge, 2 recorders, control |\n"
+         "|---|---|---|\n");
+  for (uint32_t cells = 1000; cells <= (quick ? 10000u : 1000000u); cells *= 10)
+    printf("| %u | %.3f ms | %.3f ms |\n", cells, bench_merge(cells, 1), bench_merge(cells, 2));
+#ifdef __GLIBC__
+  /* Recorder heap after one clamp in every cell of a 128^3 grid (every
+   * page allocated), and after 4096 cells of one page (the sparse case). */
+  printf("\n| recorder memory (128^3 grid) | 4096 cells evaluated | all 2097152 cells |\n"
+         "|---|---|---|\n");
+  for (int control = 0; control < 2; ++control) {
+    g_control = control;
+    g = make_grid(128, 1.0f);
+    size_t used[2];
+    for (int all = 0; all < 2; ++all) {
+      const size_t before = mallinfo2().uordblks;
+      pnt_recorder *rec;
+      pnt_recorder_create(g, &rec);
+      const uint32_t cells = all ? pnt_grid_cell_count(g) : 4096u;
+      for (uint32_t c = 0; c < cells; ++c) pnt_clamp(rec, c, 0.5f);
+      used[all] = mallinfo2().uordblks - before;
+      pnt_recorder_destroy(rec);
+    }
+    printf("| %s | %zu bytes | %zu bytes |\n", control ? "with a control" : "without",
+           used[0], used[1]);
+    pnt_grid_destroy(g);
+  }
+#endif
   return 0;
 }

@@ -19,6 +19,12 @@ static uint32_t page_count(uint32_t cells) {
   return (cells + PNT_OBS_PAGE_CELLS - 1) >> PNT_OBS_PAGE_SHIFT;
 }
 
+/* Cells of page p (the last page may be short). */
+static uint32_t page_cells(uint32_t cells, uint32_t p) {
+  const uint32_t base = p << PNT_OBS_PAGE_SHIFT;
+  return cells - base < PNT_OBS_PAGE_CELLS ? cells - base : PNT_OBS_PAGE_CELLS;
+}
+
 void pnt_grid_update_hot_flags(pnt_grid *grid) {
   grid->hot_flags = (grid->learn.flags & PNT_LEARN_OBSERVE) |
                     (grid->ctl_control ? PNT_HOT_CONTROL : 0u);
@@ -30,6 +36,8 @@ void pnt_grid_free_control(pnt_grid *grid) {
   free(grid->ctl_sum);
   free(grid->ctl_floor);
   free(grid->ctl_control);
+  free(grid->ctl_dirty);
+  grid->ctl_dirty = NULL;
   grid->ctl_lowest = NULL;
   grid->ctl_count = NULL;
   grid->ctl_sum = NULL;
@@ -58,7 +66,9 @@ pnt_status pnt_grid_enable_control(pnt_grid *grid) {
   double *sum = (double *)calloc(cells, sizeof(double));
   float *floors = (float *)calloc(cells, sizeof(float));
   float *control = (float *)calloc(cells, sizeof(float));
-  if (!lowest || !count || !sum || !floors || !control) {
+  uint8_t *dirty = (uint8_t *)calloc(page_count(grid->cell_count), 1);
+  if (!lowest || !count || !sum || !floors || !control || !dirty) {
+    free(dirty);
     free(lowest);
     free(count);
     free(sum);
@@ -73,6 +83,7 @@ pnt_status pnt_grid_enable_control(pnt_grid *grid) {
   grid->ctl_sum = sum;
   grid->ctl_floor = floors;
   grid->ctl_control = control;
+  grid->ctl_dirty = dirty;
   pnt_grid_update_hot_flags(grid);
   return PNT_OK;
 }
@@ -103,9 +114,8 @@ static float lowered(const pnt_grid_desc *desc, float x) {
   return v > 0.0 ? (float)v : 0.0f;
 }
 
-void pnt_grid_update_control(pnt_grid *grid) {
-  if (!grid->ctl_control) return;
-  for (uint32_t c = 0; c < grid->cell_count; ++c) {
+static void update_range(pnt_grid *grid, uint32_t first, uint32_t end) {
+  for (uint32_t c = first; c < end; ++c) {
     const float m = grid->majorants[c];
     if (!grid->ctl_count[c] && !(grid->ctl_lowest[c] < INFINITY)) {
       grid->ctl_floor[c] = 0.0f; /* never evaluated: plain ratio tracking */
@@ -125,6 +135,31 @@ void pnt_grid_update_control(pnt_grid *grid) {
     grid->ctl_control[c] = (float)mean;
     if (grid->ctl_control[c] < f) grid->ctl_control[c] = f; /* rounding of the cast */
   }
+}
+
+void pnt_grid_update_control(pnt_grid *grid) {
+  if (!grid->ctl_control) return;
+  update_range(grid, 0, grid->cell_count);
+  memset(grid->ctl_dirty, 0, page_count(grid->cell_count));
+}
+
+void pnt_grid_update_control_dirty(pnt_grid *grid) {
+  if (!grid->ctl_control) return;
+  if (grid->cell_flags) { /* learning or priors: majorants may move anywhere */
+    pnt_grid_update_control(grid);
+    return;
+  }
+  const uint32_t pages = page_count(grid->cell_count);
+  for (uint32_t p = 0; p < pages; ++p) {
+    if (!grid->ctl_dirty[p]) continue;
+    const uint32_t base = p << PNT_OBS_PAGE_SHIFT;
+    update_range(grid, base, base + page_cells(grid->cell_count, p));
+    grid->ctl_dirty[p] = 0;
+  }
+}
+
+void pnt_grid_control_mark(pnt_grid *grid, uint32_t cell) {
+  if (grid->ctl_dirty) grid->ctl_dirty[cell >> PNT_OBS_PAGE_SHIFT] = 1;
 }
 
 /* ---- Recorder pages ----------------------------------------------------- */
@@ -196,12 +231,6 @@ void pnt_recorder_control_free(pnt_recorder *rec) {
   rec->ctl_lost = NULL;
 }
 
-/* Cells of page p (the last page may be short). */
-static uint32_t page_cells(uint32_t cells, uint32_t p) {
-  const uint32_t base = p << PNT_OBS_PAGE_SHIFT;
-  return cells - base < PNT_OBS_PAGE_CELLS ? cells - base : PNT_OBS_PAGE_CELLS;
-}
-
 pnt_status pnt_recorder_export_control(const pnt_recorder *recorder, float *seen_min,
                                        double *seen_sum, uint64_t *seen_count,
                                        uint64_t n_cells) {
@@ -244,6 +273,8 @@ void pnt_grid_merge_control(pnt_grid *grid, pnt_recorder *const *recs, size_t n)
     }
     if (lost)
       for (uint32_t i = 0; i < cells; ++i) grid->ctl_lowest[base + i] = 0.0f;
+    if (!any && !lost) continue;
+    grid->ctl_dirty[p] = 1;
     if (!any) continue;
     for (uint32_t i = 0; i < cells; ++i) {
       /* Integer sums over recorders first: exact, so the split does not

@@ -178,6 +178,49 @@ TEST(Control, InvariantHoldsOnALearningGridOverRandomPasses) {
   }
 }
 
+// A paper-rule grid's boundary reruns the rule only on pages with new
+// evidence or a raise: the result equals rerunning it everywhere (which a
+// learning-state load does).
+TEST(Control, TheBoundaryUpdateOfChangedPagesEqualsAFullUpdate) {
+  pnt_grid_desc d = make_desc(32, 32, 32);  // 8 pages of 4096 cells
+  d.initial_majorant = 0.5f;
+  GridPtr g = make_grid(d);
+  ASSERT_EQ(pnt_grid_enable_control(g.get()), PNT_OK);
+  RecorderPtr r = make_recorder(g.get());
+  TestRng rng(17);
+  const uint32_t n = 32 * 32 * 32;
+  for (int p = 0; p < 6; ++p) {
+    for (int i = 0; i < 2000; ++i) {  // a few pages per pass
+      const uint32_t cell = uint32_t((rng.next() % 3) * 4096 * (p % 3 + 1) % (6 * 4096) +
+                                     rng.next() % 4096);  // pages 0..5
+      pnt_clamp_residual(r.get(), cell, float(rng.uniform()) * 3.0f);
+    }
+    // a raise without control evidence in its page (a vectorised tracker's
+    // pnt_recorder_record): cell 7 * 4096 saw 3.0 in pass 0, the fill puts
+    // its floor at lower(1) = 0.8, and the raise in pass 1 must free it
+    if (p == 0) {
+      pnt_clamp_residual(r.get(), 7 * 4096, 3.0f);
+    } else if (p == 1) {
+      RecorderPtr v = make_recorder(g.get());  // no control page of cell 7 * 4096
+      pnt_recorder_record(v.get(), 7 * 4096, 10.0f);
+      ASSERT_EQ(end_pass(g.get(), v.get()), PNT_OK);
+      EXPECT_FLOAT_EQ(pnt_grid_floors(g.get())[7 * 4096], 2.8f);  // the raise freed it
+    }
+    ASSERT_EQ(end_pass(g.get(), r.get()), PNT_OK);
+    if (p == 0) {
+      ASSERT_EQ(pnt_grid_fill(g.get(), 1.0f), PNT_OK);
+      EXPECT_FLOAT_EQ(pnt_grid_floors(g.get())[7 * 4096], 0.8f);
+    }
+    const std::vector<float> c(pnt_grid_controls(g.get()), pnt_grid_controls(g.get()) + n),
+        f(pnt_grid_floors(g.get()), pnt_grid_floors(g.get()) + n);
+    std::vector<unsigned char> st(pnt_grid_learning_state_size(g.get()));
+    ASSERT_EQ(pnt_grid_save_learning_state(g.get(), st.data(), st.size(), nullptr), PNT_OK);
+    ASSERT_EQ(pnt_grid_load_learning_state(g.get(), st.data(), st.size()), PNT_OK);
+    EXPECT_EQ(std::memcmp(c.data(), pnt_grid_controls(g.get()), 4 * n), 0) << p;
+    EXPECT_EQ(std::memcmp(f.data(), pnt_grid_floors(g.get()), 4 * n), 0) << p;
+  }
+}
+
 // The merge of several recorders is independent of how the evaluations were
 // split (fixed-point sums): bit-identical controls and floors.
 TEST(Control, TheMergeDoesNotDependOnTheSplitBetweenRecorders) {
