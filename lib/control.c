@@ -16,13 +16,13 @@
 #define FIXED_INV (1.0 / 4294967296.0)
 
 static uint32_t page_count(uint32_t cells) {
-  return (cells + PNT_OBS_PAGE_CELLS - 1) >> PNT_OBS_PAGE_SHIFT;
+  return (cells + PNT_CTL_PAGE_CELLS - 1) >> PNT_CTL_PAGE_SHIFT;
 }
 
 /* Cells of page p (the last page may be short). */
 static uint32_t page_cells(uint32_t cells, uint32_t p) {
-  const uint32_t base = p << PNT_OBS_PAGE_SHIFT;
-  return cells - base < PNT_OBS_PAGE_CELLS ? cells - base : PNT_OBS_PAGE_CELLS;
+  const uint32_t base = p << PNT_CTL_PAGE_SHIFT;
+  return cells - base < PNT_CTL_PAGE_CELLS ? cells - base : PNT_CTL_PAGE_CELLS;
 }
 
 void pnt_grid_update_hot_flags(pnt_grid *grid) {
@@ -152,14 +152,14 @@ void pnt_grid_update_control_dirty(pnt_grid *grid) {
   const uint32_t pages = page_count(grid->cell_count);
   for (uint32_t p = 0; p < pages; ++p) {
     if (!grid->ctl_dirty[p]) continue;
-    const uint32_t base = p << PNT_OBS_PAGE_SHIFT;
+    const uint32_t base = p << PNT_CTL_PAGE_SHIFT;
     update_range(grid, base, base + page_cells(grid->cell_count, p));
     grid->ctl_dirty[p] = 0;
   }
 }
 
 void pnt_grid_control_mark(pnt_grid *grid, uint32_t cell) {
-  if (grid->ctl_dirty) grid->ctl_dirty[cell >> PNT_OBS_PAGE_SHIFT] = 1;
+  if (grid->ctl_dirty) grid->ctl_dirty[cell >> PNT_CTL_PAGE_SHIFT] = 1;
 }
 
 /* ---- Recorder pages ----------------------------------------------------- */
@@ -182,10 +182,10 @@ int pnt_recorder_control_init(pnt_recorder *rec) {
 
 void pnt_recorder_control_slow(pnt_recorder *rec, uint32_t cell, float density) {
   if (!rec->ctl_pages || !(density >= 0.0f && density < INFINITY)) return;
-  const uint32_t p = cell >> PNT_OBS_PAGE_SHIFT;
+  const uint32_t p = cell >> PNT_CTL_PAGE_SHIFT;
   pnt_control_obs *page = rec->ctl_pages[p];
   if (!page) {
-    page = (pnt_control_obs *)calloc(PNT_OBS_PAGE_CELLS, sizeof *page);
+    page = (pnt_control_obs *)calloc(PNT_CTL_PAGE_CELLS, sizeof *page);
     if (!page) {
       rec->counts.dropped++;
       rec->ctl_lost[p] = 1; /* the merge sets these floors to 0: the safe side */
@@ -193,7 +193,7 @@ void pnt_recorder_control_slow(pnt_recorder *rec, uint32_t cell, float density) 
     }
     rec->ctl_pages[p] = page;
   }
-  pnt_control_obs *o = &page[cell & (PNT_OBS_PAGE_CELLS - 1)];
+  pnt_control_obs *o = &page[cell & (PNT_CTL_PAGE_CELLS - 1)];
   if (!o->n || density < o->min) o->min = density;
   if (o->n == UINT32_MAX) return; /* saturated: only the minimum still counts */
   o->n++;
@@ -216,7 +216,7 @@ void pnt_recorder_control_clear(pnt_recorder *rec) {
   const uint32_t pages = page_count(rec->cell_count);
   for (uint32_t p = 0; p < pages; ++p)
     if (rec->ctl_pages[p])
-      memset(rec->ctl_pages[p], 0, PNT_OBS_PAGE_CELLS * sizeof(pnt_control_obs));
+      memset(rec->ctl_pages[p], 0, PNT_CTL_PAGE_CELLS * sizeof(pnt_control_obs));
   memset(rec->ctl_lost, 0, pages);
 }
 
@@ -242,7 +242,7 @@ pnt_status pnt_recorder_export_control(const pnt_recorder *recorder, float *seen
   if (!recorder->ctl_pages) return PNT_OK;
   const uint32_t pages = page_count(recorder->cell_count);
   for (uint32_t p = 0; p < pages; ++p) {
-    const uint32_t base = p << PNT_OBS_PAGE_SHIFT, n = page_cells(recorder->cell_count, p);
+    const uint32_t base = p << PNT_CTL_PAGE_SHIFT, n = page_cells(recorder->cell_count, p);
     if (recorder->ctl_lost[p])
       for (uint32_t i = 0; i < n; ++i) seen_min[base + i] = 0.0f;
     const pnt_control_obs *page = recorder->ctl_pages[p];
@@ -265,7 +265,7 @@ void pnt_grid_merge_control(pnt_grid *grid, pnt_recorder *const *recs, size_t n)
   if (!grid->ctl_control || !n) return;
   const uint32_t pages = page_count(grid->cell_count);
   for (uint32_t p = 0; p < pages; ++p) {
-    const uint32_t base = p << PNT_OBS_PAGE_SHIFT, cells = page_cells(grid->cell_count, p);
+    const uint32_t base = p << PNT_CTL_PAGE_SHIFT, cells = page_cells(grid->cell_count, p);
     int any = 0, lost = 0;
     for (size_t r = 0; r < n; ++r) {
       any |= recs[r]->ctl_pages[p] != NULL;

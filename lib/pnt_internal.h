@@ -31,7 +31,7 @@ struct pnt_grid {
   double *ctl_sum;        /* their densities, clamped to the pass's majorant */
   float *ctl_floor;       /* the learned lower bound                  */
   float *ctl_control;     /* the control density                      */
-  uint8_t *ctl_dirty;     /* per page of PNT_OBS_PAGE_CELLS cells: evidence or
+  uint8_t *ctl_dirty;     /* per page of PNT_CTL_PAGE_CELLS cells: evidence or
                              majorant changed since the rule last ran     */
   /* What pnt_clamp must note besides clamping: PNT_LEARN_OBSERVE from
    * learn.flags, PNT_HOT_CONTROL with a control. One load on the hot path. */
@@ -78,6 +78,11 @@ struct pnt_recorder {
   struct pnt_control_obs **ctl_pages;
   uint8_t *ctl_lost;      /* per page: a record was dropped (floor -> 0) */
 };
+
+/* Control pages are smaller than observation pages (16 bytes a cell): a
+ * sparse pass allocates, merges and clears less. */
+#define PNT_CTL_PAGE_SHIFT 10u
+#define PNT_CTL_PAGE_CELLS (1u << PNT_CTL_PAGE_SHIFT)
 
 /* One cell's control statistics in one recorder's pass. The sum is fixed
  * point in units of majorant / 2^32, so recorders add up exactly (the merge

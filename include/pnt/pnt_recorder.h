@@ -177,7 +177,7 @@ PNT_API float pnt_clamp_residual(pnt_recorder *recorder, uint32_t cell, float de
  * and pnt_recorder_add_counts. A no-op for an invalid density or a grid
  * without a control; a bad cell counts as invalid. pnt_clamp and
  * pnt_clamp_residual do this themselves on a grid with a control.
- * Memory: 16 bytes per cell, in pages of 4096 cells allocated on first use.
+ * Memory: 16 bytes per cell, in pages of 1024 cells allocated on first use.
  * A failed allocation counts as `dropped` and sets the floor of that page's
  * cells to 0 for good at the next boundary: the safe side, because a floor
  * can only bias by being too HIGH (a lost undershoot would keep it there),

@@ -182,7 +182,7 @@ TEST(Control, InvariantHoldsOnALearningGridOverRandomPasses) {
 // evidence or a raise: the result equals rerunning it everywhere (which a
 // learning-state load does).
 TEST(Control, TheBoundaryUpdateOfChangedPagesEqualsAFullUpdate) {
-  pnt_grid_desc d = make_desc(32, 32, 32);  // 8 pages of 4096 cells
+  pnt_grid_desc d = make_desc(32, 32, 32);  // 32 control pages of 1024 cells
   d.initial_majorant = 0.5f;
   GridPtr g = make_grid(d);
   ASSERT_EQ(pnt_grid_enable_control(g.get()), PNT_OK);
