@@ -3,7 +3,9 @@
 # Runs the paper's core experiment on the test media and writes tables and
 # plots to out/experiments/ (a few minutes on 2 cores), then the main
 # methods and the coarse-to-fine learning rule ("learn") at 16^3 and 64^3
-# grids to out/experiments/res16/ and res64/ (1024 rays, ~3 minutes more).
+# grids to out/experiments/res16/ and res64/ (1024 rays, ~3 minutes more),
+# and residual ratio tracking over the learned control beside ratio tracking
+# to out/experiments/residual/ (1024 rays x 256 passes, ~1.5 minutes more).
 #   scripts/experiments.sh [pnt-experiments options, e.g. --rays 4096 --passes 128]
 #   scripts/experiments.sh --long [options]
 #       the two long configurations instead (~4-5 minutes on 2 cores), to
@@ -28,7 +30,7 @@ if [ ! -f "$build/build.ninja" ]; then
   cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPNT_BUILD_TESTS=OFF > "$build.configure.log" 2>&1 ||
     { cat "$build.configure.log"; exit 1; }
 fi
-cmake --build "$build" -j 2 --target pnt-experiments
+cmake --build "$build" -j 2 --target pnt-experiments pnt-experiments-residual
 
 # run OUT [pnt-experiments options]: tables to OUT/tables.txt, then the plots
 run() {
@@ -49,4 +51,9 @@ else
   for res in 16 64; do
     run out/experiments/res$res --res $res --rays 1024 --methods oracle,prog,prog-probe,default,learn "$@"
   done
+  # residual ratio tracking over the learned control beside ratio tracking,
+  # standard and hard media (~1.5 min; its own options, not "$@")
+  mkdir -p out/experiments/residual
+  "$build/bench/pnt-experiments-residual" --out out/experiments/residual |
+    tee out/experiments/residual/tables.txt
 fi
