@@ -11,8 +11,8 @@
 #include "pnt_internal.h"
 
 /* The sums' fixed point: a clamped density d in a cell of majorant m adds
- * d / m * 2^32 (at most 2^32, so 2^32 - 1 evaluations cannot overflow). */
-#define FIXED_ONE 4294967296.0f
+ * d / m * 2^32 (at most 2^32, so 2^32 - 1 evaluations cannot overflow;
+ * pnt_recorder_control_note). */
 #define FIXED_INV (1.0 / 4294967296.0)
 
 static uint32_t page_count(uint32_t cells) {
@@ -180,26 +180,19 @@ int pnt_recorder_control_init(pnt_recorder *rec) {
   return 1;
 }
 
-void pnt_recorder_control_slow(pnt_recorder *rec, uint32_t cell, float density) {
-  if (!rec->ctl_pages || !(density >= 0.0f && density < INFINITY)) return;
-  const uint32_t p = cell >> PNT_CTL_PAGE_SHIFT;
-  pnt_control_obs *page = rec->ctl_pages[p];
+pnt_control_obs *pnt_recorder_control_page(pnt_recorder *rec, uint32_t p) {
+  pnt_control_obs *page = (pnt_control_obs *)calloc(PNT_CTL_PAGE_CELLS, sizeof *page);
   if (!page) {
-    page = (pnt_control_obs *)calloc(PNT_CTL_PAGE_CELLS, sizeof *page);
-    if (!page) {
-      rec->counts.dropped++;
-      rec->ctl_lost[p] = 1; /* the merge sets these floors to 0: the safe side */
-      return;
-    }
-    rec->ctl_pages[p] = page;
+    rec->counts.dropped++;
+    rec->ctl_lost[p] = 1; /* the merge sets these floors to 0: the safe side */
+    return NULL;
   }
-  pnt_control_obs *o = &page[cell & (PNT_CTL_PAGE_CELLS - 1)];
-  if (!o->n || density < o->min) o->min = density;
-  if (o->n == UINT32_MAX) return; /* saturated: only the minimum still counts */
-  o->n++;
-  const float m = rec->majorants[cell];
-  const float d = density < m ? density : m;
-  o->q += (uint64_t)(d / m * FIXED_ONE);
+  rec->ctl_pages[p] = page;
+  return page;
+}
+
+void pnt_recorder_control_slow(pnt_recorder *rec, uint32_t cell, float density) {
+  if (rec->ctl_pages) pnt_recorder_control_note(rec, cell, density);
 }
 
 void pnt_recorder_record_control(pnt_recorder *recorder, uint32_t cell, float density) {

@@ -5,6 +5,7 @@
 
 #include "pnt/pnt.h"
 
+#include <math.h>
 #include <stdio.h>
 
 struct pnt_grid {
@@ -171,6 +172,25 @@ void pnt_grid_control_mark(pnt_grid *grid, uint32_t cell);
 /* Recorder side: page table at creation; one valid evaluation; reset; free. */
 int pnt_recorder_control_init(pnt_recorder *recorder);
 void pnt_recorder_control_slow(pnt_recorder *recorder, uint32_t cell, float density);
+/* Allocates control page p (NULL and the page marked lost on failure). */
+pnt_control_obs *pnt_recorder_control_page(pnt_recorder *recorder, uint32_t p);
+
+/* The clamps' inline body of pnt_recorder_control_slow (grid with a control,
+ * cell in range): the smallest density, the count, the fixed-point sum. */
+static inline void pnt_recorder_control_note(pnt_recorder *rec, uint32_t cell, float density) {
+  if (!(density >= 0.0f && density < INFINITY)) return; /* invalid: not evidence */
+  const uint32_t p = cell >> PNT_CTL_PAGE_SHIFT;
+  pnt_control_obs *page = rec->ctl_pages[p];
+  if (!page && !(page = pnt_recorder_control_page(rec, p))) return;
+  pnt_control_obs *o = &page[cell & (PNT_CTL_PAGE_CELLS - 1)];
+  if (!o->n || density < o->min) o->min = density;
+  if (o->n == UINT32_MAX) return; /* saturated: only the minimum still counts */
+  o->n++;
+  const float m = rec->majorants[cell];
+  const float d = density < m ? density : m;
+  /* d / m * 2^32 <= 2^32: the signed conversion is exact and one instruction */
+  o->q += (uint64_t)(int64_t)(d / m * 4294967296.0f);
+}
 void pnt_recorder_control_clear(pnt_recorder *recorder);
 void pnt_recorder_control_free(pnt_recorder *recorder);
 /* Folds the recorders' control pages into the grid's evidence (before the

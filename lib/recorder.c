@@ -157,11 +157,15 @@ void pnt_recorder_observe_slow(pnt_recorder *rec, uint32_t cell, float density) 
 
 /* Hot-path guard of the clamps: one load of the grid's flags (learning
  * observations, control statistics); nothing more on a plain grid. */
+static void observe_slow(pnt_recorder *rec, uint32_t cell, float density, uint32_t f) {
+  if (f & PNT_LEARN_OBSERVE) pnt_recorder_observe_slow(rec, cell, density);
+  if (f & PNT_HOT_CONTROL) pnt_recorder_control_note(rec, cell, density);
+}
+
+/* Out of line, so that the plain grid's clamp stays as small as before. */
 static inline void observe(pnt_recorder *rec, uint32_t cell, float density) {
   const uint32_t f = rec->grid->hot_flags;
-  if (!f) return;
-  if (f & PNT_LEARN_OBSERVE) pnt_recorder_observe_slow(rec, cell, density);
-  if (f & PNT_HOT_CONTROL) pnt_recorder_control_slow(rec, cell, density);
+  if (f) observe_slow(rec, cell, density, f);
 }
 
 void pnt_recorder_observe(pnt_recorder *recorder, uint32_t cell, float density) {
