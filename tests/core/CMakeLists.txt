@@ -14,6 +14,8 @@ add_executable(pnt_core_tests
   test_control.cpp)
 target_link_libraries(pnt_core_tests PRIVATE pnt::pnt GTest::gtest_main)
 target_compile_options(pnt_core_tests PRIVATE -Wall -Wextra)
+target_compile_definitions(pnt_core_tests PRIVATE
+  PNT_SCHEDULE_DECISIONS="${CMAKE_CURRENT_SOURCE_DIR}/data/schedule_decisions.txt")
 gtest_discover_tests(pnt_core_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES ENVIRONMENT "PNT_TEST_TMPDIR=${CMAKE_CURRENT_BINARY_DIR}")
 
@@ -36,3 +38,9 @@ target_link_libraries(pnt_readme_example PRIVATE pnt::pnt m)
 target_compile_options(pnt_readme_example PRIVATE -Wall -Wextra -pedantic -Werror)
 add_test(NAME pnt_readme_example COMMAND pnt_readme_example
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# Writes data/schedule_decisions.txt (the schedule's decisions on fixed pass
+# statistics; only for a deliberate change of the rule, see its header).
+add_executable(pnt_schedule_decisions_gen schedule_decisions_gen.c)
+target_link_libraries(pnt_schedule_decisions_gen PRIVATE pnt::pnt m)
+target_compile_options(pnt_schedule_decisions_gen PRIVATE -Wall -Wextra -pedantic)
