@@ -249,6 +249,7 @@ TEST_P(SimdLearnedControl, ResidualIsUnbiasedForTheClampedMedium) {
     const Estimate e = SimdResidual(med.m, 1.0f, grid, o, d, 20000, 41 + (uint64_t)ray);
     EXPECT_LT(std::fabs(e.s.mean - T), 4 * e.s.se + 1e-6)
         << med.name << " ray " << ray << ": mean " << e.s.mean << " T " << T << " se " << e.s.se;
+
     EXPECT_GT(e.evaluations, 0u);
   }
   pnt_grid_destroy(grid);
@@ -256,6 +257,27 @@ TEST_P(SimdLearnedControl, ResidualIsUnbiasedForTheClampedMedium) {
 
 INSTANTIATE_TEST_SUITE_P(EveryTestMedium, SimdLearnedControl,
                          ::testing::Range(0, (int)kMediumCount));
+
+// After learning (24 SIMD passes over the oracle majorants) the floors have
+// come down below the density where these rays look (each undershoot
+// lowers its floor), so the estimate is unbiased for the medium itself:
+// within 4 standard errors of the exact transmittance on every test medium.
+// (After 3 passes the Gaussians' and voxels' floors still clip the central
+// ray by 5 %, beyond 4 SE: the transient bias of the method, exact for its grid.)
+TEST_P(SimdLearnedControl, ResidualIsUnbiasedForTheMediumAfterLearning) {
+  const TestMedium med((uint32_t)GetParam());
+  pnt_grid *grid = LearnedControlGrid(med.m, 24);
+  for (int ray = 0; ray < 2; ++ray) {
+    const float *o = ray ? kO2 : kO, *d = ray ? kD2 : kD;
+    double tau = 0;
+    ASSERT_EQ(pnt_medium_optical_depth(&med.m, o, d, 0.0, INFINITY, &tau, nullptr), PNT_OK);
+    const Estimate e = SimdResidual(med.m, 1.0f, grid, o, d, 20000, 61 + (uint64_t)ray);
+    EXPECT_LT(std::fabs(e.s.mean - std::exp(-tau)), 4 * e.s.se + 1e-6)
+        << med.name << " ray " << ray << ": mean " << e.s.mean << " exact " << std::exp(-tau)
+        << " se " << e.s.se;
+  }
+  pnt_grid_destroy(grid);
+}
 
 // Negative control: the grid learned on a medium, then tracked over the
 // same medium at 0.3x its density, so the floors lie ABOVE the density: the
