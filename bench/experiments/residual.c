@@ -300,16 +300,19 @@ static void run_method(const config *cfg, const medium_data *d, int method, curv
   tr.recorder = rec;
   const pnt_transmittance_estimator est =
       is_residual(method) ? PNT_ESTIMATOR_RESIDUAL_RATIO : PNT_ESTIMATOR_RATIO;
-  pnt_schedule sched;
+  pnt_schedule *sched = NULL;
   pnt_schedule_desc sd;
   pnt_schedule_desc_init(&sd);
   sd.discovery_budget = 16.0 * n;
   if (!uses_schedule(method)) sd.discovery_rounds = 0, sd.warmup = 0;
-  pnt_schedule_init(&sched, &sd, (uint64_t)cfg->passes);
+  if (pnt_schedule_create(&sd, (uint64_t)cfg->passes, &sched) != PNT_OK) {
+    fprintf(stderr, "pnt_schedule_create: %s\n", pnt_last_error_message());
+    exit(1);
+  }
   if (uses_schedule(method)) {
     tr.probe_rate = 0.1f;
-    while (pnt_schedule_discovering(&sched)) {
-      const uint32_t points = pnt_schedule_discovery_points(&sched);
+    while (pnt_schedule_discovering(sched)) {
+      const uint32_t points = pnt_schedule_discovery_points(sched);
       for (int i = 0; i < cfg->rays; ++i) {
         pnt_rng rng;
         pnt_rng_init(&rng, 77, (uint32_t)i, points, 0x80000000u);
@@ -317,14 +320,14 @@ static void run_method(const config *cfg, const medium_data *d, int method, curv
       }
       pnt_pass_stats st;
       pnt_grid_end_pass(g, &rec, 1, &st);
-      pnt_schedule_end_round(&sched, &st);
+      pnt_schedule_end_round(sched, &st);
       if (mid || nomargin) emulate(g, &s, true_lowest, written, mid, nomargin, cfg->delta);
     }
   }
   double *sum = calloc((size_t)cfg->rays, sizeof(double));
   out->n = 0;
   for (int p = 0, done = 0; done < cfg->passes; ++p) {
-    const int enters = pnt_schedule_pass_weight(&sched, 1.0) > 0.0;
+    const int enters = pnt_schedule_pass_weight(sched, 1.0) > 0.0;
     for (int i = 0; i < cfg->rays; ++i) {
       pnt_rng rng;
       pnt_rng_init(&rng, 91u + (uint64_t)method, (uint32_t)i, (uint32_t)p, 0);
@@ -335,7 +338,7 @@ static void run_method(const config *cfg, const medium_data *d, int method, curv
     if (!is_oracle(method)) {
       pnt_pass_stats st;
       pnt_grid_end_pass(g, &rec, 1, &st);
-      pnt_schedule_end_pass(&sched, &st, 1.0);
+      pnt_schedule_end_pass(sched, &st, 1.0);
       if (mid || nomargin) emulate(g, &s, true_lowest, written, mid, nomargin, cfg->delta);
     }
     done += enters;
@@ -349,6 +352,7 @@ static void run_method(const config *cfg, const medium_data *d, int method, curv
       out->relmse[out->n++] = rel;
     }
   }
+  pnt_schedule_destroy(sched);
   free(sum);
   free(s.b);
   free(true_lowest);
