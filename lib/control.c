@@ -36,8 +36,6 @@ void pnt_grid_free_control(pnt_grid *grid) {
   free(grid->ctl_sum);
   free(grid->ctl_floor);
   free(grid->ctl_control);
-  free(grid->ctl_dirty);
-  grid->ctl_dirty = NULL;
   grid->ctl_lowest = NULL;
   grid->ctl_count = NULL;
   grid->ctl_sum = NULL;
@@ -66,9 +64,7 @@ pnt_status pnt_grid_enable_control(pnt_grid *grid) {
   double *sum = (double *)calloc(cells, sizeof(double));
   float *floors = (float *)calloc(cells, sizeof(float));
   float *control = (float *)calloc(cells, sizeof(float));
-  uint8_t *dirty = (uint8_t *)calloc(page_count(grid->cell_count), 1);
-  if (!lowest || !count || !sum || !floors || !control || !dirty) {
-    free(dirty);
+  if (!lowest || !count || !sum || !floors || !control) {
     free(lowest);
     free(count);
     free(sum);
@@ -83,7 +79,6 @@ pnt_status pnt_grid_enable_control(pnt_grid *grid) {
   grid->ctl_sum = sum;
   grid->ctl_floor = floors;
   grid->ctl_control = control;
-  grid->ctl_dirty = dirty;
   pnt_grid_update_hot_flags(grid);
   return PNT_OK;
 }
@@ -140,26 +135,15 @@ static void update_range(pnt_grid *grid, uint32_t first, uint32_t end) {
 void pnt_grid_update_control(pnt_grid *grid) {
   if (!grid->ctl_control) return;
   update_range(grid, 0, grid->cell_count);
-  memset(grid->ctl_dirty, 0, page_count(grid->cell_count));
 }
 
-void pnt_grid_update_control_dirty(pnt_grid *grid) {
-  if (!grid->ctl_control) return;
-  if (grid->cell_flags) { /* learning or priors: majorants may move anywhere */
-    pnt_grid_update_control(grid);
-    return;
-  }
-  const uint32_t pages = page_count(grid->cell_count);
-  for (uint32_t p = 0; p < pages; ++p) {
-    if (!grid->ctl_dirty[p]) continue;
-    const uint32_t base = p << PNT_CTL_PAGE_SHIFT;
-    update_range(grid, base, base + page_cells(grid->cell_count, p));
-    grid->ctl_dirty[p] = 0;
-  }
+void pnt_grid_update_control_learned(pnt_grid *grid) {
+  /* learning or priors: their steps move majorants anywhere */
+  if (grid->ctl_control && grid->cell_flags) pnt_grid_update_control(grid);
 }
 
-void pnt_grid_control_mark(pnt_grid *grid, uint32_t cell) {
-  if (grid->ctl_dirty) grid->ctl_dirty[cell >> PNT_CTL_PAGE_SHIFT] = 1;
+void pnt_grid_control_raised(pnt_grid *grid, uint32_t cell) {
+  if (grid->ctl_control) update_range(grid, cell, cell + 1);
 }
 
 /* ---- Recorder pages ----------------------------------------------------- */
@@ -207,9 +191,11 @@ void pnt_recorder_record_control(pnt_recorder *recorder, uint32_t cell, float de
 void pnt_recorder_control_clear(pnt_recorder *rec) {
   if (!rec->ctl_pages) return;
   const uint32_t pages = page_count(rec->cell_count);
-  for (uint32_t p = 0; p < pages; ++p)
-    if (rec->ctl_pages[p])
-      memset(rec->ctl_pages[p], 0, PNT_CTL_PAGE_CELLS * sizeof(pnt_control_obs));
+  if (!rec->ctl_merged) /* the merge cleared every counted cell already */
+    for (uint32_t p = 0; p < pages; ++p)
+      if (rec->ctl_pages[p])
+        memset(rec->ctl_pages[p], 0, PNT_CTL_PAGE_CELLS * sizeof(pnt_control_obs));
+  rec->ctl_merged = 0;
   memset(rec->ctl_lost, 0, pages);
 }
 
@@ -254,20 +240,39 @@ pnt_status pnt_recorder_export_control(const pnt_recorder *recorder, float *seen
 
 /* ---- Merge into the grid ------------------------------------------------ */
 
+/* Folds one cell's pass statistics (count > 0) into the grid's evidence. */
+static void fold_cell(pnt_grid *grid, uint32_t c, float lo, uint64_t count, uint64_t q) {
+  if (lo < grid->ctl_lowest[c]) grid->ctl_lowest[c] = lo;
+  grid->ctl_count[c] += count;
+  grid->ctl_sum[c] += (double)q * FIXED_INV * grid->majorants[c];
+  update_range(grid, c, c + 1); /* again in pnt_grid_control_raised if raised */
+}
+
 void pnt_grid_merge_control(pnt_grid *grid, pnt_recorder *const *recs, size_t n) {
   if (!grid->ctl_control || !n) return;
   const uint32_t pages = page_count(grid->cell_count);
   for (uint32_t p = 0; p < pages; ++p) {
     const uint32_t base = p << PNT_CTL_PAGE_SHIFT, cells = page_cells(grid->cell_count, p);
-    int any = 0, lost = 0;
+    size_t any = 0, last = 0;
+    int lost = 0;
     for (size_t r = 0; r < n; ++r) {
-      any |= recs[r]->ctl_pages[p] != NULL;
+      if (recs[r]->ctl_pages[p]) any++, last = r;
       lost |= recs[r]->ctl_lost[p];
     }
-    if (lost)
+    if (lost) {
       for (uint32_t i = 0; i < cells; ++i) grid->ctl_lowest[base + i] = 0.0f;
-    if (!any && !lost) continue;
-    grid->ctl_dirty[p] = 1;
+      update_range(grid, base, base + cells);
+    }
+    if (any == 1) { /* the common case: one recorder has the page; cleared here */
+      pnt_control_obs *page = recs[last]->ctl_pages[p];
+      for (uint32_t i = 0; i < cells; ++i) {
+        if (!page[i].n) continue;
+        fold_cell(grid, base + i, page[i].min, page[i].n, page[i].q);
+        page[i].n = 0;
+        page[i].q = 0;
+      }
+      continue;
+    }
     if (!any) continue;
     for (uint32_t i = 0; i < cells; ++i) {
       /* Integer sums over recorders first: exact, so the split does not
@@ -275,20 +280,19 @@ void pnt_grid_merge_control(pnt_grid *grid, pnt_recorder *const *recs, size_t n)
       uint64_t q = 0, count = 0;
       float lo = INFINITY;
       for (size_t r = 0; r < n; ++r) {
-        const pnt_control_obs *page = recs[r]->ctl_pages[p];
+        pnt_control_obs *page = recs[r]->ctl_pages[p];
         if (!page || !page[i].n) continue;
         const uint64_t nq = q + page[i].q;
         q = nq < q ? UINT64_MAX : nq; /* > 2^32 evaluations of a cell in a pass */
         count += page[i].n;
         if (page[i].min < lo) lo = page[i].min;
+        page[i].n = 0; /* cleared here: the reset skips merged pages */
+        page[i].q = 0;
       }
-      if (!count) continue;
-      const uint32_t c = base + i;
-      if (lo < grid->ctl_lowest[c]) grid->ctl_lowest[c] = lo;
-      grid->ctl_count[c] += count;
-      grid->ctl_sum[c] += (double)q * FIXED_INV * grid->majorants[c];
+      if (count) fold_cell(grid, base + i, lo, count, q);
     }
   }
+  for (size_t r = 0; r < n; ++r) recs[r]->ctl_merged = 1;
 }
 
 void pnt_grid_merge_dense_control(pnt_grid *grid, const float *seen_min,

@@ -29,7 +29,7 @@ static void apply_cell(pnt_grid *grid, uint32_t cell, float density,
   if (raised > majorant) {
     grid->majorants[cell] = raised;
     stats->cells_raised++;
-    pnt_grid_control_mark(grid, cell);
+    pnt_grid_control_raised(grid, cell);
   }
 }
 
@@ -119,7 +119,7 @@ pnt_status pnt_grid_end_pass(pnt_grid *grid, pnt_recorder *const *recorders,
   pnt_grid_merge_control(grid, recorders, n_recorders); /* before the raises */
   if (n_recorders > 0) apply_map(grid, source, s);
   pnt_grid_learn(grid);
-  pnt_grid_update_control_dirty(grid); /* cells with new evidence or a raise */
+  pnt_grid_update_control_learned(grid); /* the others were updated in the merge */
   pnt_excess_map_free(&merged);
   for (size_t i = 0; i < n_recorders; ++i) pnt_recorder_reset(recorders[i]);
   grid->pass_count++;

@@ -32,8 +32,6 @@ struct pnt_grid {
   double *ctl_sum;        /* their densities, clamped to the pass's majorant */
   float *ctl_floor;       /* the learned lower bound                  */
   float *ctl_control;     /* the control density                      */
-  uint8_t *ctl_dirty;     /* per page of PNT_CTL_PAGE_CELLS cells: evidence or
-                             majorant changed since the rule last ran     */
   /* What pnt_clamp must note besides clamping: PNT_LEARN_OBSERVE from
    * learn.flags, PNT_HOT_CONTROL with a control. One load on the hot path. */
   uint32_t hot_flags;
@@ -78,6 +76,7 @@ struct pnt_recorder {
   const float *floors;    /* grid->ctl_floor, NULL without a control  */
   struct pnt_control_obs **ctl_pages;
   uint8_t *ctl_lost;      /* per page: a record was dropped (floor -> 0) */
+  int ctl_merged;         /* the boundary's merge has cleared the pages  */
 };
 
 /* Control pages are smaller than observation pages (16 bytes a cell): a
@@ -163,12 +162,12 @@ void pnt_grid_update_hot_flags(pnt_grid *grid);
 /* The rule of pnt_grid.h: floor and control from the evidence and the
  * current majorants (no allocation, cannot fail; no-op without control). */
 void pnt_grid_update_control(pnt_grid *grid);
-/* The same for the pages marked dirty only (a paper-rule grid's boundary:
- * the cells with new evidence or a raise); every cell when the grid learns
- * or has a prior (their steps move majorants anywhere). */
-void pnt_grid_update_control_dirty(pnt_grid *grid);
-/* A cell's majorant was raised at the boundary (pass.c apply_cell). */
-void pnt_grid_control_mark(pnt_grid *grid, uint32_t cell);
+/* A recorder boundary reruns the rule only where something changed: for
+ * each cell with new evidence in the merge, for a raised cell after its
+ * raise, and everywhere after the learning steps when the grid learns or has
+ * a prior (they move majorants anywhere). */
+void pnt_grid_update_control_learned(pnt_grid *grid);
+void pnt_grid_control_raised(pnt_grid *grid, uint32_t cell);
 /* Recorder side: page table at creation; one valid evaluation; reset; free. */
 int pnt_recorder_control_init(pnt_recorder *recorder);
 void pnt_recorder_control_slow(pnt_recorder *recorder, uint32_t cell, float density);

@@ -5,6 +5,11 @@
  *   pnt-clamp-cost plain      pnt_clamp on a grid without a control
  *   pnt-clamp-cost control    pnt_clamp on a grid with a control
  *   pnt-clamp-cost residual   pnt_clamp_residual on a grid with a control
+ *   pnt-clamp-cost merge-plain | merge-learn | merge-control   one
+ *       recorder, 2^16 random cells of a 256^3 grid clamped (merge-learn:
+ *       a grid with PNT_LEARN_OBSERVE, whose observation pages are the
+ *       same design), then the pass boundary (count with
+ *       --toggle-collect=pnt_grid_end_pass)
  * Compare with
  *   valgrind --tool=callgrind --toggle-collect='pnt_clamp*' build/bench/pnt-clamp-cost MODE
  * (instruction counts are stable on a loaded machine). Build with
@@ -14,8 +19,41 @@
 #include <stdio.h>
 #include <string.h>
 
+static int merge(int control, int learn) {
+  pnt_grid_desc d;
+  pnt_grid_desc_init(&d);
+  for (int k = 0; k < 3; ++k) d.resolution[k] = 256;
+  pnt_grid *g = NULL;
+  if (pnt_grid_create(&d, &g) != PNT_OK) return 1;
+#ifndef CLAMP_COST_PLAIN_ONLY
+  if (control && pnt_grid_enable_control(g) != PNT_OK) return 1;
+#endif
+  if (learn) {
+    pnt_learn_desc l;
+    pnt_learn_desc_init(&l);
+    l.flags = PNT_LEARN_OBSERVE; /* observation pages only, no inference */
+    if (pnt_grid_set_learning(g, &l) != PNT_OK) return 1;
+  }
+  pnt_recorder *r = NULL;
+  if (pnt_recorder_create(g, &r) != PNT_OK) return 1;
+  uint32_t s = 12345u;
+  for (uint32_t i = 0; i < (1u << 16); ++i) {
+    s = s * 1664525u + 1013904223u;
+    pnt_clamp(r, s >> 8, 0.005f); /* below the majorant: evidence, no raise */
+  }
+  pnt_pass_stats st;
+  const pnt_status status = pnt_grid_end_pass(g, &r, 1, &st);
+  printf("merge-%s: %s, %llu evaluations\n", control ? "control" : learn ? "learn" : "plain",
+         status == PNT_OK ? "ok" : "failed", (unsigned long long)st.evaluations);
+  pnt_recorder_destroy(r);
+  pnt_grid_destroy(g);
+  return status != PNT_OK;
+}
+
 int main(int argc, char **argv) {
   const char *mode = argc > 1 ? argv[1] : "plain";
+  if (!strncmp(mode, "merge-", 6))
+    return merge(!strcmp(mode, "merge-control"), !strcmp(mode, "merge-learn"));
   pnt_grid_desc d;
   pnt_grid_desc_init(&d);
   d.initial_majorant = 1.0f;

@@ -372,10 +372,10 @@ PNT_API pnt_status pnt_grid_load_learning_state(pnt_grid *grid, const void *buff
  * The control itself never affects exactness, only variance.
  *
  * Memory: 28 bytes per cell on the grid (lowest, count, sum, floor,
- * control) and a byte per 1024 cells; each recorder adds 16 bytes per cell
- * it evaluated, in pages of 1024 cells allocated on first use. Cost: a pass
- * boundary merges and reruns the rule on the 1024-cell pages that were
- * evaluated or raised (every cell when the grid learns or has a prior).
+ * control); each recorder adds 16 bytes per cell it evaluated, in pages of
+ * 1024 cells allocated on first use. Cost: a pass boundary merges the pages
+ * that were evaluated and reruns the rule on the cells evaluated or raised
+ * (on every cell when the grid learns or has a prior, like the learning).
  * Grid files (pnt_io.h) hold majorants only; the control's evidence is part
  * of the learning state below (pnt_grid_save_learning_state).
  */

@@ -178,10 +178,10 @@ TEST(Control, InvariantHoldsOnALearningGridOverRandomPasses) {
   }
 }
 
-// A paper-rule grid's boundary reruns the rule only on pages with new
+// A paper-rule grid's boundary reruns the rule only on cells with new
 // evidence or a raise: the result equals rerunning it everywhere (which a
-// learning-state load does).
-TEST(Control, TheBoundaryUpdateOfChangedPagesEqualsAFullUpdate) {
+// learning-state load does), also for a raise without control evidence.
+TEST(Control, TheBoundaryUpdateOfChangedCellsEqualsAFullUpdate) {
   pnt_grid_desc d = make_desc(32, 32, 32);  // 32 control pages of 1024 cells
   d.initial_majorant = 0.5f;
   GridPtr g = make_grid(d);
