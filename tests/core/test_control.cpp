@@ -6,7 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <vector>
@@ -470,6 +475,82 @@ TEST(Control, VersionOneLearningStatesStillLoad) {
   ASSERT_EQ(pnt_grid_load_learning_state(c.get(), v1.data(), n), PNT_OK);
   EXPECT_FALSE(pnt_grid_cell_unobserved(c.get(), 3));
   EXPECT_EQ(pnt_grid_controls(c.get())[3], 0.0f);  // control as it was
+}
+
+// A failed control-page allocation (address space limited in a child
+// process) counts as dropped, and at the boundary the floors of that page's
+// cells go to 0, the safe side (a lost undershoot could otherwise keep a
+// too-high floor); pages that were allocated keep their evidence.
+#if defined(__SANITIZE_ADDRESS__)
+#define PNT_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define PNT_TEST_ASAN 1
+#endif
+#endif
+
+int lost_page_child() {
+  pnt_grid_desc d = make_desc(64, 64, 64);  // 256 control pages of 1024 cells
+  d.initial_majorant = 10.0f;
+  pnt_grid *g = nullptr;
+  if (pnt_grid_create(&d, &g) != PNT_OK || pnt_grid_enable_control(g) != PNT_OK) return 2;
+  const uint32_t n = pnt_grid_cell_count(g);
+  {  // every cell: lowest 5 from a crafted state, so every floor is 4.8
+    std::vector<unsigned char> st(pnt_grid_learning_state_size(g));
+    if (pnt_grid_save_learning_state(g, st.data(), st.size(), nullptr) != PNT_OK) return 3;
+    const float five = 5.0f;
+    const uint64_t one = 1;
+    const double sum = 5.0;
+    for (uint32_t c = 0; c < n; ++c) {
+      std::memcpy(st.data() + 16 + 4 * size_t(c), &five, 4);
+      std::memcpy(st.data() + 16 + 4 * size_t(n) + 8 * size_t(c), &one, 8);
+      std::memcpy(st.data() + 16 + 12 * size_t(n) + 8 * size_t(c), &sum, 8);
+    }
+    if (pnt_grid_load_learning_state(g, st.data(), st.size()) != PNT_OK) return 4;
+  }
+  if (std::fabs(pnt_grid_floors(g)[0] - 4.8f) > 1e-6f) return 5;
+  pnt_recorder *r = nullptr;
+  if (pnt_recorder_create(g, &r) != PNT_OK) return 6;
+  long pages = 0;
+  if (FILE *f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld", &pages) != 1) pages = 0;
+    std::fclose(f);
+  }
+  if (pages <= 0) return 7;
+  const rlim_t limit = rlim_t(pages) * rlim_t(sysconf(_SC_PAGESIZE)) + (1u << 20);
+  const struct rlimit rl = {limit, limit};
+  if (setrlimit(RLIMIT_AS, &rl) != 0) return 8;
+  uint32_t lost = UINT32_MAX;
+  for (uint32_t p = 0; p < n / 1024; ++p) {  // 16 KiB a page: fails within ~64
+    pnt_clamp_residual(r, p * 1024 + 7, 6.0f);
+    pnt_recorder_counts c;
+    pnt_recorder_get_counts(r, &c);
+    if (c.dropped) {
+      lost = p;
+      break;
+    }
+  }
+  if (lost == UINT32_MAX || lost == 0) return 9;  // the limit did not bite
+  if (pnt_grid_end_pass(g, &r, 1, nullptr) != PNT_OK) return 10;
+  const float *f = pnt_grid_floors(g);
+  for (uint32_t i = 0; i < 1024; ++i)
+    if (f[lost * 1024 + i] != 0.0f) return 11;          // the lost page: floor 0
+  if (std::fabs(f[0 * 1024 + 7] - 4.8f) > 1e-6f) return 12;  // kept its evidence
+  if (std::fabs(f[(lost + 1) * 1024] - 4.8f) > 1e-6f) return 13;  // untouched page
+  return 0;
+}
+
+TEST(Control, AFailedPageAllocationCountsAsDroppedAndSetsThoseFloorsToZero) {
+#ifdef PNT_TEST_ASAN
+  GTEST_SKIP() << "an address-space limit does not work under AddressSanitizer";
+#endif
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) _exit(lost_page_child());
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "child failed at step " << WEXITSTATUS(status);
 }
 
 }  // namespace
