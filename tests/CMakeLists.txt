@@ -14,7 +14,7 @@ endforeach()
 
 # Adapter tests, only when the adapters are built.
 if(PNT_BUILD_ADAPTERS)
-  foreach(part trackers simd opencl mpi vdb render pbrt)
+  foreach(part cpp trackers simd opencl mpi vdb render pbrt)
     if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
       add_subdirectory(${part})
     endif()
