@@ -71,6 +71,14 @@ class ThreadRecorders {
     return pnt_grid_end_pass(grid, raw.data(), raw.size(), stats);
   }
 
+  // Appends the pool's recorders, in creation order, to *out (for a merge
+  // that is not pnt_grid_end_pass; same contract as EndPass). May throw
+  // std::bad_alloc.
+  void Collect(std::vector<pnt_recorder *> *out) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const Recorder &r : recorders_) out->push_back(r.get());
+  }
+
   // How many threads have a recorder in this pool.
   size_t size() const {
     std::lock_guard<std::mutex> lock(mutex_);

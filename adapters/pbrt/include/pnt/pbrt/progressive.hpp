@@ -1,20 +1,21 @@
 // SPDX-License-Identifier: Apache-2.0
-// progressive.hpp — one progressive medium: its pnt grid, the per-thread
-// recorders, the pass history; and the registry of all of them that a
-// renderer's pass boundary ends at once.
+// progressive.hpp — pbrt-v4's names for the progressive driver
+// (pnt/cpp/progressive_driver.hpp, which does the work): the parameters, a
+// medium with its pbrt settings, and the render's registry of media.
 //
-//   ProgressiveMajorants  grid + ThreadRecorders + per-pass statistics
-//   Registry              owns every ProgressiveMajorants of a render;
-//                         EndPassAll() is the renderer's pass boundary
 //   Settings              the per-medium parameters (progressive,
 //                         initialmajorant, majorantres, deltas, files,
-//                         majorantlearning)
-//   (learning.hpp)        LearningPhase: discovery rounds and warm-up waves
+//                         majorantlearning, ...) -> pnt::MediumSettings
+//   ProgressiveMajorants  pnt::ProgressiveMedium + its pbrt Settings
+//   Registry              a pnt::ProgressiveDriver over every medium of a
+//                         render; BeginWave/EndPassAll are pbrt's wave loop,
+//                         Report/SaveAll its --stats and "majorantfile"
+//   (learning.hpp)        how pbrt's waves map to the driver's passes
 #ifndef PNT_PBRT_PROGRESSIVE_HPP
 #define PNT_PBRT_PROGRESSIVE_HPP
 
 #include <pnt/cpp/handles.hpp>
-#include <pnt/cpp/thread_recorders.hpp>
+#include <pnt/cpp/progressive_driver.hpp>
 
 #include <pnt/pnt.h>
 
@@ -26,15 +27,12 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <mutex>
+#include <new>
 #include <string>
 #include <utility>
 #include <vector>
 
 namespace pnt {
-
-// The default cap of a learned majorant (Settings::max_majorant).
-constexpr float kDefaultMaxMajorant = 1e6f;
 
 // Per-medium settings. Defaults are the core's (PNT_DEFAULT_*: the paper
 // code's 0.01 and delta 0.2).
@@ -126,17 +124,27 @@ std::string ReadSettings(const Params &params, int default_resolution,
   return "";
 }
 
-// One pass as it ended: the merge's statistics and the grid afterwards.
-struct PassRecord {
-  pnt_pass_stats stats;
-  pnt_grid_summary after;
-  uint64_t probes;  // discovery-probe density evaluations (not in stats)
-  uint64_t probe_excess;  // of them, above their cell's majorant
-  WaveKind kind;    // what the pass was for (learning.hpp)
-};
+// The driver's settings from the pbrt ones (the parameter names above are
+// the only thing this adapter adds to pnt::MediumSettings).
+inline MediumSettings ToMediumSettings(const Settings &s) {
+  MediumSettings m;
+  m.initial_majorant = s.initial_majorant;
+  for (int a = 0; a < 3; ++a) m.resolution[a] = s.resolution[a];
+  m.delta_absolute = s.delta_absolute;
+  m.delta_relative = s.delta_relative;
+  m.max_majorant = s.max_majorant;
+  m.load_path = s.load_path;
+  m.probe_rate = s.probe_rate;
+  m.probe_decay = s.probe_decay;
+  m.learning_phase = s.learning;
+  m.discovery_budget = s.discovery_budget;
+  m.discovery_points = s.discovery_points;
+  return m;
+}
 
-// The state of one progressive medium.
-class ProgressiveMajorants {
+// One progressive medium of a pbrt render: pnt::ProgressiveMedium with its
+// pbrt Settings (majorantfile, majorantdiscoveryshare and the rest).
+class ProgressiveMajorants : public ProgressiveMedium {
  public:
   // Creates the grid over [box_min, box_max] (the medium's own space) at
   // settings.initial_majorant, then warm-starts from load_path if given.
@@ -144,101 +152,35 @@ class ProgressiveMajorants {
   static std::unique_ptr<ProgressiveMajorants> Create(
       std::string name, const float box_min[3], const float box_max[3],
       const Settings &settings, std::string *error) {
-    pnt_grid_desc desc;
-    pnt_grid_desc_init_box(&desc, box_min, box_max, settings.resolution[0]);
-    for (int a = 1; a < 3; ++a) desc.resolution[a] = settings.resolution[a];
-    desc.initial_majorant = settings.initial_majorant;
-    desc.delta_absolute = settings.delta_absolute;
-    desc.delta_relative = settings.delta_relative;
-    desc.max_majorant = settings.max_majorant;
     Grid grid;
-    pnt_status status = Grid::Create(desc, &grid);
-    if (status == PNT_OK && !settings.load_path.empty())
-      status = grid.LoadMajorants(settings.load_path);
+    const MediumSettings ms = ToMediumSettings(settings);
+    pnt_status status = MakeGrid(box_min, box_max, ms, &grid);
+    ProgressiveMajorants *m = nullptr;
+    if (status == PNT_OK) {
+      m = new (std::nothrow) ProgressiveMajorants(name, std::move(grid), settings, ms);
+      if (m == nullptr)
+        status = pnt_set_error(PNT_ERROR_OUT_OF_MEMORY, "out of memory");
+    }
     if (status != PNT_OK) {
       *error = name + ": " + ErrorString(status);
       return nullptr;
     }
-    return std::unique_ptr<ProgressiveMajorants>(
-        new ProgressiveMajorants(std::move(name), std::move(grid), settings));
+    return std::unique_ptr<ProgressiveMajorants>(m);
   }
 
-  const std::string &name() const { return name_; }
   const Settings &settings() const { return settings_; }
-  const Grid &grid() const { return grid_; }
-
-  // The calling thread's recorder (see ThreadRecorders::Local).
-  pnt_recorder *LocalRecorder() { return recorders_->Local(); }
-
-  // The probability that a segment still at the initial majorant is probed
-  // in the current pass: min(1, rate / (1 + passes ended)^decay); 0 = off.
-  // Read by workers, changed only at pass boundaries.
-  float probe_probability() const { return probe_probability_; }
-  float initial_majorant() const { return initial_majorant_; }
-
-  // Counts one discovery probe (a density evaluation outside the estimate).
-  void CountProbe(bool exceeded = false) {
-    probes_.fetch_add(1, std::memory_order_relaxed);
-    if (exceeded) probe_excess_.fetch_add(1, std::memory_order_relaxed);
-  }
-  // Stratified probe points per segment still at the initial majorant in
-  // the current wave (a discovery round; 0 otherwise). Read by workers,
-  // set only at pass boundaries (Registry::BeginWave).
-  uint32_t discovery_points() const { return discovery_points_; }
-  void SetDiscoveryPoints(uint32_t points) { discovery_points_ = points; }
-  // Probes of the current pass so far.
-  uint64_t probes() const { return probes_.load(std::memory_order_relaxed); }
-
-  // Pass boundary for this medium (ThreadRecorders' contract).
-  pnt_status EndPass(PassRecord *record = nullptr,
-                     WaveKind kind = WaveKind::kNone) {
-    PassRecord r{};
-    r.kind = kind;
-    pnt_status status = recorders_->EndPass(grid_.get(), &r.stats);
-    if (status != PNT_OK) return status;
-    r.probes = probes_.exchange(0, std::memory_order_relaxed);
-    r.probe_excess = probe_excess_.exchange(0, std::memory_order_relaxed);
-    UpdateProbeProbability();
-    r.after = grid_.summary();
-    history_.push_back(r);
-    if (record) *record = r;
-    return PNT_OK;
-  }
-
-  const std::vector<PassRecord> &history() const { return history_; }
 
  private:
-  ProgressiveMajorants(std::string name, Grid grid, const Settings &settings)
-      : name_(std::move(name)),
-        settings_(settings),
-        grid_(std::move(grid)),
-        recorders_(new ThreadRecorders(grid_.get())) {
-    initial_majorant_ = grid_.desc().initial_majorant;
-    UpdateProbeProbability();
-  }
-
-  void UpdateProbeProbability() {
-    const double n = double(pnt_grid_pass_count(grid_.get()));
-    const double p = double(settings_.probe_rate) /
-                     std::pow(1.0 + n, double(settings_.probe_decay));
-    probe_probability_ = float(std::min(1.0, p));
-  }
-
-  std::string name_;
+  ProgressiveMajorants(std::string name, Grid grid, const Settings &settings,
+                       const MediumSettings &ms)
+      : ProgressiveMedium(std::move(name), std::move(grid), ms), settings_(settings) {}
   Settings settings_;
-  Grid grid_;
-  std::unique_ptr<ThreadRecorders> recorders_;  // stable address
-  std::vector<PassRecord> history_;
-  float initial_majorant_ = 0.f;
-  float probe_probability_ = 0.f;
-  std::atomic<uint64_t> probes_{0};
-  std::atomic<uint64_t> probe_excess_{0};
-  uint32_t discovery_points_ = 0;
 };
 
-// Owns every progressive medium of a render. Thread-safe registration (pbrt
-// may create media from several threads); EndPassAll, Print and SaveAll are
-// pass-boundary calls (one thread, workers stopped).
+// Every progressive medium of a render, on one pnt::ProgressiveDriver.
+// Thread-safe registration (pbrt may create media from several threads);
+// BeginWave, EndPassAll, Report and SaveAll are pass-boundary calls (one
+// thread, workers stopped).
 class Registry {
  public:
   // The process-wide registry the pbrt-v4 patch uses.
@@ -248,73 +190,40 @@ class Registry {
   }
 
   ProgressiveMajorants *Add(std::unique_ptr<ProgressiveMajorants> media) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    media_.push_back(std::move(media));
-    return media_.back().get();
+    return static_cast<ProgressiveMajorants *>(driver_.Add(std::move(media)));
   }
 
-  size_t size() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return media_.size();
-  }
+  size_t size() const { return driver_.size(); }
   ProgressiveMajorants *at(size_t i) const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return media_[i].get();
+    return static_cast<ProgressiveMajorants *>(driver_.at(i));  // only Add adds
   }
 
   // The start of a wave of `spp`-sample render (learning.hpp): starts the
-  // learning phase on the first call, decides the wave's kind, sets the
-  // media's discovery points. Returns the sample-index offset (0: an image
-  // wave; > 0: a learning wave, whose film contributions are dropped).
+  // driver's plan on the first call (pbrt's wave count as the image
+  // passes), decides the wave's kind. Returns the sample-index offset (0:
+  // an image wave; spp + k: the k-th learning wave, whose film
+  // contributions are dropped).
   int BeginWave(int spp) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (!learning_.started()) {
-      bool on = !media_.empty();
-      double budget = 0.0;  // per-medium budgets (per cell x cells), summed
-      int points = 0;       // fixed probe points per segment (0: doubling)
-      for (auto &m : media_) {
-        on = on && m->settings().learning;
-        points = std::max(points, m->settings().discovery_points);
-        budget += double(m->settings().discovery_budget) *
-                  std::max(1.0, double(m->grid().cell_count()));
-      }
-      learning_.Start(on, spp, budget, uint32_t(points));
-    }
-    const int offset = learning_.Begin();
-    for (auto &m : media_) m->SetDiscoveryPoints(learning_.DiscoveryPoints());
-    film_takes_samples_ = learning_.kind() == WaveKind::kImage;
-    return offset;
+    if (!driver_.started()) (void)driver_.Start(PbrtWaveCount(spp));  // fails: stock-like
+    if (driver_.BeginPass() == WaveKind::kImage) return 0;
+    return spp + int(driver_.plan().learning_passes() - 1);
   }
 
   // False during a learning wave: the integrator drops the film sample.
-  bool FilmTakesSamples() const { return film_takes_samples_; }
-  const LearningPhase &learning() const { return learning_; }
+  bool FilmTakesSamples() const { return driver_.ImageTakesSamples(); }
+  const PassPlan &plan() const { return driver_.plan(); }
+  ProgressiveDriver &driver() { return driver_; }
 
   // The pass boundary: ends the pass of every registered medium and, after
   // BeginWave, the wave (`samples` per pixel) in the learning phase. Returns
   // the first failure (the others still end; a failed one can be retried).
-  pnt_status EndPassAll(int samples = 0) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    pnt_status first = PNT_OK;
-    pnt_pass_stats total{};
-    for (auto &m : media_) {
-      PassRecord r;
-      pnt_status s = m->EndPass(&r, learning_.kind());
-      if (s != PNT_OK && first == PNT_OK) first = s;
-      if (s == PNT_OK) AddPassStats(&total, r.stats, r.probes, r.probe_excess);
-      m->SetDiscoveryPoints(0);
-    }
-    if (learning_.started()) learning_.End(total, samples);
-    film_takes_samples_ = true;
-    return first;
-  }
+  pnt_status EndPassAll(int samples = 0) { return driver_.EndPass(double(samples)); }
 
   // Per-medium, per-pass statistics as text. Passes 0..15, then powers of
   // two, then the last one, so a 4096-pass wavefront render stays short.
   std::string Report() const {
-    std::lock_guard<std::mutex> lock(mutex_);
     std::string out;
-    for (size_t i = 0; i < media_.size(); ++i) out += ReportMedium(i, *media_[i]);
+    for (size_t i = 0; i < size(); ++i) out += ReportMedium(i, *at(i));
     return out;
   }
 
@@ -410,9 +319,9 @@ class Registry {
   // Saves each medium that asked for it ("majorantfile"); a relative path is
   // put beside `image_filename`. Returns "" or the messages of failures.
   std::string SaveAll(const std::string &image_filename) const {
-    std::lock_guard<std::mutex> lock(mutex_);
     std::string errors;
-    for (const auto &m : media_) {
+    for (size_t i = 0; i < size(); ++i) {
+      const ProgressiveMajorants *m = at(i);
       std::string path = m->settings().save_path;
       if (path.empty()) continue;
       path = Beside(image_filename, path);
@@ -431,10 +340,7 @@ class Registry {
   }
 
  private:
-  mutable std::mutex mutex_;
-  std::vector<std::unique_ptr<ProgressiveMajorants>> media_;
-  LearningPhase learning_;
-  bool film_takes_samples_ = true;
+  ProgressiveDriver driver_;
 };
 
 }  // namespace pnt
