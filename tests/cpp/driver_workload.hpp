@@ -109,6 +109,15 @@ inline void Append(std::string *out, const char *format, ...) {
   *out += line;
 }
 
+// Api::AfterWave(wave), when Api has it, runs after every ended wave (the
+// checkpoint test saves and restores there).
+template <typename Api>
+auto AfterWave(Api &api, int wave, int) -> decltype(api.AfterWave(wave), void()) {
+  api.AfterWave(wave);
+}
+template <typename Api>
+void AfterWave(Api &, int, long) {}
+
 // Runs the wave loop of pbrt-v4's ImageTileIntegrator (spp 256: waves of
 // 1, 1, 2, 4, ..., 64, learning waves before them) on `api` and dumps the
 // outcome. `Api` offers BeginWave(spp) -> offset, FilmTakesSamples(),
@@ -126,6 +135,7 @@ std::string RunWorkload(Api &api) {
       Trace(*api.at(i), waveEnd - waveStart, uint64_t(wave) * 1000 + i);
     const pnt_status status = api.EndPassAll(waveEnd - waveStart);
     Append(&out, "end %d\n", int(status));
+    AfterWave(api, wave, 0);
     ++wave;
     if (offset > 0) continue;
     waveStart = waveEnd;
