@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 # pnt_cpp (pnt::cpp): the renderer-independent, header-only C++17 layer over
-# the C core — RAII handles, per-thread recorders, the scattering clamp.
-# pnt-render and the pbrt-v4 adapter are built on it.
+# the C core — RAII handles, per-thread recorders, the scattering clamp and
+# the progressive driver (pass plan, media, history) every adapter runs.
 find_package(Threads REQUIRED)
 include(GNUInstallDirs)
 

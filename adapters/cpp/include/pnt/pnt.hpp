@@ -3,8 +3,8 @@
 // every C++ renderer adapter (pnt-render, the pbrt-v4 adapter, yours) builds
 // on instead of hand-managing the C handles.
 //
-//   pnt/cpp/handles.hpp           Grid, Recorder: move-only RAII owners of the
-//                                 C handles; ErrorString(status)
+//   pnt/cpp/handles.hpp           Grid, Recorder, Schedule: move-only RAII
+//                                 owners of the C handles; ErrorString(status)
 //   pnt/cpp/thread_recorders.hpp  ThreadRecorders: one recorder per worker
 //                                 thread, created on first use, merged at the
 //                                 pass boundary
@@ -12,6 +12,12 @@
 //                                 per wavelength, keep the albedo, record
 //   pnt/cpp/spectrum.hpp          Channel(): per-wavelength access to any
 //                                 spectrum type
+//   pnt/cpp/progressive_driver.hpp  ProgressiveDriver: the pass loop every
+//                                 adapter runs (media + plan); with
+//     pnt/cpp/progressive_medium.hpp  ProgressiveMedium: grid, recorders,
+//                                 probe policy, per-pass history
+//     pnt/cpp/pass_plan.hpp       PassPlan: discovery / warm-up / image
+//                                 passes and weights from pnt_schedule
 //
 // Conventions (the core's, restated): nothing throws; fallible calls return
 // the C pnt_status and leave the message in pnt_last_error_message(); the
@@ -23,6 +29,9 @@
 
 #include "cpp/clamp.hpp"
 #include "cpp/handles.hpp"
+#include "cpp/pass_plan.hpp"
+#include "cpp/progressive_driver.hpp"
+#include "cpp/progressive_medium.hpp"
 #include "cpp/spectrum.hpp"
 #include "cpp/thread_recorders.hpp"
 
