@@ -2,12 +2,14 @@
 """``mi.render`` with pnt_volpath: the whole progressive render in one call.
 
 ``mi.render(scene, spp=N)`` (or an XML scene whose integrator is
-pnt_volpath) runs, inside the integrator's ``render``:
+pnt_volpath) runs, inside the integrator's ``render``, the progressive
+driver's loop (``pnt.driver``: the steps of the C++ ``pnt::ProgressiveDriver``
+that pnt-render and the pbrt-v4 adapter run, one for one, over the core's
+schedule ``pnt.schedule.Schedule``):
 
-1. discovery rounds while the core's schedule asks for them
-   (``pnt.schedule.Schedule``, the same rule as pnt-render and the pbrt-v4
-   adapter): each round walks the camera rays at 1 spp (one recorded-only
-   density evaluation per grid segment) and sweeps the cells of every
+1. discovery rounds while the schedule asks for them: each round walks the
+   camera rays at 1 spp (one recorded-only density evaluation per grid
+   segment) and sweeps the cells of every
    medium's box (``sweep_points`` jittered points per cell, at most one per
    pixel in all), then ends a pass. The sweep finds what the camera rays do
    not: media outside the view, behind the camera or around it;
@@ -33,6 +35,7 @@ import typing
 import drjit as dr
 import mitsuba as mi
 
+from pnt import driver as _driver
 from pnt import schedule as _schedule
 
 # Discovery rounds use their own seed range, apart from the passes'.
@@ -51,6 +54,7 @@ class RenderRecord:
     weights: list = dataclasses.field(default_factory=list)    # 0: warm-up
     sweep_evaluations: int = 0
     schedule: typing.Any = None
+    history: list = dataclasses.field(default_factory=list)  # PassRecord
 
 
 def seed_of(seed, index):
@@ -71,27 +75,74 @@ def _sensor(scene, sensor):
     return scene.sensors()[sensor] if isinstance(sensor, int) else sensor
 
 
-def discover(integrator, scene, sensor, seed, schedule, record, spp=1):
-    """Discovery rounds while the schedule asks for them (module
-    docstring); their PassStats go to record.discovery."""
+def plan_for(integrator, schedule):
+    """The driver's plan over `schedule` (python/pnt/driver.py, the C++
+    ProgressiveDriver's steps): one recorded-only probe point per segment
+    in every discovery round (the walk's, as the pbrt-v4 adapter's
+    default)."""
+    return _driver.PassPlan(schedule=schedule, fixed_points=1)
+
+
+def drive(integrator, scene, sensor, seed, sizes, schedule, record,
+          discovery_spp=1, on_pass=None, discovery_only=False):
+    """The progressive driver's loop (pnt.driver.run) with pnt_volpath's
+    passes: a discovery round walks the camera rays at discovery_spp and
+    sweeps the media's cells (module docstring), a pass renders sizes[k]
+    spp; each ends with the integrator's dense merge, then feeds the
+    schedule. Their PassStats go to record (discovery, or passes and
+    weights). on_pass(index, image, stats, weight) after each pass that is
+    not a discovery round. Returns the sample-weighted mean of the passes
+    that entered (None if none did)."""
     film = _sensor(scene, sensor).film()
     pixels = int(film.crop_size()[0]) * int(film.crop_size()[1])
-    while schedule.discovering():
-        r = schedule.rounds
-        integrator.discover = True
-        try:
-            integrator.render_pass(scene, sensor,
-                                   seed_of(seed, _DISCOVERY_SEED + r), spp)
-        finally:
-            integrator.discover = False
-        if integrator.sweep_points > 0:
-            record.sweep_evaluations += integrator.sweep(
-                scene, integrator.sweep_points,
-                seed_of(seed, _DISCOVERY_SEED + 1000 + r),
-                _SWEEP_SAMPLES * pixels * integrator.pass_spp)
-        stats = integrator.end_pass()
-        schedule.end_round(stats)
-        record.discovery.append(stats)
+    acc = {"image": None, "total": 0.0}
+
+    def render_step(kind, samples, points, weight):
+        if kind == _driver.DISCOVERY:
+            r = schedule.rounds
+            integrator.discover = True
+            try:
+                integrator.render_pass(scene, sensor,
+                                       seed_of(seed, _DISCOVERY_SEED + r),
+                                       samples)
+            finally:
+                integrator.discover = False
+            if integrator.sweep_points > 0:
+                record.sweep_evaluations += integrator.sweep(
+                    scene, integrator.sweep_points,
+                    seed_of(seed, _DISCOVERY_SEED + 1000 + r),
+                    _SWEEP_SAMPLES * pixels * integrator.pass_spp)
+            return None
+        index = integrator._passes_rendered
+        integrator._passes_rendered += 1
+        return integrator.render_pass(scene, sensor, seed_of(seed, index),
+                                      samples)
+
+    def keep(rec, img):
+        record.history.append(rec)
+        if rec.kind == _driver.DISCOVERY:
+            record.discovery.append(rec.stats)
+            return
+        record.passes.append(rec.stats)
+        record.weights.append(rec.weight)
+        if on_pass is not None:
+            on_pass(len(record.passes) - 1, img, rec.stats, rec.weight)
+        if rec.weight > 0:
+            w = rec.weight
+            acc["image"] = img * w if acc["image"] is None else acc["image"] + img * w
+            acc["total"] += w
+            dr.eval(acc["image"])
+
+    _driver.run(plan_for(integrator, schedule), sizes, render_step,
+                integrator.end_pass, discovery_spp, keep, discovery_only)
+    return None if acc["image"] is None else acc["image"] / acc["total"]
+
+
+def discover(integrator, scene, sensor, seed, schedule, record, spp=1):
+    """Discovery rounds only, while the schedule asks for them: the
+    driver's loop up to its first pass that is not a round."""
+    drive(integrator, scene, sensor, seed, [], schedule, record, spp,
+          discovery_only=True)
 
 
 def new_schedule(integrator, passes, **overrides):
@@ -109,29 +160,12 @@ def new_schedule(integrator, passes, **overrides):
 
 def run_passes(integrator, scene, sensor, seed, sizes, schedule, record,
                on_pass=None):
-    """Renders passes of sizes[k] spp until every size has entered the
-    image (warm-up passes come on top); returns the sample-weighted mean of
-    the entered passes. on_pass(index, image, stats, weight) after each."""
-    image, total = None, 0.0
-    k = 0
-    while k < len(sizes):
-        n = sizes[k]
-        weight = schedule.pass_weight(n)
-        index = integrator._passes_rendered
-        integrator._passes_rendered += 1
-        img = integrator.render_pass(scene, sensor, seed_of(seed, index), n)
-        stats = integrator.end_pass()
-        schedule.end_pass(stats, n)
-        record.passes.append(stats)
-        record.weights.append(weight)
-        if on_pass is not None:
-            on_pass(len(record.passes) - 1, img, stats, weight)
-        if weight > 0:
-            image = img * weight if image is None else image + img * weight
-            total += weight
-            dr.eval(image)
-            k += 1
-    return image / total
+    """The driver's loop until every size has entered the image (discovery
+    rounds first if the schedule still asks for them, warm-up passes on
+    top); returns the sample-weighted mean of the entered passes.
+    on_pass(index, image, stats, weight) after each pass."""
+    return drive(integrator, scene, sensor, seed, sizes, schedule, record,
+                 on_pass=on_pass)
 
 
 def render(integrator, scene, sensor=0, seed=0, spp=0, develop=True,
@@ -149,6 +183,5 @@ def render(integrator, scene, sensor=0, seed=0, spp=0, develop=True,
         integrator._schedule = new_schedule(integrator, len(sizes))
     record = RenderRecord(schedule=integrator._schedule)
     integrator.last_render = record
-    discover(integrator, scene, sensor, seed, integrator._schedule, record)
-    return run_passes(integrator, scene, sensor, seed, sizes,
-                      integrator._schedule, record)
+    return drive(integrator, scene, sensor, seed, sizes, integrator._schedule,
+                 record)
