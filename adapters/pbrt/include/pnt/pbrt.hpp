@@ -3,10 +3,12 @@
 // no pbrt dependency of its own). See docs/pbrt.md and pbrt_patch/README.md.
 //
 //   pnt/pnt.hpp                    pnt's C++ layer (Grid, Recorder,
-//                                  ThreadRecorders, ClampScattering)
+//                                  ThreadRecorders, ClampScattering, the
+//                                  ProgressiveDriver this adapter runs)
 //   pnt/pbrt/segment_iterator.hpp  SegmentIterator: RayMajorantIterator-shaped
-//   pnt/pbrt/progressive.hpp       ProgressiveMajorants, Registry, Settings
-//   pnt/pbrt/learning.hpp          LearningPhase: discovery, warm-up waves
+//   pnt/pbrt/progressive.hpp       ProgressiveMajorants, Registry, Settings:
+//                                  pbrt's names over the driver
+//   pnt/pbrt/learning.hpp          WaveKind, PbrtWaveCount: pbrt's waves
 //   pnt/pbrt/medium.hpp            what pbrt's media and SampleT_maj call
 #ifndef PNT_PBRT_HPP
 #define PNT_PBRT_HPP
