@@ -19,6 +19,7 @@ C++ (PassPlan / ProgressiveDriver)     here
 render the pass                        ``render(kind, samples, points, w)``
 ``EndPass(samples)``: merge, history,  ``stats = end_pass()``;
 feed the schedule                      ``plan.end(stats, samples)``; history
+``ResetPass()`` (cancelled)            ``plan.cancel()``
 =====================================  =====================================
 
 python/tests/test_driver_replay.py runs the C++ plan (through a small
@@ -78,6 +79,13 @@ class PassPlan:
             return 0
         return (self.fixed_points if self.fixed_points > 0
                 else self.schedule.discovery_points())
+
+    def cancel(self):
+        """A pass that was begun and never ended (PassPlan::Cancel): the
+        next begin() decides the same kind again."""
+        if self.kind in (DISCOVERY, WARMUP):
+            self.learning_passes -= 1
+        self.kind = NONE
 
     def end(self, stats, samples):
         """Feeds the pass's statistics: end_round after a discovery round,

@@ -268,10 +268,16 @@ TEST(ProgressiveDriver, ResetPassDropsTheRecordsOfACancelledPass) {
   pnt::ProgressiveDriver d;
   AddMedia(&d);
   ASSERT_EQ(d.Start(kImagePasses), PNT_OK);
-  d.BeginPass();
+  EXPECT_EQ(d.BeginPass(), pnt::PassKind::kDiscovery);
+  EXPECT_EQ(d.at(0)->discovery_points(), 1u);
   driver_workload::Trace(*d.at(0), 4, 0);
   d.ResetPass();
   EXPECT_EQ(d.at(0)->probes(), 0u);
+  EXPECT_EQ(d.at(0)->discovery_points(), 0u);
+  EXPECT_EQ(d.plan().learning_passes(), 0u);  // as if never begun
+  EXPECT_EQ(d.kind(), pnt::PassKind::kNone);
+  EXPECT_EQ(d.BeginPass(), pnt::PassKind::kDiscovery);
+  EXPECT_EQ(d.plan().learning_passes(), 1u);
   EXPECT_EQ(d.EndPass(1), PNT_OK);
   EXPECT_EQ(d.at(0)->history()[0].stats.evaluations, 0u);
   EXPECT_EQ(d.at(0)->history()[0].stats.cells_raised, 0u);

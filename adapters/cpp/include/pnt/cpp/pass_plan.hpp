@@ -15,6 +15,7 @@
 //     ... render the pass (DISCOVERY: probes at plan.DiscoveryPoints()) ...
 //     plan.End(stats, samples)       feeds the schedule: end_round after a
 //                                    discovery round, end_pass otherwise
+//     (or plan.Cancel()              a cancelled pass: as if never begun)
 //
 // Off (settings.on false): every pass is an IMAGE pass of weight `samples`
 // and the schedule is never fed (the paper's method).
@@ -98,6 +99,13 @@ class PassPlan {
       else
         pnt_schedule_end_pass(schedule_.get(), &total, samples);
     }
+    kind_ = PassKind::kNone;
+  }
+
+  // Undoes Begin for a pass that was cancelled (never ended): the next
+  // Begin decides the same kind again.
+  void Cancel() {
+    if (kind_ == PassKind::kDiscovery || kind_ == PassKind::kWarmup) --learning_passes_;
     kind_ = PassKind::kNone;
   }
 

@@ -22,6 +22,11 @@
 //                                    feeds the schedule the summed stats
 //   (cancelled pass: driver.ResetPass() instead of EndPass)
 //
+// A fixed grid (no progressive learning: an oracle or constant majorant)
+// runs the same loop with a plan that is off (Start(PassPlanSettings) with
+// on = false: every pass IMAGE, weight = samples) and skips EndPass, which
+// would count a pass on the grid.
+//
 // Checkpoints, at a pass boundary: plan().SaveSchedule() and
 // learning_passes(), each medium's SaveGrid() and history(); restored with
 // plan().RestoreSchedule() and each medium's RestoreGrid().
@@ -139,10 +144,16 @@ class ProgressiveDriver {
     image_takes_samples_ = true;
     return first;
   }
-  // A cancelled pass: every recorder is reset, the plan does not move.
+  // A cancelled pass: every recorder is reset and the pass is as if never
+  // begun (PassPlan::Cancel); the next BeginPass decides it again.
   void ResetPass() {
     std::lock_guard<std::mutex> lock(mutex_);
-    for (auto &m : media_) m->ResetRecorders();
+    for (auto &m : media_) {
+      m->ResetRecorders();
+      m->SetDiscoveryPoints(0);
+    }
+    plan_.Cancel();
+    image_takes_samples_ = true;
   }
 
   const PassPlan &plan() const { return plan_; }
