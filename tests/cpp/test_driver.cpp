@@ -151,7 +151,7 @@ TEST(ProgressiveDriver, CheckpointKeepsALearningGridsState) {
     std::unique_ptr<pnt::ProgressiveDriver> d(new pnt::ProgressiveDriver);
     pnt::MediumSettings s;
     s.resolution[0] = s.resolution[1] = s.resolution[2] = 4;
-    s.learn_flags = PNT_LEARN_DEFAULT;
+    s.learning_rule.flags = PNT_LEARN_DEFAULT;
     const float lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
     auto make = [&] {
       std::unique_ptr<pnt::ProgressiveMedium> m;
@@ -226,9 +226,9 @@ TEST(ProgressiveDriver, BadSettingsFailWithTheCoresStatusAndMessage) {
   EXPECT_STRNE(pnt_last_error_message(), "");
   EXPECT_EQ(pnt::ProgressiveMedium::Adopt("none", pnt::Grid(), s, &m), PNT_ERROR_INVALID_ARGUMENT);
   s.resolution[1] = 4;
-  s.learn_flags = PNT_LEARN_TIGHTEN;  // without OBSERVE
+  s.learning_rule.flags = PNT_LEARN_TIGHTEN;  // without OBSERVE
   EXPECT_EQ(pnt::ProgressiveMedium::Create("bad", lo, hi, s, &m), PNT_ERROR_INVALID_ARGUMENT);
-  s.learn_flags = PNT_LEARN_PAPER;
+  s.learning_rule.flags = PNT_LEARN_PAPER;
   s.load_path = "/nonexistent/grid.pntg";
   EXPECT_NE(pnt::ProgressiveMedium::Create("bad", lo, hi, s, &m), PNT_OK);
   EXPECT_EQ(m, nullptr);

@@ -61,14 +61,18 @@ struct MediumSettings {
   float delta_absolute = PNT_DEFAULT_DELTA_ABSOLUTE;
   float delta_relative = PNT_DEFAULT_DELTA_RELATIVE;
   float max_majorant = kDefaultMaxMajorant;
-  uint32_t learn_flags = PNT_LEARN_PAPER;  // pnt_grid_set_learning's rule
-  uint32_t tighten_evaluations = 0;        // 0: the core's default
+  pnt_learn_desc learning_rule;            // pnt_grid_set_learning's; flags
+                                           // PAPER (default): the paper's rule
   std::string load_path;                   // warm start (pnt_grid_load_majorants)
   float probe_rate = 0.f;                  // random probes (0: off)
   float probe_decay = 1.f;
   bool learning_phase = true;              // discovery and warm-up (pass_plan.hpp)
   float discovery_budget = 16.f;           // evaluations per grid cell, all rounds
   int discovery_points = 1;                // per segment per round (0: 2^r)
+  MediumSettings() {
+    pnt_learn_desc_init(&learning_rule);  // the core's tighten/inherit defaults
+    learning_rule.flags = PNT_LEARN_PAPER;
+  }
 };
 
 // One pass as it ended: the merge's statistics and the grid afterwards.
@@ -126,13 +130,8 @@ class ProgressiveMedium {
     desc.max_majorant = settings.max_majorant;
     Grid grid;
     pnt_status status = Grid::Create(desc, &grid);
-    if (status == PNT_OK && settings.learn_flags != PNT_LEARN_PAPER) {
-      pnt_learn_desc ld;
-      pnt_learn_desc_init(&ld);
-      ld.flags = settings.learn_flags;
-      if (settings.tighten_evaluations) ld.tighten_evaluations = settings.tighten_evaluations;
-      status = pnt_grid_set_learning(grid.get(), &ld);
-    }
+    if (status == PNT_OK && settings.learning_rule.flags != PNT_LEARN_PAPER)
+      status = pnt_grid_set_learning(grid.get(), &settings.learning_rule);
     if (status == PNT_OK && !settings.load_path.empty()) status = grid.LoadMajorants(settings.load_path);
     if (status == PNT_OK) *out = std::move(grid);
     return status;
