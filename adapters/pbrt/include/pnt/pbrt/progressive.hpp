@@ -22,7 +22,6 @@
 #include "learning.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
