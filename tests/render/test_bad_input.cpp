@@ -45,7 +45,8 @@ std::string parse_file_error(const std::string &name, const std::string &body) {
   Scene s;
   std::string err;
   const auto t0 = std::chrono::steady_clock::now();
-  bool ok = parse_scene_file(write(name, kHead + body), &s, &err);
+  bool ok = parse_scene_file(write(name, kHead + body), &s) == PNT_OK;
+  if (!ok) err = pnt_last_error_message();
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
   return ok ? "" : err;
 }
@@ -76,7 +77,7 @@ TEST(BadInput, IncludeOfDevZeroOrAFifoFailsAtOnce) {
   e = parse_file_error("inc_fifo.pbrt", "Include \"a.fifo\"\n");
   EXPECT_TRUE(has(e, "not a regular file")) << e;
   Scene s;
-  EXPECT_FALSE(parse_scene_file(fifo, &s, &e));  // the scene file itself
+  EXPECT_NE(PNT_OK, parse_scene_file(fifo, &s));  // the scene file itself
   EXPECT_TRUE(has(e, "not a regular file")) << e;
   e = parse_file_error("spd_fifo.pbrt",
                        "MakeNamedMedium \"m\" \"string type\" \"homogeneous\" "
@@ -94,12 +95,14 @@ TEST(BadInput, IncludeDepthAndSizeAreBounded) {
   o.max_file_bytes = 1000;
   std::string text = std::string(kHead) + "Include \"big.pbrt\"\n";
   Scene s;
-  EXPECT_FALSE(parse_scene_buffer(text.data(), text.size(), "t.pbrt", dir(), o, &s, &e));
+  EXPECT_NE(PNT_OK, parse_scene_buffer(text.data(), text.size(), "t.pbrt", dir(), o, &s));
+  e = pnt_last_error_message();
   EXPECT_TRUE(has(e, "t.pbrt:4: Include") && has(e, "more than the limit of 1000")) << e;
   o.max_file_bytes = 1 << 20;
   o.max_total_bytes = 3000;  // two includes of 2001 bytes pass it
   text += "Include \"big.pbrt\"\n";
-  EXPECT_FALSE(parse_scene_buffer(text.data(), text.size(), "t.pbrt", dir(), o, &s, &e));
+  EXPECT_NE(PNT_OK, parse_scene_buffer(text.data(), text.size(), "t.pbrt", dir(), o, &s));
+  e = pnt_last_error_message();
   EXPECT_TRUE(has(e, "t.pbrt:5:")) << e;
 }
 
@@ -126,9 +129,10 @@ TEST(BadInput, CloudFrequencyOverflowIsRejectedAtSetup) {
                      kSphere;
   Scene s;
   std::string err;
-  ASSERT_TRUE(parse_scene_buffer(text.data(), text.size(), "t.pbrt", ".", false, &s, &err)) << err;
+  ASSERT_EQ(PNT_OK, parse_scene_buffer(text.data(), text.size(), "t.pbrt", ".", false, &s)) << pnt_last_error_message();
   Renderer r;
-  EXPECT_FALSE(r.setup(s, RenderSettings(), &err));
+  EXPECT_NE(PNT_OK, r.setup(s, RenderSettings()));
+  err = pnt_last_error_message();
   EXPECT_TRUE(has(err, "t.pbrt:4:") && has(err, "frequency")) << err;
 }
 
@@ -139,11 +143,12 @@ TEST(BadInput, HugeFilmIsRefusedBeforeAllocating) {
   rs.threads = 1;
   Renderer r;
   std::string err;
-  EXPECT_FALSE(r.setup(s, rs, &err));
+  EXPECT_NE(PNT_OK, r.setup(s, rs));
+  err = pnt_last_error_message();
   EXPECT_TRUE(has(err, "--max-film-memory")) << err;
   s.width = s.height = 64;  // a small one is fine under the same cap
   Renderer ok;
-  EXPECT_TRUE(ok.setup(s, rs, &err)) << err;
+  EXPECT_EQ(PNT_OK, ok.setup(s, rs)) << pnt_last_error_message();
 }
 
 // One voxel of 1e30 (a shader bug) in a uniformgrid: the progressive grid
@@ -156,16 +161,16 @@ TEST(BadInput, OutlierDensityIsCappedByMaxMajorant) {
                      kSphere;
   Scene s;
   std::string err;
-  ASSERT_TRUE(parse_scene_buffer(text.data(), text.size(), "t.pbrt", ".", false, &s, &err)) << err;
+  ASSERT_EQ(PNT_OK, parse_scene_buffer(text.data(), text.size(), "t.pbrt", ".", false, &s)) << pnt_last_error_message();
   s.width = s.height = 8;
   RenderSettings rs;
   rs.threads = 1;
   rs.max_majorant = 1e4f;
   rs.grid_res = 4;
   Renderer r;
-  ASSERT_TRUE(r.setup(s, rs, &err)) << err;
+  ASSERT_EQ(PNT_OK, r.setup(s, rs)) << pnt_last_error_message();
   const auto t0 = std::chrono::steady_clock::now();
-  for (int p = 0; p < 3; ++p) ASSERT_TRUE(r.render_pass(nullptr, nullptr, &err)) << err;
+  for (int p = 0; p < 3; ++p) ASSERT_EQ(PNT_OK, r.render_pass(nullptr, nullptr)) << pnt_last_error_message();
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 20.0);
   pnt_grid_summary gs;
   pnt_grid_summarize(r.grid(), &gs);
