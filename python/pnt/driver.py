@@ -1,12 +1,13 @@
 # SPDX-License-Identifier: Apache-2.0
 """The progressive driver's pass loop, for renderers written in Python.
 
-The C++ adapters (pnt-render, the pbrt-v4 adapter) run their passes with
-``pnt::ProgressiveDriver`` (adapters/cpp/include/pnt/cpp/progressive_driver.hpp,
-its plan in pass_plan.hpp). Python cannot call C++, so this module is that
-plan and loop over the same C components the bindings already have: the
-core's schedule (:class:`pnt.schedule.Schedule`) decides, the renderer's
-grid merges (``pnt.Grid.end_pass`` / ``end_pass_dense``). Every step maps
+The C++ adapters run their passes with ``pnt::ProgressiveDriver``
+(adapters/cpp/include/pnt/cpp/progressive_driver.hpp, its plan in
+pass_plan.hpp): the pbrt-v4 adapter today, pnt-render next. Python cannot
+call C++, so this module is that plan and loop over the same C components
+the bindings already have: the core's schedule
+(:class:`pnt.schedule.Schedule`) decides, the renderer's grid merges
+(``pnt.Grid.end_pass`` / ``end_pass_dense``). Every step maps
 one-to-one onto the C++ one, in the same order:
 
 =====================================  =====================================

@@ -138,8 +138,8 @@ def test_mitsuba_helper_runs_the_driver_loop():
         integ = _Integrator(desc, steps)
         schedule = pr.new_schedule(integ, n)
         record = pr.RenderRecord(schedule=schedule)
-        pr.drive(integ, None, _Sensor(), 0, [spp] * n, schedule, record,
-                 discovery_spp=spp)
+        pr.drive(pr.Job(integ, None, _Sensor(), 0), [spp] * n, schedule,
+                 record, discovery_spp=spp)
         h = record.history
         cpp, learning = cpp_plan(
             dict(desc, discovery_budget=schedule.desc["discovery_budget"]),

@@ -83,8 +83,17 @@ def plan_for(integrator, schedule):
     return _driver.PassPlan(schedule=schedule, fixed_points=1)
 
 
-def drive(integrator, scene, sensor, seed, sizes, schedule, record,
-          discovery_spp=1, on_pass=None, discovery_only=False):
+@dataclasses.dataclass
+class Job:
+    """What a render renders: the integrator, scene, sensor and base seed."""
+    integrator: typing.Any
+    scene: typing.Any
+    sensor: typing.Any = 0
+    seed: int = 0
+
+
+def drive(job, sizes, schedule, record, discovery_spp=1, on_pass=None,
+          discovery_only=False):
     """The progressive driver's loop (pnt.driver.run) with pnt_volpath's
     passes: a discovery round walks the camera rays at discovery_spp and
     sweeps the media's cells (module docstring), a pass renders sizes[k]
@@ -93,6 +102,8 @@ def drive(integrator, scene, sensor, seed, sizes, schedule, record,
     weights). on_pass(index, image, stats, weight) after each pass that is
     not a discovery round. Returns the sample-weighted mean of the passes
     that entered (None if none did)."""
+    integrator, scene = job.integrator, job.scene
+    sensor, seed = job.sensor, job.seed
     film = _sensor(scene, sensor).film()
     pixels = int(film.crop_size()[0]) * int(film.crop_size()[1])
     acc = {"image": None, "total": 0.0}
@@ -129,7 +140,8 @@ def drive(integrator, scene, sensor, seed, sizes, schedule, record,
             on_pass(len(record.passes) - 1, img, rec.stats, rec.weight)
         if rec.weight > 0:
             w = rec.weight
-            acc["image"] = img * w if acc["image"] is None else acc["image"] + img * w
+            acc["image"] = (img * w if acc["image"] is None
+                            else acc["image"] + img * w)
             acc["total"] += w
             dr.eval(acc["image"])
 
@@ -141,7 +153,7 @@ def drive(integrator, scene, sensor, seed, sizes, schedule, record,
 def discover(integrator, scene, sensor, seed, schedule, record, spp=1):
     """Discovery rounds only, while the schedule asks for them: the
     driver's loop up to its first pass that is not a round."""
-    drive(integrator, scene, sensor, seed, [], schedule, record, spp,
+    drive(Job(integrator, scene, sensor, seed), [], schedule, record, spp,
           discovery_only=True)
 
 
@@ -164,8 +176,8 @@ def run_passes(integrator, scene, sensor, seed, sizes, schedule, record,
     rounds first if the schedule still asks for them, warm-up passes on
     top); returns the sample-weighted mean of the entered passes.
     on_pass(index, image, stats, weight) after each pass."""
-    return drive(integrator, scene, sensor, seed, sizes, schedule, record,
-                 on_pass=on_pass)
+    return drive(Job(integrator, scene, sensor, seed), sizes, schedule,
+                 record, on_pass=on_pass)
 
 
 def render(integrator, scene, sensor=0, seed=0, spp=0, develop=True,
@@ -183,5 +195,5 @@ def render(integrator, scene, sensor=0, seed=0, spp=0, develop=True,
         integrator._schedule = new_schedule(integrator, len(sizes))
     record = RenderRecord(schedule=integrator._schedule)
     integrator.last_render = record
-    return drive(integrator, scene, sensor, seed, sizes, integrator._schedule,
-                 record)
+    return drive(Job(integrator, scene, sensor, seed), sizes,
+                 integrator._schedule, record)
