@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -281,6 +282,180 @@ TEST(ProgressiveDriver, ResetPassDropsTheRecordsOfACancelledPass) {
   EXPECT_EQ(d.EndPass(1), PNT_OK);
   EXPECT_EQ(d.at(0)->history()[0].stats.evaluations, 0u);
   EXPECT_EQ(d.at(0)->history()[0].stats.cells_raised, 0u);
+}
+
+}  // namespace
+
+namespace {
+
+// One worker's share of a pass, pnt-render's way: its own recorder, the
+// discovery probes inside the recorder (no CountProbe).
+struct WorkerShare {
+  pnt_recorder *rec;
+  const pnt::Grid *g;
+  uint32_t points;
+  pnt_recorder *LocalRecorder() { return rec; }
+  float probe_probability() const { return 0.f; }
+  uint32_t discovery_points() const { return points; }
+  float initial_majorant() const { return g->desc().initial_majorant; }
+  const pnt::Grid &grid() const { return *g; }
+  void CountProbe(bool) {}
+};
+
+struct LoopOutcome {
+  std::vector<double> weights;
+  std::vector<std::string> stats;  // every pass's fields, %a
+  std::string grid, learning, schedule;
+};
+
+std::string StatsText(const pnt_pass_stats &s) {
+  std::string out;
+  driver_workload::Append(&out, "%llu %llu %llu %u %u %a %a %a", (unsigned long long)s.evaluations,
+                          (unsigned long long)s.clamps, (unsigned long long)s.invalid,
+                          s.cells_exceeded, s.cells_raised, double(s.max_excess), s.path_length,
+                          s.initial_path_fraction);
+  return out;
+}
+
+pnt::MediumSettings RenderLikeSettings() {
+  pnt::MediumSettings s;
+  s.resolution[0] = s.resolution[1] = s.resolution[2] = 4;
+  s.learning_rule.flags = PNT_LEARN_DEFAULT;
+  return s;
+}
+
+pnt_schedule_desc RenderLikeSchedule(uint32_t cells) {
+  pnt_schedule_desc sd;
+  pnt_schedule_desc_init(&sd);
+  sd.discovery_budget = 16.0 * cells;
+  return sd;
+}
+
+constexpr int kWorkers = 2, kSpp = 2;
+constexpr uint64_t kPasses = 8;
+
+// pnt-render's loop today (render.cpp: discover + render_pass), raw core calls.
+LoopOutcome RawRenderLoop() {
+  LoopOutcome out;
+  const float lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+  const pnt::MediumSettings ms = RenderLikeSettings();
+  pnt_grid_desc gd;
+  pnt_grid_desc_init_box(&gd, lo, hi, 4);
+  gd.max_majorant = ms.max_majorant;  // pnt-render's --max-majorant (1e6 too)
+  pnt::Grid grid;
+  EXPECT_EQ(pnt::Grid::Create(gd, &grid), PNT_OK);
+  EXPECT_EQ(pnt_grid_set_learning(grid.get(), &ms.learning_rule), PNT_OK);
+  pnt::Recorder recs[kWorkers];
+  pnt_recorder *raw[kWorkers];
+  for (int w = 0; w < kWorkers; ++w) {
+    EXPECT_EQ(pnt::Recorder::Create(grid.get(), &recs[w]), PNT_OK);
+    raw[w] = recs[w].get();
+  }
+  pnt::Schedule sched;
+  EXPECT_EQ(pnt::Schedule::Create(RenderLikeSchedule(grid.cell_count()), kPasses, &sched), PNT_OK);
+  uint64_t seed = 0;
+  while (pnt_schedule_discovering(sched.get())) {
+    const uint32_t points = pnt_schedule_discovery_points(sched.get());
+    for (int w = 0; w < kWorkers; ++w) {
+      WorkerShare share{raw[w], &grid, points};
+      driver_workload::Trace(share, 1, seed++);
+    }
+    pnt_pass_stats st;
+    EXPECT_EQ(pnt_grid_end_pass(grid.get(), raw, kWorkers, &st), PNT_OK);
+    pnt_schedule_end_round(sched.get(), &st);
+    out.stats.push_back(StatsText(st));
+  }
+  while (!pnt_schedule_done(sched.get())) {
+    out.weights.push_back(pnt_schedule_pass_weight(sched.get(), kSpp));
+    for (int w = 0; w < kWorkers; ++w) {
+      WorkerShare share{raw[w], &grid, 0};
+      driver_workload::Trace(share, kSpp, seed++);
+    }
+    pnt_pass_stats st;
+    EXPECT_EQ(pnt_grid_end_pass(grid.get(), raw, kWorkers, &st), PNT_OK);
+    pnt_schedule_end_pass(sched.get(), &st, kSpp);
+    out.stats.push_back(StatsText(st));
+  }
+  std::unique_ptr<pnt::ProgressiveMedium> m;
+  EXPECT_EQ(pnt::ProgressiveMedium::Adopt("raw", std::move(grid), ms, &m), PNT_OK);
+  EXPECT_EQ(m->SaveGrid(&out.grid, &out.learning), PNT_OK);
+  out.schedule = sched.Save();
+  return out;
+}
+
+// The same render on the driver, as the adoption plan in the h19 report
+// has it: worker recorders, Start(PassPlanSettings), BeginPass loop,
+// a cancelled pass (ResetPass) and a checkpoint in the middle.
+LoopOutcome DriverRenderLoop() {
+  LoopOutcome out;
+  const float lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+  auto make = [&](pnt::ProgressiveDriver *d) {
+    std::unique_ptr<pnt::ProgressiveMedium> m;
+    EXPECT_EQ(pnt::ProgressiveMedium::Create("medium", lo, hi, RenderLikeSettings(), &m), PNT_OK);
+    pnt::ProgressiveMedium *state = d->Add(std::move(m));
+    EXPECT_EQ(state->ReserveWorkers(kWorkers), PNT_OK);
+    pnt::PassPlanSettings ps;
+    ps.schedule = RenderLikeSchedule(state->grid().cell_count());
+    ps.image_passes = kPasses;
+    EXPECT_EQ(d->Start(ps), PNT_OK);
+    return state;
+  };
+  std::unique_ptr<pnt::ProgressiveDriver> d(new pnt::ProgressiveDriver);
+  pnt::ProgressiveMedium *state = make(d.get());
+  uint64_t seed = 0;
+  bool cancelled_once = false, checkpointed = false;
+  while (!pnt_schedule_done(d->plan().schedule().get())) {
+    const pnt::PassKind kind = d->BeginPass();
+    const bool discovery = kind == pnt::PassKind::kDiscovery;
+    const double weight = d->Weight(kSpp);
+    if (!cancelled_once && kind == pnt::PassKind::kImage) {  // a cancelled pass leaves nothing
+      WorkerShare share{state->WorkerRecorder(0), &state->grid(), 0};
+      driver_workload::Trace(share, kSpp, 999);
+      d->ResetPass();
+      cancelled_once = true;
+      continue;
+    }
+    if (!discovery) out.weights.push_back(weight);
+    for (int w = 0; w < kWorkers; ++w) {
+      WorkerShare share{state->WorkerRecorder(size_t(w)), &state->grid(),
+                        d->plan().DiscoveryPoints()};
+      driver_workload::Trace(share, discovery ? 1 : kSpp, seed++);
+    }
+    EXPECT_EQ(d->EndPass(discovery ? 1 : kSpp), PNT_OK);
+    out.stats.push_back(StatsText(state->history().back().stats));
+    if (!checkpointed && out.weights.size() == 3) {  // resume on a fresh driver
+      std::string g, l;
+      EXPECT_EQ(state->SaveGrid(&g, &l), PNT_OK);
+      std::unique_ptr<pnt::ProgressiveDriver> f(new pnt::ProgressiveDriver);
+      pnt::ProgressiveMedium *fs = make(f.get());
+      EXPECT_EQ(f->plan().RestoreSchedule(d->plan().SaveSchedule(), d->plan().learning_passes()),
+                PNT_OK);
+      EXPECT_EQ(fs->RestoreGrid(g, l, state->history()), PNT_OK);
+      d.swap(f);
+      state = fs;
+      checkpointed = true;
+    }
+  }
+  EXPECT_TRUE(cancelled_once && checkpointed);
+  EXPECT_EQ(state->SaveGrid(&out.grid, &out.learning), PNT_OK);
+  out.schedule = d->plan().SaveSchedule();
+  return out;
+}
+
+// pnt-render's loop moved onto the driver (with a cancelled pass and a
+// checkpoint) takes the same decisions and leaves the same grid, learning
+// state and schedule as today's raw core calls.
+TEST(ProgressiveDriver, RenderStyleLoopEqualsTheRawCoreCalls) {
+  const LoopOutcome raw = RawRenderLoop(), drv = DriverRenderLoop();
+  EXPECT_GT(raw.stats.size(), raw.weights.size());  // discovery rounds ran
+  EXPECT_EQ(drv.weights, raw.weights);
+  EXPECT_EQ(drv.stats, raw.stats);
+  EXPECT_FALSE(raw.learning.empty());
+  EXPECT_EQ(drv.grid, raw.grid);
+  EXPECT_EQ(drv.learning, raw.learning);
+  EXPECT_EQ(drv.schedule, raw.schedule);
+  EXPECT_NE(std::find(raw.weights.begin(), raw.weights.end(), 0.0), raw.weights.end())
+      << "the workload should have a warm-up pass";
 }
 
 }  // namespace
