@@ -17,6 +17,17 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 option(PNT_BUILD_ADAPTERS "Build the adapters (trackers, media, renderer)" ON)
 option(PNT_BUILD_TESTS "Build the tests" ON)
 option(PNT_BUILD_BENCH "Build the benchmark programs" ON)
+# A parent project that adds pnt with add_subdirectory (pbrt-v4's patch,
+# pbrt_patch/) needs only the core and pnt::pbrt: the other adapters'
+# package probes (OpenVDB, TBB, Boost, OpenEXR, libpng, ...) are skipped.
+# Set it OFF in the parent for every adapter.
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(_pnt_subproject OFF)
+else()
+  set(_pnt_subproject ON)
+endif()
+option(PNT_PBRT_ONLY "Configure only the core and pnt::pbrt (default: ON when pnt is a subproject)"
+       ${_pnt_subproject})
 set(PNT_SANITIZE "" CACHE STRING
     "Sanitizers for every target: empty, 'address,undefined' or 'thread'")
 

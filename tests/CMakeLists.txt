@@ -14,7 +14,11 @@ endforeach()
 
 # Adapter tests, only when the adapters are built.
 if(PNT_BUILD_ADAPTERS)
-  foreach(part trackers simd opencl mpi vdb render pbrt)
+  set(_pnt_test_parts trackers simd opencl mpi vdb render pbrt)
+  if(PNT_PBRT_ONLY)
+    set(_pnt_test_parts pbrt)  # the adapters configured (adapters/CMakeLists.txt)
+  endif()
+  foreach(part IN LISTS _pnt_test_parts)
     if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
       add_subdirectory(${part})
     endif()

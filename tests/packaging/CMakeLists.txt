@@ -23,6 +23,21 @@ else()
   message(STATUS "pnt: packaging test skipped (needs pkg-config, nm, readelf)")
 endif()
 
+# pnt added with add_subdirectory (as pbrt-v4's patch does) configures only
+# the core and pnt::pbrt; PNT_PBRT_ONLY OFF in the parent brings the rest.
+# Configure-only projects in the build tree (a few seconds each).
+add_test(NAME packaging_subproject_configures_only_core_and_pbrt
+  COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/subproject
+          -B ${CMAKE_CURRENT_BINARY_DIR}/subproject-pbrt-only -G ${CMAKE_GENERATOR}
+          -DPNT_SOURCE_DIR=${PROJECT_SOURCE_DIR})
+add_test(NAME packaging_subproject_pbrt_only_off_configures_every_adapter
+  COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/subproject
+          -B ${CMAKE_CURRENT_BINARY_DIR}/subproject-all -G ${CMAKE_GENERATOR}
+          -DPNT_SOURCE_DIR=${PROJECT_SOURCE_DIR} -DPNT_PBRT_ONLY=OFF -DEXPECT_ALL=ON)
+set_tests_properties(packaging_subproject_configures_only_core_and_pbrt
+  packaging_subproject_pbrt_only_off_configures_every_adapter PROPERTIES
+  LABELS "nosan;packaging" TIMEOUT 120)
+
 # Prints every public struct's size, alignment and field offsets, and the
 # values of the public enums, from the installed-style headers.
 add_executable(pnt_abi_layout abi/abi_layout.c)
