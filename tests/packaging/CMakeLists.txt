@@ -26,14 +26,15 @@ endif()
 # pnt added with add_subdirectory (as pbrt-v4's patch does) configures only
 # the core and pnt::pbrt; PNT_PBRT_ONLY OFF in the parent brings the rest.
 # Configure-only projects in the build tree (a few seconds each).
-add_test(NAME packaging_subproject_configures_only_core_and_pbrt
-  COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/subproject
-          -B ${CMAKE_CURRENT_BINARY_DIR}/subproject-pbrt-only -G ${CMAKE_GENERATOR}
-          -DPNT_SOURCE_DIR=${PROJECT_SOURCE_DIR})
-add_test(NAME packaging_subproject_pbrt_only_off_configures_every_adapter
-  COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/subproject
-          -B ${CMAKE_CURRENT_BINARY_DIR}/subproject-all -G ${CMAKE_GENERATOR}
-          -DPNT_SOURCE_DIR=${PROJECT_SOURCE_DIR} -DPNT_PBRT_ONLY=OFF -DEXPECT_ALL=ON)
+# (Each starts from an empty folder: a cached PNT_PBRT_ONLY would hide the default.)
+foreach(_case "pbrt-only;" "all;-DPNT_PBRT_ONLY=OFF -DEXPECT_ALL=ON")
+  list(GET _case 0 _dir)
+  list(GET _case 1 _args)
+  set(_bin ${CMAKE_CURRENT_BINARY_DIR}/subproject-${_dir})
+  set(_cmd_${_dir} sh -c "rm -rf '${_bin}' && '${CMAKE_COMMAND}' -S '${CMAKE_CURRENT_SOURCE_DIR}/subproject' -B '${_bin}' -G '${CMAKE_GENERATOR}' -DPNT_SOURCE_DIR='${PROJECT_SOURCE_DIR}' ${_args}")
+endforeach()
+add_test(NAME packaging_subproject_configures_only_core_and_pbrt COMMAND ${_cmd_pbrt-only})
+add_test(NAME packaging_subproject_pbrt_only_off_configures_every_adapter COMMAND ${_cmd_all})
 set_tests_properties(packaging_subproject_configures_only_core_and_pbrt
   packaging_subproject_pbrt_only_off_configures_every_adapter PROPERTIES
   LABELS "nosan;packaging" TIMEOUT 120)

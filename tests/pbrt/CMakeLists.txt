@@ -19,3 +19,11 @@ target_link_libraries(pnt_pbrt_threaded_tests PRIVATE pnt::pbrt GTest::gtest_mai
 target_compile_options(pnt_pbrt_threaded_tests PRIVATE ${PNT_WARNINGS})
 gtest_discover_tests(pnt_pbrt_threaded_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS threaded)
+
+# pbrt_patch/README.md's patch size is the patch's (git apply --numstat).
+find_program(PNT_GIT git)
+if(PNT_GIT)
+  add_test(NAME pbrt_patch_readme_size_matches_patch
+    COMMAND sh ${PROJECT_SOURCE_DIR}/pbrt_patch/tools/patch_size.sh --check)
+  set_tests_properties(pbrt_patch_readme_size_matches_patch PROPERTIES LABELS nosan)
+endif()
