@@ -5,7 +5,9 @@ check with extra medium parameters appended after '"bool progressive" true'.
 usage: setting.py STOCK PATCHED OUT SPP SCENE TAG 'extra params' [SEEDS]
   e.g. setting.py $S $P /tmp/v64 64 nanovdb64 k1p1 \\
        '"integer majorantdiscoverypoints" 1 "float majorantproberate" 1'
-Stock renders (seeds 1000..) are cached under OUT like verify.py's."""
+Stock renders (seeds 1000..) are cached under OUT like verify.py's; the
+generated data are read from OUT/data (scenes/generate.sh TOOL OUT/data).
+STOCK, PATCHED: build folders or pbrt executables, as for verify.py."""
 import os
 import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -16,7 +18,12 @@ class Args:  # what Runner and eval_per_sample read
     pass
 a = Args()
 a.out, a.seeds, a.threads, a.spp = out, int(sys.argv[8]) if len(sys.argv) > 8 else 8, 2, int(spp)
-V.SCENES = V.copy_scenes(out)
+V.SCENES = V.copy_scenes(out, os.path.join(out, "data"))
+lack = V.missing_data(V.SCENES, [scene])
+if lack:
+    sys.exit("setting.py: %s needs %s: run scenes/generate.sh path/to/pnt_pbrt_volume %s"
+             % (scene, " ".join(lack), os.path.join(out, "data")))
+V.need_numpy()
 r = V.Runner(a)
 base = "nanovdb" if scene == "nanovdb64" else scene
 st, ts = r.seeds(stock, base + ".pbrt", a.spp, "cv-stock-" + base, 1000)

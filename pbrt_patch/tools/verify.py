@@ -13,13 +13,19 @@ converts EXR to PFM with pbrt's imgtool and compares them with numpy:
   mse        MSE against a long stock reference at equal render time
   evals      density evaluations per sample (pnt's --stats counters)
 
-usage: verify.py --stock DIR --patched DIR [--spp N] [--seeds K] [--out DIR]
-       [checks...]   (DIR: a pbrt-v4 build folder with pbrt and imgtool)
+usage: verify.py --stock PBRT --patched PBRT [--data DIR] [--spp N] [--seeds K]
+       [--out DIR] [checks...]
+  PBRT: a pbrt-v4 build folder (holding pbrt and imgtool) or the pbrt
+        executable itself (imgtool is taken from the same folder)
+  DIR:  the folder scenes/generate.sh wrote (default OUT/data)
 
-Needs Python 3 with numpy (Debian: apt-get install python3-numpy). Writes
-nothing into the source tree: the scenes are copied to OUT/scenes (generated
-files included, so run scenes/generate.sh first) and every variant scene,
-image and log goes under OUT (default /tmp/pnt-pbrt-verify).
+Needs a Python 3 that can import numpy: Debian's /usr/bin/python3 with
+python3-numpy, or build/venv/bin/python made by scripts/setup-python.sh
+(another python3 first on PATH, e.g. pyenv's, may lack it: the error names
+the interpreter that ran). Writes nothing into the source tree: the scenes
+are copied to OUT/scenes, the data generate.sh wrote are copied beside
+them, and every variant scene, image and log goes under OUT (default
+/tmp/pnt-pbrt-verify).
 """
 import argparse
 import os
@@ -29,27 +35,82 @@ import subprocess
 import sys
 import time
 
-try:
-    import numpy as np
-except ImportError:
-    sys.exit("verify.py needs numpy: apt-get install python3-numpy "
-             "(or pip install numpy)")
+np = None  # numpy, imported by need_numpy() (--help and the checks of
+           # the arguments work without it)
+
+
+def need_numpy():
+    """Imports numpy or exits naming the interpreter that lacks it."""
+    global np
+    try:
+        import numpy
+    except ImportError:
+        sys.exit(numpy_missing_message(sys.executable))
+    np = numpy
+
+
+def numpy_missing_message(exe):
+    return ("verify.py needs numpy, and this interpreter cannot import it: %s\n"
+            "Run verify.py with one that has it: /usr/bin/python3 (Debian's "
+            "python3-numpy is for that one), or build/venv/bin/python "
+            "(scripts/setup-python.sh); or install numpy for this one: "
+            "%s -m pip install numpy" % (exe, exe))
+
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE_SCENES = os.path.join(HERE, "..", "scenes")
 SCENES = SOURCE_SCENES  # the working copy under --out (set in main)
+# What scenes/generate.sh writes, and the scenes that need it.
+DATA_FILES = {"uniformgrid": ("uniformgrid-medium.pbrt",
+                              "uniformgrid-medium-progressive.pbrt"),
+              "nanovdb": ("density.nvdb",), "nanovdb64": ("density.nvdb",)}
 
 
-def copy_scenes(out):
+def copy_scenes(out, data=None):
     """Copies the source scenes to OUT/scenes (variants are written there,
-    never into the source tree); returns the copy's path."""
+    never into the source tree), then the generated files found in `data`
+    (generate.sh's folder); returns the copy's path."""
     dst = os.path.join(out, "scenes")
     os.makedirs(dst, exist_ok=True)
     for name in os.listdir(SOURCE_SCENES):
         src = os.path.join(SOURCE_SCENES, name)
         if os.path.isfile(src) and not name.startswith(".verify-"):
             shutil.copy2(src, os.path.join(dst, name))
+    for name in sorted({f for files in DATA_FILES.values() for f in files}):
+        src = os.path.join(data, name) if data else ""
+        if data and os.path.isfile(src):
+            shutil.copy2(src, os.path.join(dst, name))
     return dst
+
+
+def missing_data(scenes_dir, scenes):
+    """The generated files the named scenes need that scenes_dir lacks."""
+    need = {f for sc in scenes for f in DATA_FILES.get(sc, ())}
+    return sorted(f for f in need
+                  if not os.path.isfile(os.path.join(scenes_dir, f)))
+
+
+_TOOLS = {}
+
+
+def pbrt_tools(build):
+    """(pbrt, imgtool) for a build folder or the pbrt executable; raises
+    ValueError naming what is missing."""
+    if build in _TOOLS:
+        return _TOOLS[build]
+    if os.path.isdir(build):
+        pbrt = os.path.join(build, "pbrt")
+    else:
+        pbrt = build
+    imgtool = os.path.join(os.path.dirname(os.path.abspath(pbrt)), "imgtool")
+    for name, path in (("pbrt", pbrt), ("imgtool", imgtool)):
+        if not (os.path.isfile(path) and os.access(path, os.X_OK)):
+            raise ValueError("%s: no %s executable at %s (give a pbrt-v4 build "
+                             "folder or its pbrt executable; imgtool must be "
+                             "beside pbrt: ninja pbrt_exe imgtool)" % (
+                                 build, name, path))
+    _TOOLS[build] = (pbrt, imgtool)
+    return _TOOLS[build]
 TILE = 8
 
 
@@ -71,7 +132,8 @@ class Runner:
     def render(self, build, scene, spp, seed, tag, extra=()):
         """Renders; returns (image or None, seconds, stdout+stderr, rc)."""
         exr = os.path.join(self.args.out, "%s-s%d-n%d.exr" % (tag, seed, spp))
-        cmd = [os.path.join(build, "pbrt"), "--nthreads", str(self.args.threads),
+        pbrt, imgtool = pbrt_tools(build)
+        cmd = [pbrt, "--nthreads", str(self.args.threads),
                "--spp", str(spp), "--seed", str(seed), "--outfile", exr,
                "--quiet", *extra, os.path.join(SCENES, scene)]
         pfm, meta = exr[:-4] + ".pfm", exr[:-4] + ".log"
@@ -86,7 +148,7 @@ class Runner:
         log = p.stdout + p.stderr
         if p.returncode != 0 or not os.path.exists(exr):
             return None, seconds, log, p.returncode
-        subprocess.run([os.path.join(build, "imgtool"), "convert", "--outfile",
+        subprocess.run([imgtool, "convert", "--outfile",
                         pfm, exr], check=True, capture_output=True)
         with open(meta, "w") as f:
             f.write("%.6f\n%s" % (seconds, log))
@@ -183,28 +245,55 @@ def eval_per_sample(args, tag, first_seed):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--stock", required=True)
-    ap.add_argument("--patched", required=True)
+    ap = argparse.ArgumentParser(
+        description="pbrt_patch's comparisons of stock and patched pbrt-v4 "
+        "(docs/pbrt.md). Needs a Python 3 with numpy (e.g. /usr/bin/python3 "
+        "with Debian's python3-numpy).")
+    build_help = ("a %s pbrt-v4 build folder (holding pbrt and imgtool) or its "
+                  "pbrt executable (imgtool beside it)")
+    ap.add_argument("--stock", required=True, metavar="PBRT",
+                    help=build_help % "stock")
+    ap.add_argument("--patched", required=True, metavar="PBRT",
+                    help=build_help % "patched")
+    ap.add_argument("--data", metavar="DIR",
+                    help="the folder scenes/generate.sh wrote its files into "
+                    "(default: OUT/data)")
     ap.add_argument("--spp", type=int, default=256)
     ap.add_argument("--seeds", type=int, default=4)
     ap.add_argument("--ref-spp", type=int, default=2048)
     ap.add_argument("--abort-spp", type=int, default=128)
     ap.add_argument("--learn-spp", type=int, default=512)
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--out", default="/tmp/pnt-pbrt-verify")
+    ap.add_argument("--out", default="/tmp/pnt-pbrt-verify",
+                    help="every file verify.py writes goes here")
     ap.add_argument("--scenes", default="cloud,uniformgrid,nanovdb")
     ap.add_argument("--probe-rates", default="0,0.25",
                     help="majorantproberate values for the probes check")
     ap.add_argument("--probe-spp", default="128,512,2048")
     ap.add_argument("checks", nargs="*",
-                    default=["identity", "abort", "converge", "mse", "evals"])
+                    default=["identity", "abort", "converge", "mse", "evals"],
+                    help="any of stock identity abort converge mse warm evals "
+                    "probes (default: identity abort converge mse evals)")
     args = ap.parse_args()
     global SCENES
-    r = Runner(args)
-    SCENES = copy_scenes(args.out)
+    for flag, build in (("--stock", args.stock), ("--patched", args.patched)):
+        try:
+            pbrt_tools(build)
+        except ValueError as e:
+            ap.error("%s %s" % (flag, e))
+    data = args.data or os.path.join(args.out, "data")
+    SCENES = copy_scenes(args.out, data)
     S, P = args.stock, args.patched
     scenes = args.scenes.split(",")
+    lack = missing_data(SCENES, scenes) if set(args.checks) & {
+        "stock", "identity", "converge", "mse", "warm", "probes"} else []
+    if lack:
+        sys.exit("verify.py: the scenes %s need %s, which %s lacks: run "
+                 "scenes/generate.sh path/to/pnt_pbrt_volume %s first (see "
+                 "pbrt_patch/README.md, Scenes)" % (
+                     args.scenes, " ".join(lack), data, data))
+    need_numpy()
+    r = Runner(args)
 
     if "stock" in args.checks:  # only the stock renders (cached for later)
         for sc in scenes:

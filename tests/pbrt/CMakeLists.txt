@@ -27,3 +27,20 @@ if(PNT_GIT)
     COMMAND sh ${PROJECT_SOURCE_DIR}/pbrt_patch/tools/patch_size.sh --check)
   set_tests_properties(pbrt_patch_readme_size_matches_patch PROPERTIES LABELS nosan)
 endif()
+
+# pbrt_patch/tools/verify.py and scenes/generate.sh without pbrt-v4 (fake
+# builds); numpy not needed.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND AND TARGET pnt_pbrt_volume)
+  foreach(_case
+      missing_numpy_names_the_running_interpreter_and_the_fix
+      stock_and_patched_take_a_build_folder_or_the_pbrt_executable
+      generate_writes_only_under_its_output_folder
+      verify_finds_generated_data_in_data_or_says_how_to_make_it)
+    add_test(NAME pbrt_patch_tools.${_case}
+      COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/test_pbrt_patch_tools.py
+              ${PROJECT_SOURCE_DIR} $<TARGET_FILE:pnt_pbrt_volume>
+              PbrtPatchTools.test_${_case})
+    set_tests_properties(pbrt_patch_tools.${_case} PROPERTIES LABELS nosan)
+  endforeach()
+endif()
