@@ -233,15 +233,18 @@ def pnt_totals(log):
 
 def eval_per_sample(args, tag, first_seed):
     """Mean over the seeds' --stats logs of (estimator + probe) density
-    evaluations per image sample (64x64 pixels x --spp)."""
-    per = []
+    evaluations per image sample (64x64 pixels x --spp), and in parentheses
+    the learning waves' share of it (pnt's "learning:" line)."""
+    per, learn = [], []
     for k in range(args.seeds):
         log = open(os.path.join(args.out, "%s-s%d-n%d.log" % (
             tag, first_seed + k, args.spp))).read()
         ev = pnt_totals(log)[1]
         ev += sum(int(m) for m in re.findall(r"probes: rate \S+, decay \S+: (\d+) density", log))
         per.append(ev / (64.0 * 64 * args.spp))
-    return "%.3f" % np.mean(per) if per else "-"
+        m = re.search(r"learning: \d+ waves .*?, (\d+) density evaluations", log)
+        learn.append(int(m.group(1)) / (64.0 * 64 * args.spp) if m else 0.0)
+    return "%.3f (learning %.3f)" % (np.mean(per), np.mean(learn)) if per else "-"
 
 
 def main():
@@ -348,7 +351,12 @@ def main():
             st, ts = r.seeds(S, base + ".pbrt", args.spp, "cv-stock-" + base, 1000)
             pr, tp = r.seeds(P, sc + "-progressive.pbrt", args.spp, "cv-pnt-" + sc,
                              2000, ("--stats",))
-            compare(pr, st, "%s: progressive vs stock" % sc)
+            row = compare(pr, st, "%s: progressive vs stock" % sc)
+            # docs/pbrt.md's criterion: no bias visible over the whole image
+            # nor in more than the 5% of tiles chance allows, at 3 SE.
+            met = abs(row["image_z"]) < 3 and row["within3"] >= 0.95
+            print("  %-12s criterion |image z| < 3 and >= 95%% of tiles |z| < 3: %s"
+                  % (sc, "met" if met else "NOT met"))
             print("  %-12s evaluations/sample incl. learning waves and probes: %s" % (
                 sc, eval_per_sample(args, "cv-pnt-" + sc, 2000)))
             print("  %-12s seconds per render: stock %.2f, progressive %.2f" %
