@@ -6,7 +6,8 @@
 #   - no adapter keeps an error channel of its own (one channel: the core's
 #     pnt_set_error / pnt_last_error_message);
 #   - every public header lives under a pnt/ include folder;
-#   - every source file carries an SPDX-License-Identifier line (LICENSE).
+#   - every source file carries an SPDX-License-Identifier line (LICENSE);
+#   - pbrt_patch/README.md states the patch's size (git apply --numstat).
 # (That every public header compiles alone is the tests/headers target.)
 # Usage: scripts/check-house.sh
 set -euo pipefail
@@ -42,6 +43,11 @@ unlicensed=$(git ls-files '*.c' '*.h' '*.cc' '*.cpp' '*.hpp' '*.cl' '*.py' '*.sh
 if [ -n "$unlicensed" ]; then
   echo "check-house: source files without an SPDX-License-Identifier line:" >&2
   echo "$unlicensed" >&2
+  fail=1
+fi
+
+if ! sh pbrt_patch/tools/patch_size.sh --check > /dev/null; then
+  echo "check-house: the patch size in pbrt_patch/README.md or docs/pbrt.md is stale (above)" >&2
   fail=1
 fi
 
