@@ -514,6 +514,7 @@ int lost_page_child() {
   if (std::fabs(pnt_grid_floors(g)[0] - 4.8f) > 1e-6f) return 5;
   pnt_recorder *r = nullptr;
   if (pnt_recorder_create(g, &r) != PNT_OK) return 6;
+  pnt_clamp_residual(r, 7, 6.0f);  // page 0 allocated while memory is plentiful
   long pages = 0;
   if (FILE *f = std::fopen("/proc/self/statm", "r")) {
     if (std::fscanf(f, "%ld", &pages) != 1) pages = 0;
@@ -523,17 +524,30 @@ int lost_page_child() {
   const rlim_t limit = rlim_t(pages) * rlim_t(sysconf(_SC_PAGESIZE)) + (1u << 20);
   const struct rlimit rl = {limit, limit};
   if (setrlimit(RLIMIT_AS, &rl) != 0) return 8;
-  uint32_t lost = UINT32_MAX;
-  for (uint32_t p = 0; p < n / 1024; ++p) {  // 16 KiB a page: fails within ~64
-    pnt_clamp_residual(r, p * 1024 + 7, 6.0f);
-    pnt_recorder_counts c;
-    pnt_recorder_get_counts(r, &c);
-    if (c.dropped) {
-      lost = p;
-      break;
-    }
+  // Use up what the allocator still holds: memory freed by earlier tests in
+  // this process would otherwise serve the next pages without new address
+  // space, and the limit would bite late or never (it depended on test order).
+  // Bounded, for allocators that ignore the limit (valgrind's).
+  size_t held = 0;
+  void *chain = nullptr;
+  while (held < (size_t(256) << 20)) {
+    void **block = static_cast<void **>(std::malloc(4096));
+    if (!block) break;
+    *block = chain;
+    chain = block;
+    held += 4096;
   }
-  if (lost == UINT32_MAX || lost == 0) return 9;  // the limit did not bite
+  if (held >= (size_t(256) << 20)) return 77;  // the limit is not enforced here
+  pnt_clamp_residual(r, 1 * 1024 + 7, 6.0f);
+  pnt_recorder_counts c;
+  pnt_recorder_get_counts(r, &c);
+  if (c.dropped != 1) return 9;  // the limit did not bite
+  const uint32_t lost = 1;
+  while (chain) {  // the merge may allocate: give the memory back first
+    void *next = *static_cast<void **>(chain);
+    std::free(chain);
+    chain = next;
+  }
   if (pnt_grid_end_pass(g, &r, 1, nullptr) != PNT_OK) return 10;
   const float *f = pnt_grid_floors(g);
   for (uint32_t i = 0; i < 1024; ++i)
@@ -553,6 +567,7 @@ TEST(Control, AFailedPageAllocationCountsAsDroppedAndSetsThoseFloorsToZero) {
   int status = 0;
   ASSERT_EQ(waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status));
+  if (WEXITSTATUS(status) == 77) GTEST_SKIP() << "the allocator ignores an address-space limit here";
   EXPECT_EQ(WEXITSTATUS(status), 0) << "child failed at step " << WEXITSTATUS(status);
 }
 
