@@ -182,7 +182,8 @@ const std::vector<Option> kOptions = {
      [](O &o, const char *v) { return parse_tracker(v, &o.rs); }},
     {"", "--free-flight", "F", choices(pnt_k_free_flight_name, PNT_K_FF_COUNT, d.rs.free_flight),
      [](O &o, const char *v) { return parse_free_flight(v, &o.rs); }},
-    {"", "--nee", "E", choices(pnt_k_estimator_name, PNT_K_EST_COUNT, d.rs.nee),
+    {"", "--nee", "E", choices(pnt_k_estimator_name, PNT_K_EST_COUNT, d.rs.nee) +
+     "\n(progressive: over the grid's learned control and floor; else control m/2)",
      [](O &o, const char *v) { return parse_nee(v, &o.rs); }},
     {"", "--no-walk-on", "", "stop ratio tracking once its weight is 0",
      [](O &o, const char *) { o.rs.walk_on = false; return true; }},

@@ -97,6 +97,11 @@ pnt_status Renderer::setup_grid() {
   if (settings.mode == MajorantMode::Progressive) gd.max_majorant = settings.max_majorant;
   pnt_status st = pnt::Grid::Create(gd, &grid_);
   if (st != PNT_OK) return pnt_fail(st, "majorant grid: %s", pnt_last_error_message());
+  // --nee residual-ratio learns its control with the majorants (chosen now,
+  // before any recorder); fixed grids keep the tracker's default m/2.
+  if (settings.mode == MajorantMode::Progressive && settings.nee == PNT_ESTIMATOR_RESIDUAL_RATIO &&
+      (st = pnt_grid_enable_control(grid_.get())) != PNT_OK)
+    return pnt_fail(st, "learned control: %s", pnt_last_error_message());
   if (settings.mode == MajorantMode::Progressive && settings.learning != PNT_LEARN_PAPER) {
     pnt_learn_desc ld;
     pnt_learn_desc_init(&ld);
@@ -841,8 +846,10 @@ pnt_status Renderer::restore_learning(pnt_grid *g, const std::string &state) con
   pnt_grid_get_desc(g, &gd);
   pnt_status st;
   if (settings_.prior && (st = set_prior(g, gd)) != PNT_OK) return st;  // priors are not in the state
-  if (ld.flags && ((st = pnt_grid_set_learning(g, &ld)) != PNT_OK ||
-                   (st = pnt_grid_load_learning_state(g, state.data(), lsize)) != PNT_OK))
+  const bool control = pnt_grid_has_control(grid_.get());  // its evidence is in the state
+  if ((control && (st = pnt_grid_enable_control(g)) != PNT_OK) ||
+      (ld.flags && (st = pnt_grid_set_learning(g, &ld)) != PNT_OK) ||
+      (lsize && (st = pnt_grid_load_learning_state(g, state.data(), lsize)) != PNT_OK))
     return pnt_fail(st, "learning state: %s", pnt_last_error_message());
   return PNT_OK;
 }
@@ -852,7 +859,8 @@ pnt_status Renderer::load_checkpoint(const std::string &path) {
   // of a FIFO or device, never more than a checkpoint can hold.
   // Bound: this render's film plus the largest grid the core allows.
   const uint64_t max_bytes = uint64_t(width_) * uint64_t(height_) * kFilmBytesPerPixel +
-                             uint64_t(PNT_MAX_CELLS) * 13u + (uint64_t(1) << 20);  // majorants + learning state
+                             uint64_t(PNT_MAX_CELLS) * 33u +  // majorants, learning state, control
+                             (uint64_t(1) << 20);
   std::string data;
   pnt_status st = read_regular_file(path, max_bytes, &data);
   if (st != PNT_OK) return st;

@@ -45,6 +45,8 @@ void BuildView(const pnt_grid *grid, GridView *view, FaceTable *table) {
   view->all_faces = table->all.data();
   for (int a = 0; a < 3; ++a) view->faces[a] = view->all_faces + view->face_offset[a];
   view->majorants = pnt_grid_majorants(grid);
+  view->controls = pnt_grid_controls(grid);  // NULL without a control
+  view->floors = pnt_grid_floors(grid);
   view->cell_count = pnt_grid_cell_count(grid);
 }
 
@@ -169,6 +171,10 @@ pnt_status Setup(const pnt_simd_tracker *tr, const GridView &view, const pnt_ray
   job->observe = tr->mode == PNT_MAJORANT_PROGRESSIVE && (learn.flags & PNT_LEARN_OBSERVE);
   job->grid = view;
   job->grid.majorants = pnt_grid_majorants(tr->grid); // read at call time
+  job->grid.controls = pnt_grid_controls(tr->grid);   // NULL without a control
+  job->grid.floors = pnt_grid_floors(tr->grid);
+  const bool control = job->grid.controls && job->grid.floors;
+  job->control_stats = tr->mode == PNT_MAJORANT_PROGRESSIVE && control;
   job->rays = rays;
   job->rngs = rngs;
   valid->assign(rays->count, 1);
@@ -249,6 +255,8 @@ pnt_status Transmittance(const pnt_simd_tracker *tr, const GridView &view,
     if (!valid[i]) estimates[i] = 0.0f;
   job.task = kTransmittance;
   job.estimator = est;
+  job.learned_control = est == PNT_ESTIMATOR_RESIDUAL_RATIO && job.grid.controls &&
+                        job.grid.floors;
   job.estimates = estimates;
   RunJob(&job);
   AddCounts(counts, job, rays->count);
