@@ -74,10 +74,13 @@ def _check_policy(resolution, policy):
               lib.pnt_last_error_message().decode(errors="replace"))
 
 
-# The shadow-ray estimators the Dr.Jit code has, named as the kernel
-# header's list names them (pnt.kernel_spec; test_kernel_constants).
-SHADOW_ESTIMATORS = tuple(e for e in kernel_spec.ESTIMATORS
-                          if e in ("ratio", "residual-ratio"))
+# The shadow-ray estimators the Dr.Jit code has, by the kernel header's
+# names (pnt.kernel_spec, checked against the header by
+# test_kernel_constants): a name the list lacks fails at import.
+SHADOW_ESTIMATORS = ("ratio", "residual-ratio")
+if not set(SHADOW_ESTIMATORS) <= set(kernel_spec.ESTIMATORS):
+    raise ImportError("pnt.mitsuba: shadow estimators %r not all in the kernel "
+                      "header's list %r" % (SHADOW_ESTIMATORS, kernel_spec.ESTIMATORS))
 
 
 def _choice(props, name, default, choices):
