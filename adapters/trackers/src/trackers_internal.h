@@ -100,24 +100,43 @@ typedef struct pnt_tr_sample {
   int exceeded; /* the density was above the segment majorant            */
 } pnt_tr_sample;
 
-/* Evaluates the density at origin + t * direction in the tracker's mode:
- * counts, sanitises (NaN/negative -> 0, +Inf -> majorant), clamps
- * (CLAMPED), or clamps + records through pnt_clamp (PROGRESSIVE). */
+/* One density evaluation at origin + t * direction with the counts every
+ * estimator keeps: the raw value, sanitised (pnt_k_sanitize: NaN/negative
+ * -> 0, +Inf -> majorant, counted invalid) and whether it exceeded the
+ * segment majorant (counted). */
+typedef struct pnt_tr_eval {
+  float raw, value;
+  int exceeded;
+} pnt_tr_eval;
+
+static inline pnt_tr_eval pnt_tr_evaluate(pnt_tracker *tr, const pnt_segment *seg,
+                                          const float origin[3], const float direction[3],
+                                          float t) {
+  const float p[3] = {origin[0] + t * direction[0], origin[1] + t * direction[1],
+                      origin[2] + t * direction[2]};
+  pnt_tr_eval e;
+  e.raw = tr->density(tr->density_user, p);
+  const pnt_k_density k = pnt_k_sanitize(e.raw, seg->majorant);
+  e.value = k.value;
+  e.exceeded = k.value > seg->majorant;
+  tr->counts.evaluations += 1;
+  tr->counts.invalid += (uint64_t)k.invalid;
+  tr->counts.exceeded += (uint64_t)e.exceeded;
+  return e;
+}
+
+/* Evaluates the density at origin + t * direction in the tracker's mode
+ * (pnt_tr_evaluate), then clamps (CLAMPED), or clamps + records through
+ * pnt_clamp (PROGRESSIVE). */
 static inline pnt_tr_sample pnt_tr_density(pnt_tracker *tr,
                                            const pnt_segment *seg,
                                            const float origin[3],
                                            const float direction[3],
                                            float t) {
-  float p[3] = {origin[0] + t * direction[0], origin[1] + t * direction[1],
-                origin[2] + t * direction[2]};
-  float raw = tr->density(tr->density_user, p);
-  const pnt_k_density k = pnt_k_sanitize(raw, seg->majorant);
-  const float value = k.value;
+  const pnt_tr_eval e = pnt_tr_evaluate(tr, seg, origin, direction, t);
+  const float value = e.value, raw = e.raw;
   pnt_tr_sample s;
-  tr->counts.evaluations += 1;
-  tr->counts.invalid += (uint64_t)k.invalid;
-  s.exceeded = value > seg->majorant;
-  tr->counts.exceeded += (uint64_t)s.exceeded;
+  s.exceeded = e.exceeded;
   switch (tr->mode) {
   case PNT_MAJORANT_CLAMPED:
     s.mu = pnt_k_clamp_to(value, seg->majorant);

@@ -47,15 +47,10 @@ static float control_density(const pnt_tracker *tr, const pnt_segment *seg) {
  * invalid-value rules. */
 static pnt_tr_sample residual_density(pnt_tracker *tr, const pnt_segment *seg, float floor,
                                       const float o[3], const float d[3], float t) {
-  const float p[3] = {o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]};
-  const float raw = tr->density(tr->density_user, p);
-  const pnt_k_density k = pnt_k_sanitize(raw, seg->majorant);
-  const float value = k.value;
+  const pnt_tr_eval e = pnt_tr_evaluate(tr, seg, o, d, t);
+  const float value = e.value, raw = e.raw;
   pnt_tr_sample s;
-  tr->counts.evaluations += 1;
-  tr->counts.invalid += (uint64_t)k.invalid;
-  s.exceeded = value > seg->majorant;
-  tr->counts.exceeded += (uint64_t)s.exceeded;
+  s.exceeded = e.exceeded;
   switch (tr->mode) {
   case PNT_MAJORANT_CLAMPED:
     s.mu = s.exceeded ? seg->majorant : (value < floor ? floor : value);
