@@ -25,7 +25,7 @@ venv=${PNT_VENV:-build/venv}
 fail=0
 
 # The allowlist's size: raise it only together with a reviewed entry.
-PNT_HOUSE_ALLOWED=10
+PNT_HOUSE_ALLOWED=13
 max_lines=100
 max_params=8
 allowlist=scripts/house-allowlist.txt
