@@ -32,6 +32,9 @@ add_library(pnt_render_core STATIC
   src/text_file.cpp
   src/medium.cpp
   src/render.cpp
+  src/render_passes.cpp
+  src/render_film.cpp
+  src/render_checkpoint.cpp
   src/render_simd.cpp
   src/progress.cpp
   src/options.cpp

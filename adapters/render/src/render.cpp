@@ -1,23 +1,19 @@
 // SPDX-License-Identifier: Apache-2.0
-// render.cpp — passes, threads, the path tracer and checkpoints of pnt-render.
+// render.cpp — pnt-render's set-up (medium, grid, workers, schedule), the
+// path tracer and discovery rows. The pass driver: render_passes.cpp; the
+// film: render_film.cpp; checkpoints: render_checkpoint.cpp.
 #include "render.h"
-#include "checkpoint_io.h"
-#include "fingerprint.h"
 #include "render_dist.h"
-#include "text_file.h"
 #include "pnt_fail.h"
 
 #include <algorithm>
-#include <chrono>
-#include <cinttypes>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <sstream>
-#include <new>
 #include <thread>
 
 #include "render_simd.h"
+#include "render_worker.h"
+#include "row_pool.h"
 
 #include <unistd.h>
 
@@ -33,15 +29,6 @@ const char *mode_name(MajorantMode m) {
   return "unknown";
 }
 
-// One worker thread's private state: its tracker (with the thread's pnt
-// recorder) — never shared, so the hot path has no shared writes.
-struct Renderer::Worker {
-  pnt_tracker tracker;
-  pnt::Recorder recorder;  // bound to grid_, which outlives the workers
-  std::unique_ptr<SimdPath> simd;  // the fast path, when used (freed first)
-  // tracker calls that returned TOO_LARGE (the work bound) in this pass
-  uint64_t too_large = 0;
-};
 
 Renderer::Renderer() = default;
 // grid_ is declared before workers_, so the recorders go first.
@@ -208,35 +195,6 @@ pnt_status Renderer::setup_schedule() {
   return PNT_OK;
 }
 
-// The film's buffers, checked against the memory cap before allocating.
-pnt_status Renderer::setup_film() {
-  const size_t px = size_t(width_) * size_t(height_);
-  const uint64_t film_bytes = uint64_t(px) * kFilmBytesPerPixel;
-  if (film_bytes > settings_.max_film_bytes) {
-    return pnt_fail(PNT_ERROR_TOO_LARGE,
-                    "film %dx%d needs %" PRIu64 " MiB of buffers, above the cap of %" PRIu64
-                    " MiB (--max-film-memory)",
-                    width_, height_, film_bytes >> 20, uint64_t(settings_.max_film_bytes >> 20));
-  }
-  try {
-    last_initial_.assign(px, 0.0f);
-    sum_.assign(3 * px, 0.0);
-    last_.assign(3 * px, 0.0f);
-    evals_.assign(px, 0);
-    exceeded_.assign(px, 0);
-    last_evals_.assign(px, 0);
-    last_exceeded_.assign(px, 0);
-    pass_rgb_.assign(3 * px, 0.0f);  // sized here, so a pass never allocates them
-    pass_evals_.assign(px, 0);
-    pass_exceeded_.assign(px, 0);
-    pass_initial_.assign(px, 0.0f);
-  } catch (const std::bad_alloc &) {
-    return pnt_fail(PNT_ERROR_OUT_OF_MEMORY, "film %dx%d: out of memory for its buffers (%" PRIu64
-                    " MiB)", width_, height_, film_bytes >> 20);
-  }
-  passes_ = total_evals_ = total_exceeded_ = 0;
-  return PNT_OK;
-}
 
 // The tracker backend of a worker (render_simd.h); the scalar tracker stays
 // set up either way.
@@ -361,20 +319,6 @@ void Renderer::camera_ray(int x, int y, float jx, float jy, Vec3 *o, Vec3 *d) co
   float sy = sy1 - (float(y) + jy) / float(height_) * (sy1 - sy0);
   *o = world_from_camera_.point(Vec3(0, 0, 0));
   *d = normalize(world_from_camera_.vector(Vec3(sx * tan_half_, sy * tan_half_, 1.0f)));
-}
-
-// Hands rows out to the calling worker until none is left or the run is
-// cancelled; row(y) renders one.
-template <class Row>
-static void claim_rows(const std::vector<int> &rows, std::atomic<int> &next_row,
-                       const std::atomic<bool> *cancel, std::atomic<bool> &cancelled, Row row) {
-  for (int k; (k = next_row.fetch_add(1)) < int(rows.size());) {
-    if (cancel && cancel->load(std::memory_order_relaxed)) {
-      cancelled = true;
-      return;
-    }
-    row(rows[size_t(k)]);
-  }
 }
 
 // The camera ray of pixel (x, y) with its jitter drawn from rng (pixel
@@ -542,387 +486,7 @@ void Renderer::discover_rows(Worker &w, std::atomic<int> &next_row, uint32_t poi
   });
 }
 
-// Runs rows(worker, next_row, cancel, cancelled) on every worker thread;
-// false when cancelled (the recorders are then reset: nothing of it stays).
-template <class Rows>
-bool Renderer::run_rows(Rows rows, const std::atomic<bool> *cancel) {
-  std::atomic<int> next_row{0};
-  std::atomic<bool> cancelled{false};
-  std::vector<std::thread> pool;
-  for (size_t t = 1; t < workers_.size(); ++t)
-    pool.emplace_back([&, t] { rows(*workers_[t], next_row, cancel, cancelled); });
-  rows(*workers_[0], next_row, cancel, cancelled);
-  for (std::thread &t : pool) t.join();
-  if (cancelled)
-    for (auto &w : workers_) pnt_recorder_reset(w->recorder.get());
-  return !cancelled;
-}
 
-// The tracker calls of the pass (or round) just run that stopped at the
-// trackers' work bound, zeroed for the next one. Such a call returns "0" /
-// "escaped with weight 0": its pixel would be black, silently, so a pass
-// with any is an error (render_pass) rather than a wrong image.
-uint64_t Renderer::take_too_large() {
-  uint64_t n = 0;
-  for (auto &w : workers_) {
-    n += w->too_large;
-    w->too_large = 0;
-    if (w->simd) {
-      n += w->simd->too_large;
-      w->simd->too_large = 0;
-    }
-  }
-  return n;
-}
 
-pnt_status Renderer::too_large_error(uint64_t calls, const char *what) {
-  if (calls == 0) return PNT_OK;
-  for (auto &w : workers_) pnt_recorder_reset(w->recorder.get());  // the pass leaves no trace
-  return pnt_fail(PNT_ERROR_TOO_LARGE,
-                  "%s %" PRIu64 ": %" PRIu64
-                  " tracker call(s) passed the trackers' work bound (2^24 expected steps per ray, "
-                  "PNT_TRACKER_MAX_EXPECTED_STEPS) and returned TOO_LARGE: the majorant is too large "
-                  "for this medium (--mode constant:X, --initial or --max-majorant); the medium would "
-                  "render black",
-                  what, passes_ + 1, calls);
-}
-
-// The same over every process (a collective sum under mpirun, so that all
-// ranks fail the pass together and none waits in end_pass for the others).
-pnt_status Renderer::too_large_failure(const char *what) {
-  uint64_t n = take_too_large();
-  pnt_status st;
-  if (exchange_ && (st = exchange_->sum(&n, 1)) != PNT_OK) return st;
-  return too_large_error(n, what);
-}
-
-pnt_status Renderer::end_pass(pnt_pass_stats *st) {
-  std::vector<pnt_recorder *> recs;
-  for (auto &w : workers_) recs.push_back(w->recorder.get());
-  if (exchange_) return exchange_->end_pass(grid_.get(), recs.data(), recs.size(), st);
-  const pnt_status s = pnt_grid_end_pass(grid_.get(), recs.data(), recs.size(), st);
-  if (s != PNT_OK) return pnt_fail(s, "end of pass: %s", pnt_last_error_message());
-  return PNT_OK;
-}
-
-pnt_status Renderer::set_image_passes(uint64_t n) {
-  pnt_schedule *s = schedule_.get();
-  const uint64_t old = pnt_schedule_image_passes(s);
-  if (passes_ == 0 || n == old) {
-    pnt_schedule_set_image_passes(s, n);  // cannot fail before passes
-    return PNT_OK;
-  }
-  // Passes were rendered for another N (a resumed checkpoint): the new N is
-  // taken only if the passes so far are exactly what a render of N from
-  // the start would have done (the schedule checks its warm-up cap). Else
-  // the image would differ from an uninterrupted render.
-  std::string why;
-  if (n && image_passes_ > n) {
-    why = std::to_string(image_passes_) + " passes are in the image already";
-  } else if (pnt_schedule_set_image_passes(s, n) != PNT_OK) {
-    why = pnt_last_error_message();
-    if (why.rfind("schedule: ", 0) == 0) why.erase(0, 10);
-  }
-  if (!why.empty())
-    return pnt_fail(PNT_ERROR_MISMATCH,
-                    "--passes %" PRIu64 " differs from the checkpoint's %" PRIu64
-                    " and %s: the image would not be that of an uninterrupted render; resume "
-                    "with --passes %" PRIu64 " (or render anew)",
-                    n, old, why.c_str(), old);
-  return PNT_OK;
-}
-
-pnt_status Renderer::discover(const std::atomic<bool> *cancel) {
-  if (!discovered_) {
-    // Round 1 at most a third of the budget: on large images only a share
-    // of the camera samples takes part (16 evaluations per cell stay 16).
-    // It depends on the geometry only (segments, not majorants), so a
-    // resumed discovery computes the same share.
-    const double cost = discovery_round_cost();
-    const double third = schedule_.desc().discovery_budget / 3.0;
-    discovery_share_ = cost > third && third > 0 ? third / cost : 1.0;
-  }
-  while (!discovered_ && pnt_schedule_discovering(schedule_.get())) {
-    const uint32_t points = pnt_schedule_discovery_points(schedule_.get());
-    for (auto &w : workers_) pnt_tracker_reset_counts(&w->tracker);
-    auto rows = [&](Worker &w, std::atomic<int> &next, const std::atomic<bool> *c,
-                    std::atomic<bool> &cancelled) { discover_rows(w, next, points, c, cancelled); };
-    take_too_large();
-    if (!run_rows(rows, cancel)) return pnt_fail(PNT_ERROR_CANCELLED, "cancelled");
-    pnt_status s;
-    if ((s = too_large_failure("discovery round of pass")) != PNT_OK) return s;
-    pnt_pass_stats st;
-    if ((s = end_pass(&st)) != PNT_OK) return s;
-    pnt_schedule_end_round(schedule_.get(), &st);
-    discovery_evals_ += st.evaluations;
-    total_evals_ += st.evaluations;
-    total_probes_ += st.evaluations;
-    indicator_.push_back(st.initial_path_fraction);
-  }
-  discovered_ = true;
-  return PNT_OK;
-}
-
-pnt_status Renderer::render_pass(PassReport *report, const std::atomic<bool> *cancel) {
-  auto start = std::chrono::steady_clock::now();
-  pnt_status s;
-  if (!discovered_ && (s = discover(cancel)) != PNT_OK) return s;
-  const bool progressive = tracker_mode_ == PNT_MAJORANT_PROGRESSIVE;
-  // the weight is fixed before the pass: it never depends on its outcome
-  double weight = progressive ? pnt_schedule_pass_weight(schedule_.get(), double(settings_.spp))
-                              : double(settings_.spp);
-  if (settings_.skip_first_pass && passes_ == 0) weight = 0;
-  for (auto &w : workers_) pnt_tracker_reset_counts(&w->tracker);
-  pass_rgb_.resize(last_.size());
-  pass_evals_.resize(last_evals_.size());
-  pass_exceeded_.resize(last_exceeded_.size());
-  pass_initial_.resize(last_initial_.size());
-  auto rows = [&](Worker &w, std::atomic<int> &next, const std::atomic<bool> *c,
-                  std::atomic<bool> &cancelled) { render_rows(w, next, c, cancelled); };
-  take_too_large();
-  if (!run_rows(rows, cancel))  // the partial pass is dropped
-    return pnt_fail(PNT_ERROR_CANCELLED, "cancelled");
-  if ((s = too_large_failure("pass")) != PNT_OK) return s;
-  PassReport r;
-  r.pass = passes_;
-  r.weight = weight;
-  for (auto &w : workers_) {
-    r.evaluations += w->tracker.counts.evaluations;
-    r.exceeded += w->tracker.counts.exceeded;
-    r.invalid += w->tracker.counts.invalid;
-    r.probes += w->tracker.counts.probes;
-  }
-  if (exchange_) {  // the pass's counters over every process's rows
-    uint64_t c[4] = {r.evaluations, r.exceeded, r.invalid, r.probes};
-    if ((s = exchange_->sum(c, 4)) != PNT_OK) return s;
-    r.evaluations = c[0], r.exceeded = c[1], r.invalid = c[2], r.probes = c[3];
-  }
-  if (progressive) {
-    pnt_pass_stats st;
-    if ((s = end_pass(&st)) != PNT_OK) return s;
-    r.cells_exceeded = st.cells_exceeded;
-    r.cells_raised = st.cells_raised;
-    r.initial_path_fraction = st.initial_path_fraction;
-    pnt_schedule_end_pass(schedule_.get(), &st, double(settings_.spp));
-    indicator_.push_back(st.initial_path_fraction);
-  }
-  last_.swap(pass_rgb_);
-  last_evals_.swap(pass_evals_);
-  last_exceeded_.swap(pass_exceeded_);
-  last_initial_.swap(pass_initial_);
-  // sum_ holds samples-weighted radiance: last_ is the pass's spp average.
-  // Only this process's rows (the others' come with gather_film).
-  for (int y : rows_)
-    for (size_t i = size_t(y) * size_t(width_), e = i + size_t(width_); i < e; ++i) {
-      if (weight > 0)
-        for (int c = 0; c < 3; ++c) sum_[3 * i + size_t(c)] += weight * double(last_[3 * i + size_t(c)]);
-      evals_[i] += last_evals_[i];
-      exceeded_[i] += last_exceeded_[i];
-    }
-  weight_sum_ += weight;
-  if (weight > 0) ++image_passes_;
-  ++passes_;
-  total_evals_ += r.evaluations;
-  total_exceeded_ += r.exceeded;
-  total_probes_ += r.probes;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (report) *report = r;
-  return PNT_OK;
-}
-
-void Renderer::image(std::vector<float> *rgb) const {
-  rgb->resize(sum_.size());
-  if (weight_sum_ <= 0) {  // only warm-up passes so far (or none): the last one
-    for (size_t i = 0; i < sum_.size(); ++i) (*rgb)[i] = last_[i];
-    return;
-  }
-  const double inv = 1.0 / weight_sum_;
-  for (size_t i = 0; i < sum_.size(); ++i) (*rgb)[i] = float(sum_[i] * inv);
-}
-
-void Renderer::aov_initial_path_last(std::vector<float> *out) const { *out = last_initial_; }
-
-void Renderer::aov_evaluations(std::vector<float> *out) const {
-  out->resize(evals_.size());
-  for (size_t i = 0; i < evals_.size(); ++i)
-    (*out)[i] = passes_ ? float(double(evals_[i]) / double(passes_)) : 0.0f;
-}
-
-void Renderer::aov_clamp_rate_last(std::vector<float> *out) const {
-  out->resize(last_evals_.size());
-  for (size_t i = 0; i < last_evals_.size(); ++i)
-    (*out)[i] = last_evals_[i] ? float(last_exceeded_[i]) / float(last_evals_[i]) : 0.0f;
-}
-
-void Renderer::aov_clamp_rate_all(std::vector<float> *out) const {
-  out->resize(evals_.size());
-  for (size_t i = 0; i < evals_.size(); ++i)
-    (*out)[i] = evals_[i] ? float(double(exceeded_[i]) / double(evals_[i])) : 0.0f;
-}
-
-// ---- checkpoints ------------------------------------------------------------
-
-// Settings and scene through the by-construction hashers (fingerprint.h),
-// the renderer's resolved values, and the medium's content (computed once:
-// a 32^3 sampling). The readable head says what differs at a glance.
-std::string Renderer::fingerprint() const {
-  if (medium_hash_.empty()) {
-    Hasher m;
-    medium_->hash_content(m);
-    medium_hash_ = hex64(m.value());
-  }
-  Hasher st, sc;
-  hash_settings(st, settings_);
-  hash_scene(sc, scene_);
-  // resolved here: the depth, the majorant mode the trackers run, and the
-  // backend (the SIMD path is not bit-identical to the scalar one)
-  st.add(max_depth_), st.add(tracker_mode_), st.add(backend_);
-  std::ostringstream s;
-  s << "v" << kCheckpointVersion << " " << width_ << "x" << height_ << " spp" << settings_.spp
-    << " " << mode_name(settings_.mode) << " " << backend_ << " settings " << hex64(st.value())
-    << " scene " << hex64(sc.value()) << " medium " << medium_hash_;
-  return s.str();
-}
-
-// Every file pnt-render writes goes through the core's atomic writer, so
-// they share the grid files' policies (pnt_io.h): temporary + fsync +
-// rename, symlinks write their target, non-regular targets are refused,
-// temporaries of a killed run are removed by the next write.
-pnt_status write_file_atomic(const std::string &path, const std::string &data) {
-  return pnt_file_write_atomic(path.c_str(), data.data(), data.size());
-}
-
-pnt_status Renderer::save_checkpoint(const std::string &path) const {
-  CheckpointData c;
-  c.fingerprint = fingerprint();
-  c.width = uint32_t(width_);
-  c.height = uint32_t(height_);
-  c.passes = passes_;
-  c.total_evals = total_evals_;
-  c.total_exceeded = total_exceeded_;
-  c.total_probes = total_probes_;
-  c.weight_sum = weight_sum_;
-  c.image_passes = image_passes_;
-  c.discovery_evals = discovery_evals_;
-  c.discovered = discovered_;
-  c.schedule = schedule_.Save();  // pnt_schedule_save's versioned bytes
-  c.indicator = indicator_;
-  c.sum = sum_;
-  c.evals = evals_;
-  c.exceeded = exceeded_;
-  c.last_evals = last_evals_;
-  c.last_exceeded = last_exceeded_;
-  c.last = last_;
-  c.last_initial = last_initial_;
-  uint64_t gsize = pnt_grid_serialized_size(grid_.get());
-  c.grid.assign(size_t(gsize), '\0');
-  uint64_t written = 0;
-  pnt_status st = pnt_grid_serialize(grid_.get(), &c.grid[0], gsize, &written);
-  if (st != PNT_OK) return pnt_fail(st, "checkpoint: %s", pnt_last_error_message());
-  c.grid.resize(size_t(written));
-  // The grid's learning state (observations, tightening) after the grid.
-  const uint64_t lsize = pnt_grid_learning_state_size(grid_.get());
-  c.learning.assign(size_t(lsize), '\0');
-  if (lsize &&
-      (st = pnt_grid_save_learning_state(grid_.get(), &c.learning[0], lsize, &written)) != PNT_OK)
-    return pnt_fail(st, "checkpoint: %s", pnt_last_error_message());
-  return write_file_atomic(path, encode_checkpoint(c));
-}
-
-// The checkpoint's learning state onto the adopted grid g: the same rule as
-// this run's grid, then the observations.
-pnt_status Renderer::restore_learning(pnt_grid *g, const std::string &state) const {
-  const uint64_t lsize = state.size();
-  if (lsize != pnt_grid_learning_state_size(grid_.get()))
-    return pnt_fail(PNT_ERROR_MISMATCH, "learning state does not match this run");
-  pnt_learn_desc ld;
-  pnt_grid_get_learning(grid_.get(), &ld);
-  pnt_grid_desc gd;
-  pnt_grid_get_desc(g, &gd);
-  pnt_status st;
-  if (settings_.prior && (st = set_prior(g, gd)) != PNT_OK) return st;  // priors are not in the state
-  if (ld.flags && ((st = pnt_grid_set_learning(g, &ld)) != PNT_OK ||
-                   (st = pnt_grid_load_learning_state(g, state.data(), lsize)) != PNT_OK))
-    return pnt_fail(st, "learning state: %s", pnt_last_error_message());
-  return PNT_OK;
-}
-
-pnt_status Renderer::load_checkpoint(const std::string &path) {
-  // A checkpoint is read like every user-named input: never a blocking read
-  // of a FIFO or device, never more than a checkpoint can hold.
-  // Bound: this render's film plus the largest grid the core allows.
-  const uint64_t max_bytes = uint64_t(width_) * uint64_t(height_) * kFilmBytesPerPixel +
-                             uint64_t(PNT_MAX_CELLS) * 13u + (uint64_t(1) << 20);  // majorants + learning state
-  std::string data;
-  pnt_status st = read_regular_file(path, max_bytes, &data);
-  if (st != PNT_OK) return st;
-  CheckpointExpect expect;
-  expect.width = uint32_t(width_);
-  expect.height = uint32_t(height_);
-  expect.grid_cells = grid_.cell_count();
-  expect.spp = settings_.spp;
-  CheckpointData c;
-  if ((st = decode_checkpoint(data, path, expect, &c)) != PNT_OK) return st;
-  if (c.fingerprint != fingerprint())
-    return pnt_fail(PNT_ERROR_MISMATCH,
-                    "%s: checkpoint is of another scene or settings\n  checkpoint: %s\n  this run:   %s",
-                    path.c_str(), c.fingerprint.c_str(), fingerprint().c_str());
-  // What this run's settings fix must be what the file holds (a crafted
-  // file with the right fingerprint is still refused).
-  pnt::Schedule schedule;
-  if ((st = pnt::Schedule::Load(c.schedule, &schedule)) != PNT_OK)  // decode checked it
-    return pnt_fail(st, "%s: schedule: %s", path.c_str(), pnt_last_error_message());
-  const pnt_schedule_desc a = schedule.desc(), b = schedule_.desc();
-  if (a.discovery_rounds != b.discovery_rounds || a.discovery_budget != b.discovery_budget ||
-      a.warmup != b.warmup || a.warmup_max_share != b.warmup_max_share ||
-      a.settle_clamp_rate != b.settle_clamp_rate ||
-      a.settle_fraction_change != b.settle_fraction_change ||
-      (tracker_mode_ != PNT_MAJORANT_PROGRESSIVE &&
-       (pnt_schedule_passes(schedule.get()) || c.indicator.size())))
-    return pnt_fail(PNT_ERROR_MISMATCH, "%s: schedule does not match this run", path.c_str());
-  pnt_grid *raw = nullptr;
-  st = pnt_grid_deserialize(c.grid.data(), c.grid.size(), &raw);
-  if (st != PNT_OK) return pnt_fail(st, "%s: grid: %s", path.c_str(), pnt_last_error_message());
-  pnt::Grid g(raw);
-  pnt_grid_desc gd_file, gd_run;
-  pnt_grid_get_desc(g.get(), &gd_file);
-  pnt_grid_get_desc(grid_.get(), &gd_run);
-  if (std::memcmp(&gd_file, &gd_run, sizeof gd_file) != 0)  // all 4-byte fields: no padding
-    return pnt_fail(PNT_ERROR_MISMATCH, "%s: grid does not match this run", path.c_str());
-  if ((st = restore_learning(g.get(), c.learning)) != PNT_OK)
-    return pnt_fail(st, "%s: %s", path.c_str(), pnt_last_error_message());
-  // Adopt the checkpoint's grid whole: its pass count sets the probes'
-  // probability (pnt_tracker.probe_rate), so copying the majorants alone
-  // would not resume bit-exactly. Recorders are bound to their grid.
-  std::vector<pnt::Recorder> fresh(workers_.size());
-  for (pnt::Recorder &rec : fresh)
-    if ((st = pnt::Recorder::Create(g.get(), &rec)) != PNT_OK)
-      return pnt_fail(st, "%s: recorder: %s", path.c_str(), pnt_last_error_message());
-  for (size_t t = 0; t < fresh.size(); ++t) {
-    workers_[t]->recorder = std::move(fresh[t]);  // the old one is freed here
-    workers_[t]->tracker.recorder = workers_[t]->recorder.get();
-    workers_[t]->tracker.grid = g.get();
-    if (workers_[t]->simd) workers_[t]->simd->rebind(g.get(), workers_[t]->recorder.get());
-  }
-  grid_ = std::move(g);
-  passes_ = c.passes;
-  total_evals_ = c.total_evals;
-  total_exceeded_ = c.total_exceeded;
-  total_probes_ = c.total_probes;
-  sum_.swap(c.sum);
-  evals_.swap(c.evals);
-  exceeded_.swap(c.exceeded);
-  last_evals_.swap(c.last_evals);
-  last_exceeded_.swap(c.last_exceeded);
-  last_.swap(c.last);
-  last_initial_.swap(c.last_initial);
-  weight_sum_ = c.weight_sum;
-  image_passes_ = c.image_passes;
-  discovery_evals_ = c.discovery_evals;
-  discovered_ = c.discovered;
-  schedule_ = std::move(schedule);
-  indicator_.swap(c.indicator);
-  return PNT_OK;
-}
 
 }  // namespace pntr

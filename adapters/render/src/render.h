@@ -32,6 +32,7 @@ namespace pntr {
 
 struct SimdPath;
 struct PathState;
+struct CheckpointData;
 class PassExchange;  // render_dist.h: several processes (mpirun)
 
 // Which pnt tracker traces the rays: the scalar one (pnt_trackers.h), the
@@ -247,6 +248,7 @@ class Renderer {
   double discovery_round_cost() const;
   pnt_status end_pass(pnt_pass_stats *st);
   pnt_status restore_learning(pnt_grid *g, const std::string &state) const;
+  template <class R, class F> static void each_checkpointed(R &r, CheckpointData &c, F f);
   uint64_t take_too_large();
   pnt_status too_large_error(uint64_t calls, const char *what);
   pnt_status too_large_failure(const char *what);

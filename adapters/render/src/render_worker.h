@@ -1,0 +1,26 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+// render_worker.h — Renderer::Worker, shared by render.cpp, the pass
+// driver and the checkpoints.
+#ifndef PNT_RENDER_RENDER_WORKER_H
+#define PNT_RENDER_RENDER_WORKER_H
+
+#include "render.h"
+#include "render_simd.h"
+
+#include <memory>
+
+namespace pntr {
+
+// One worker thread's private state: its tracker (with the thread's pnt
+// recorder) — never shared, so the hot path has no shared writes.
+struct Renderer::Worker {
+  pnt_tracker tracker;
+  pnt::Recorder recorder;  // bound to grid_, which outlives the workers
+  std::unique_ptr<SimdPath> simd;  // the fast path, when used (freed first)
+  // tracker calls that returned TOO_LARGE (the work bound) in this pass
+  uint64_t too_large = 0;
+};
+
+}  // namespace pntr
+
+#endif
