@@ -36,6 +36,7 @@ add_library(pnt_render_core STATIC
   src/render_film.cpp
   src/render_checkpoint.cpp
   src/render_simd.cpp
+  src/render_bounce.cpp
   src/progress.cpp
   src/options.cpp
   src/checkpoint_io.cpp

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // render.cpp — pnt-render's set-up (medium, grid, workers, schedule), the
-// path tracer and discovery rows. The pass driver: render_passes.cpp; the
+// camera and discovery rows. The path tracer: render_bounce.cpp; the pass driver: render_passes.cpp; the
 // film: render_film.cpp; checkpoints: render_checkpoint.cpp.
 #include "render.h"
 #include "render_dist.h"
@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "render_simd.h"
+#include "render_tracker.h"
 #include "render_worker.h"
 #include "row_pool.h"
 
@@ -152,6 +153,7 @@ pnt_status Renderer::setup_workers() {
     }
     if ((st = pnt_tracker_validate(&w->tracker)) != PNT_OK)
       return pnt_fail(st, "tracker: %s", pnt_last_error_message());
+    w->scalar.reset(new ScalarBatch(&w->tracker, settings.free_flight));
     if ((st = attach_simd(*w)) != PNT_OK) return st;
     workers_.push_back(std::move(w));
   }
@@ -215,100 +217,6 @@ pnt_status Renderer::attach_simd(Worker &w) {
   return PNT_OK;
 }
 
-Rgb Renderer::environment(Vec3 d) const {
-  Rgb sum(0.0f);
-  for (const Light &l : scene_.lights) {
-    if (l.type != LightType::Infinite) continue;
-    if (!l.sky) { sum = sum + l.L; continue; }
-    float c = dot(d, l.up);
-    Rgb col;
-    if (c >= 0) {
-      float t = std::sqrt(c);
-      col = l.horizon * (1 - t) + l.zenith * t;
-    } else {
-      float t = std::min(1.0f, std::sqrt(-c) * 3.0f);
-      col = l.horizon * (1 - t) + l.ground * t;
-    }
-    sum = sum + col * l.L;
-  }
-  return sum;
-}
-
-float hg_phase(float cos_theta, float g) {
-  float denom = 1 + g * g - 2 * g * cos_theta;
-  return (1 - g * g) / (4.0f * 3.14159265f * denom * std::sqrt(std::max(denom, 1e-12f)));
-}
-
-// Samples a direction from Henyey-Greenstein around the propagation
-// direction d (cos = dot(d, d_new)); phase / pdf = 1.
-Vec3 sample_hg(Vec3 d, float g, float u1, float u2) {
-  float cos_t;
-  if (std::fabs(g) < 1e-3f) {
-    cos_t = 1 - 2 * u1;
-  } else {
-    float s = (1 - g * g) / (1 - g + 2 * g * u1);
-    cos_t = (1 + g * g - s * s) / (2 * g);
-  }
-  cos_t = std::min(1.0f, std::max(-1.0f, cos_t));
-  float sin_t = std::sqrt(std::max(0.0f, 1 - cos_t * cos_t));
-  float phi = 2 * 3.14159265f * u2;
-  Vec3 a = std::fabs(d.x) > 0.9f ? Vec3(0, 1, 0) : Vec3(1, 0, 0);
-  Vec3 t1 = normalize(cross(a, d)), t2 = cross(d, t1);
-  return normalize(t1 * (sin_t * std::cos(phi)) + t2 * (sin_t * std::sin(phi)) + d * cos_t);
-}
-
-Rgb Renderer::trace(Worker &w, Vec3 o, Vec3 d, pnt_rng &rng) const {
-  const Mat4 &mfr = medium_->medium_from_render();
-  Rgb beta(1.0f), L(0.0f);
-  for (int depth = 0;;) {
-    float t0, t1;
-    if (!intersect_boundary(scene_.boundary, object_from_render_, o, d, &t0, &t1)) {
-      L = L + beta * environment(d);
-      break;
-    }
-    Vec3 om = mfr.point(o), dm = mfr.vector(d);
-    const float fo[3] = {om.x, om.y, om.z}, fd[3] = {dm.x, dm.y, dm.z};
-    pnt_collision c;
-    if (pnt_sample_free_flight(&w.tracker, settings_.free_flight, fo, fd, t0, t1, &rng, &c) ==
-        PNT_ERROR_TOO_LARGE)
-      ++w.too_large;
-    beta = beta * c.weight;
-    if (!c.collided) {  // the boundary is convex: the ray leaves for good
-      L = L + beta * environment(d);
-      break;
-    }
-    beta = beta * medium_->albedo();
-    if (depth++ >= max_depth_) break;
-    Vec3 p = o + d * c.t;
-    // Next-event estimation towards each distant light (a delta light, so
-    // no MIS); the environment is reached by phase sampling only.
-    for (const Light &l : scene_.lights) {
-      if (l.type != LightType::Distant) continue;
-      float s0, s1, T = 1.0f;
-      if (intersect_boundary(scene_.boundary, object_from_render_, p, l.to_light, &s0, &s1)) {
-        Vec3 pm = mfr.point(p), wm = mfr.vector(l.to_light);
-        const float po[3] = {pm.x, pm.y, pm.z}, pd[3] = {wm.x, wm.y, wm.z};
-        if (pnt_estimate_transmittance(&w.tracker, settings_.nee, po, pd, s0, s1, &rng, &T) ==
-            PNT_ERROR_TOO_LARGE)
-          ++w.too_large;
-      }
-      if (T != 0.0f)
-        L = L + beta * l.L * (hg_phase(dot(d, l.to_light), medium_->g()) * T);
-    }
-    float u1 = pnt_rng_next_float(&rng), u2 = pnt_rng_next_float(&rng);
-    d = sample_hg(d, medium_->g(), u1, u2);
-    o = p;
-    if (depth >= 3) {  // Russian roulette on the throughput
-      float q = std::max(std::fabs(beta.r), std::max(std::fabs(beta.g), std::fabs(beta.b)));
-      if (q < 1.0f) {
-        if (pnt_rng_next_float(&rng) >= q) break;
-        beta = beta * (1.0f / q);
-      }
-    }
-  }
-  return L;
-}
-
 void Renderer::camera_ray(int x, int y, float jx, float jy, Vec3 *o, Vec3 *d) const {
   // pbrt's screen window: [-aspect, aspect] x [-1, 1] for landscape images,
   // so the fov spans the shorter axis.
@@ -330,38 +238,6 @@ void Renderer::jittered_camera_ray(int x, int y, pnt_rng &rng, Vec3 *o, Vec3 *d)
     jy = pnt_rng_next_float(&rng);
   }
   camera_ray(x, y, jx, jy, o, d);
-}
-
-void Renderer::render_rows(Worker &w, std::atomic<int> &next_row, const std::atomic<bool> *cancel,
-                           std::atomic<bool> &cancelled) {
-  if (w.simd) {
-    render_rows_simd(*w.simd, &w.tracker.counts, next_row, cancel, cancelled);
-    return;
-  }
-  claim_rows(rows_, next_row, cancel, cancelled, [&](int y) {
-    for (int x = 0; x < width_; ++x) {
-      const size_t i = size_t(y) * size_t(width_) + size_t(x);
-      const uint64_t e0 = w.tracker.counts.evaluations, x0 = w.tracker.counts.exceeded;
-      const double p0 = w.tracker.counts.path_length, q0 = w.tracker.counts.initial_path_length;
-      Rgb acc(0.0f);
-      for (int s = 0; s < settings_.spp; ++s) {
-        pnt_rng rng;
-        pnt_rng_init(&rng, settings_.seed, uint32_t(i), uint32_t(passes_), uint32_t(s));
-        Vec3 origin, d;
-        jittered_camera_ray(x, y, rng, &origin, &d);
-        Rgb L = trace(w, origin, d, rng);
-        for (int c = 0; c < 3; ++c)
-          if (!std::isfinite(L[c])) L[c] = 0.0f;  // never let one NaN poison the average
-        acc = acc + L;
-      }
-      acc = acc * (1.0f / float(settings_.spp));
-      for (int c = 0; c < 3; ++c) pass_rgb_[3 * i + size_t(c)] = acc[c];
-      pass_evals_[i] = uint32_t(std::min<uint64_t>(w.tracker.counts.evaluations - e0, UINT32_MAX));
-      pass_exceeded_[i] = uint32_t(std::min<uint64_t>(w.tracker.counts.exceeded - x0, UINT32_MAX));
-      const double path = w.tracker.counts.path_length - p0;
-      pass_initial_[i] = path > 0 ? float((w.tracker.counts.initial_path_length - q0) / path) : 0.0f;
-    }
-  });
 }
 
 // Whether camera sample (pixel i, sample s) takes part in discovery: all of

@@ -32,6 +32,8 @@ namespace pntr {
 
 struct SimdPath;
 struct PathState;
+struct RayQueue;
+class BatchTracker;
 struct CheckpointData;
 class PassExchange;  // render_dist.h: several processes (mpirun)
 
@@ -258,16 +260,17 @@ class Renderer {
   pnt_status setup_workers();
   pnt_status setup_schedule();
   pnt_status setup_film();
-  Rgb trace(Worker &w, Vec3 o, Vec3 d, pnt_rng &rng) const;
-  // The SIMD fast path (render_simd.cpp).
-  void render_rows_simd(SimdPath &sp, pnt_tracker_counts *counts, std::atomic<int> &next_row,
-                        const std::atomic<bool> *cancel, std::atomic<bool> &cancelled);
-  void render_rows_batch_simd(SimdPath &sp, int y0, int y1, pnt_tracker_counts *counts);
-  size_t simd_free_flights(SimdPath &sp, std::vector<PathState> &paths,
-                           std::vector<pnt_rng> &rngs) const;
-  void simd_shadow_rays(SimdPath &sp, std::vector<PathState> &paths,
-                        std::vector<pnt_rng> &rngs) const;
-  void simd_scatter(std::vector<PathState> &paths, std::vector<pnt_rng> &rngs) const;
+  // The bounce loop over a batch tracker (render_bounce.cpp).
+  void render_block(Worker &w, BatchTracker &bt, int y0, int y1);
+  void trace_paths(BatchTracker &bt, RayQueue &q, PathState *paths, pnt_rng *rngs,
+                   size_t n) const;
+  size_t free_flights(BatchTracker &bt, RayQueue &q, PathState *paths, pnt_rng *rngs,
+                      size_t n) const;
+  void shadow_rays(BatchTracker &bt, RayQueue &q, PathState *paths, pnt_rng *rngs,
+                   size_t n) const;
+  void scatter(PathState *paths, pnt_rng *rngs, size_t n) const;
+  void queue_ray(RayQueue &q, Vec3 o, Vec3 d, float s0, float s1, const pnt_rng &rng,
+                 uint32_t k) const;
   Rgb environment(Vec3 d) const;
   pnt_status attach_simd(Worker &w);
 

@@ -38,10 +38,9 @@ uint64_t Renderer::take_too_large() {
   for (auto &w : workers_) {
     n += w->too_large;
     w->too_large = 0;
-    if (w->simd) {
-      n += w->simd->too_large;
-      w->simd->too_large = 0;
-    }
+    BatchTracker &bt = w->batch();
+    n += bt.too_large;
+    bt.too_large = 0;
   }
   return n;
 }

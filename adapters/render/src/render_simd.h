@@ -30,6 +30,7 @@
 #define PNT_RENDER_RENDER_SIMD_H
 
 #include "math.h"
+#include "render_tracker.h"
 
 #include <pnt/pnt_simd.h>
 
@@ -43,56 +44,34 @@ class Medium;
 struct RenderSettings;
 
 // One worker thread's SIMD tracker and wavefront buffers (never shared).
-struct SimdPath {
+// The SIMD tracker as a batch tracker: each queued ray on a lane.
+struct SimdPath final : BatchTracker {
   pnt_simd_tracker tracker;
   pnt_scalar_density scalar{};   // the per-lane fallback density
   const pnt_medium *medium = nullptr;
   float scale = 1.0f;            // extinction = scale * pnt_medium density
-  // Wavefront buffers, reused from row to row.
-  std::vector<float> o, d, t0, t1;
-  std::vector<pnt_rng> rngs;
-  std::vector<pnt_collision> hits;
-  std::vector<float> T;
-  std::vector<uint32_t> index; // path of each queued ray
-  std::vector<double> ray_path, ray_initial; // per queued ray: the indicator
-  uint64_t too_large = 0;        // batches that returned TOO_LARGE (render.cpp)
 
-  // Points the tracker's per-ray indicator outputs at n entries.
-  void want_ray_paths(size_t n) {
-    ray_path.resize(n);
-    ray_initial.resize(n);
-    tracker.ray_path_lengths = ray_path.data();
-    tracker.ray_initial_path_lengths = ray_initial.data();
-  }
+  void free_flights(RayQueue &q) override;
+  void transmittances(RayQueue &q, pnt_transmittance_estimator nee) override;
+  const pnt_tracker_counts &counts() const override { return tracker.counts; }
+  size_t lanes() const override { return pnt_simd_lanes(); }
 
-  // A SIMD path for this worker, or nullptr with *why set when the
-  // settings need the scalar path. `recorder` is the worker's.
   // Points the tracker at a new grid and recorder (a resumed checkpoint).
   void rebind(const pnt_grid *grid, pnt_recorder *recorder) {
     tracker.grid = grid;
     if (tracker.recorder) tracker.recorder = recorder;
   }
 
+  // A SIMD path for this worker, or nullptr with *why set when the
+  // settings need the scalar path. `recorder` is the worker's.
   static std::unique_ptr<SimdPath> create(const RenderSettings &settings, const pnt_grid *grid,
                                           const Medium &medium, pnt_majorant_mode mode,
                                           pnt_recorder *recorder, std::string *why);
+
+ private:
+  pnt_ray_batch rays(RayQueue &q);
 };
 
-// One path of a wavefront row: its ray, collision point, throughput,
-// radiance (its random stream lives beside it, in an array for the batch).
-struct PathState {
-  Vec3 o, d, x;  // ray origin and direction; x: the last collision point
-  Rgb beta{1.0f}, L{0.0f};
-  int depth = 0;
-  bool alive = true;
-  // the bias indicator: majorant path walked by all its rays, and the part
-  // in cells still at the initial majorant (the per-pixel AOV)
-  double path = 0, initial_path = 0;
-};
-
-// The scattering helpers of the scalar trace (render.cpp), shared.
-float hg_phase(float cos_theta, float g);
-Vec3 sample_hg(Vec3 d, float g, float u1, float u2);
 
 // "simd-AVX3" etc.: the backend name for the summary line.
 std::string simd_backend_name();

@@ -6,8 +6,10 @@
 
 #include "render.h"
 #include "render_simd.h"
+#include "render_tracker.h"
 
 #include <memory>
+#include <vector>
 
 namespace pntr {
 
@@ -16,9 +18,16 @@ namespace pntr {
 struct Renderer::Worker {
   pnt_tracker tracker;
   pnt::Recorder recorder;  // bound to grid_, which outlives the workers
-  std::unique_ptr<SimdPath> simd;  // the fast path, when used (freed first)
+  std::unique_ptr<SimdPath> simd;  // the SIMD batch tracker, when used (freed first)
+  std::unique_ptr<ScalarBatch> scalar;  // the scalar tracker as a batch of one
+  // the bounce loop's buffers, reused from block to block
+  RayQueue queue;
+  std::vector<PathState> paths;
+  std::vector<pnt_rng> rngs;
   // tracker calls that returned TOO_LARGE (the work bound) in this pass
   uint64_t too_large = 0;
+
+  BatchTracker &batch() { return simd ? static_cast<BatchTracker &>(*simd) : *scalar; }
 };
 
 }  // namespace pntr
