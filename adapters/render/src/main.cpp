@@ -280,6 +280,12 @@ void print_summary(Renderer &r, const CliOptions &o, const LoopResult &res, doub
                 "last pass\n",
                 r.discovery_rounds(), r.discovery_evaluations(), r.warmup_passes(), r.image_passes(),
                 100.0 * res.last.initial_path_fraction);
+  if (std::getenv("PNT_RENDER_BATCH_STATS")) {  // a measurement aid, not in the stats file
+    uint64_t batches, rays, lanes;
+    r.batch_fill(&batches, &rays, &lanes);
+    std::printf("pnt-render: %" PRIu64 " free-flight batches, %.1f rays each on average (%" PRIu64
+                " lanes)\n", batches, batches ? double(rays) / double(batches) : 0.0, lanes);
+  }
   // only what was written (a failed write was reported; the exit is then 1)
   std::printf("pnt-render: wrote %s\n", written.empty() ? "nothing" : join(written).c_str());
 }

@@ -228,6 +228,10 @@ class Renderer {
   // image. A no-op in one process.
   pnt_status gather_film();
 
+  // The bounce loop's free-flight batches so far, their rays, and the
+  // batch tracker's lanes (1: the scalar tracker): how full batches run.
+  void batch_fill(uint64_t *batches, uint64_t *rays, uint64_t *lanes) const;
+
   // Checkpoints: the accumulated sums, pass count and counters, the settings
   // fingerprint and the grid, written atomically (temp file + rename).
   pnt_status save_checkpoint(const std::string &path) const;

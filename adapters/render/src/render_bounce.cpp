@@ -108,6 +108,7 @@ size_t Renderer::free_flights(BatchTracker &bt, RayQueue &q, PathState *paths, p
   }
   if (q.size() == 0) return 0;
   q.size_outputs();
+  ++q.flight_batches, q.flight_rays += q.size();
   bt.free_flights(q);
   for (size_t j = 0; j < q.size(); ++j) {
     PathState &p = paths[q.index[j]];
@@ -274,6 +275,15 @@ void Renderer::render_block(Worker &w, BatchTracker &bt, int y0, int y1) {
   c.calls += a.calls - before.calls;
   c.path_length += a.path_length - before.path_length;
   c.initial_path_length += a.initial_path_length - before.initial_path_length;
+}
+
+void Renderer::batch_fill(uint64_t *batches, uint64_t *rays, uint64_t *lanes) const {
+  *batches = *rays = 0;
+  *lanes = 1;
+  for (const auto &w : workers_) {
+    *batches += w->queue.flight_batches, *rays += w->queue.flight_rays;
+    *lanes = w->simd ? w->simd->lanes() : 1;
+  }
 }
 
 // Blocks of rows_ to this worker until none is left or the run is

@@ -27,6 +27,8 @@ struct RayQueue {
   // per ray: the majorant path walked and its part in cells still at the
   // initial majorant (the bias indicator)
   std::vector<double> ray_path, ray_initial;
+  // the batches of free flights traced and their rays (the batch fill)
+  uint64_t flight_batches = 0, flight_rays = 0;
 
   size_t size() const { return index.size(); }
   void clear() {
