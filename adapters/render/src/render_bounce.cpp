@@ -201,6 +201,39 @@ void Renderer::trace_paths(BatchTracker &bt, RayQueue &q, PathState *paths, pnt_
   }
 }
 
+// Lane refill: the block's n paths through at most kBatchSlots slots; a
+// slot whose path has ended takes the block's next path before the next
+// bounce, so every batch stays full until the block runs out (without it,
+// each bounce's batch shrinks as paths end). Paths keep their own streams:
+// the radiance of each is what it would be alone.
+void Renderer::trace_refilled(Worker &w, BatchTracker &bt, PathState *paths, pnt_rng *rngs,
+                              size_t n) const {
+  const size_t slots = std::min(n, kBatchSlots), none = SIZE_MAX;
+  std::vector<PathState> &sp = w.slot_paths;
+  std::vector<pnt_rng> &sr = w.slot_rngs;
+  std::vector<size_t> &owner = w.slot_owner;
+  sp.assign(paths, paths + slots);
+  sr.assign(rngs, rngs + slots);
+  owner.resize(slots);
+  for (size_t k = 0; k < slots; ++k) owner[k] = k;
+  size_t next = slots, live = slots;
+  while (live > 0) {
+    if (free_flights(bt, w.queue, sp.data(), sr.data(), slots) > 0) {
+      shadow_rays(bt, w.queue, sp.data(), sr.data(), slots);
+      scatter(sp.data(), sr.data(), slots);
+    }
+    for (size_t k = 0; k < slots; ++k) {
+      if (sp[k].alive || owner[k] == none) continue;
+      paths[owner[k]] = sp[k];
+      if (next < n) {
+        sp[k] = paths[next], sr[k] = rngs[next], owner[k] = next++;
+      } else {
+        owner[k] = none, --live;
+      }
+    }
+  }
+}
+
 // Rows [y0, y1): width x spp paths, each with its stream (seed, pixel,
 // pass, sample) and jittered camera ray, traced through bt and averaged
 // per pixel. A batch of one traces the pixels' paths one after another and
@@ -227,7 +260,7 @@ void Renderer::render_block(Worker &w, BatchTracker &bt, int y0, int y1) {
   const pnt_tracker_counts before = bt.counts();
   const uint64_t pixels = uint64_t(width_) * uint64_t(y1 - y0);
   const bool one = bt.lanes() == 1;
-  if (!one) trace_paths(bt, w.queue, paths.data(), rngs.data(), n);
+  if (!one) trace_refilled(w, bt, paths.data(), rngs.data(), n);
   const uint64_t evals = bt.counts().evaluations - before.evaluations;
   const uint64_t exceeded = bt.counts().exceeded - before.exceeded;
   for (uint64_t j = 0; j < pixels; ++j) {

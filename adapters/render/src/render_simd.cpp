@@ -88,11 +88,12 @@ pnt_ray_batch SimdPath::rays(RayQueue &q) {
   return {q.o.data(), q.d.data(), q.t0.data(), q.t1.data(), q.size()};
 }
 
-// About 2048 paths per batch: full vectors for most of each bounce (a
-// batch's last rays run with idle lanes, so small batches waste lanes).
+// About 4 x kBatchSlots paths per block: with lane refill the batch stays
+// full until the block's last paths, so the block only bounds the tail of
+// shrinking batches (and the evaluation AOV's spread, render_bounce.cpp).
 int Renderer::row_block() const {
   const int per_row = std::max(1, width_ * settings_.spp);
-  return std::max(1, std::min(height_, 2048 / per_row));
+  return std::max(1, std::min(height_, int(4 * kBatchSlots) / per_row));
 }
 
 }  // namespace pntr

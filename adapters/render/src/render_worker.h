@@ -24,6 +24,9 @@ struct Renderer::Worker {
   RayQueue queue;
   std::vector<PathState> paths;
   std::vector<pnt_rng> rngs;
+  std::vector<PathState> slot_paths;  // lane refill's slots (render_bounce.cpp)
+  std::vector<pnt_rng> slot_rngs;
+  std::vector<size_t> slot_owner;
   // tracker calls that returned TOO_LARGE (the work bound) in this pass
   uint64_t too_large = 0;
 
