@@ -10,7 +10,11 @@
    the default scene (procedural cloud) and the NanoVDB fog sphere, median
    of --repeats runs, one thread each (2 shared cores here).
 
+The scenes: the built-in scene at its own size (320x240) and at 64x64, and
+the NanoVDB fog sphere at --size (--no-vdb leaves it out).
+
 Usage: bench/end_to_end.py BUILD_DIR [--repeats 3] [--size 96] [--passes 6]
+                           [--no-traversal] [--no-vdb]
 The OpenCL tracker is not wired to pnt-render's path tracer (it has no
 free-flight kernel), so its row says so instead of a number.
 """
@@ -32,8 +36,9 @@ def run(cmd):
 
 def render(binary, scene_args, tracker, size, passes, out_dir):
     stats = os.path.join(out_dir, "stats.json")
-    cmd = [binary] + scene_args + [
-        "--tracker", tracker, "--width", str(size), "--height", str(size),
+    dims = ["--width", str(size), "--height", str(size)] if size else []
+    cmd = [binary] + scene_args + dims + [
+        "--tracker", tracker,
         "--passes", str(passes), "--spp", "1", "--threads", "1", "--seed", "7",
         "--no-save-grid", "-o", os.path.join(out_dir, "img.exr"), "--stats", stats]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -55,28 +60,33 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--size", type=int, default=96)
     ap.add_argument("--passes", type=int, default=6)
+    ap.add_argument("--no-traversal", action="store_true")
+    ap.add_argument("--no-vdb", action="store_true")
     a = ap.parse_args()
     traversal = os.path.join(a.build, "bench", "pnt-bench-traversal")
     binary = os.path.join(a.build, "adapters", "render", "pnt-render")
-    print("## traversal (pnt-bench-traversal)\n")
-    print(run([traversal]))
-    volumes = os.path.join(ROOT, "build", "volumes")
-    if not os.path.exists(os.path.join(volumes, "fog_sphere.nvdb")):
-        run([os.path.join(a.build, "adapters", "vdb", "pnt-make-volumes"), volumes])
-    scenes = [("default (cloud)", ["--default"]),
-              ("NanoVDB fog sphere", [os.path.join(ROOT, "scenes", "fog_sphere.pbrt")])]
-    print(f"## pnt-render, {a.size}x{a.size}, {a.passes} passes x 1 spp, 1 thread, "
-          f"median of {a.repeats}\n")
+    if not a.no_traversal:
+        print("## traversal (pnt-bench-traversal)\n")
+        print(run([traversal]))
+    scenes = [("built-in (cloud) 320x240", ["--default"], None),
+              ("built-in (cloud) 64x64", ["--default"], 64)]
+    if not a.no_vdb:
+        volumes = os.path.join(ROOT, "build", "volumes")
+        if not os.path.exists(os.path.join(volumes, "fog_sphere.nvdb")):
+            run([os.path.join(a.build, "adapters", "vdb", "pnt-make-volumes"), volumes])
+        scenes.append((f"NanoVDB fog sphere {a.size}x{a.size}",
+                       [os.path.join(ROOT, "scenes", "fog_sphere.pbrt")], a.size))
+    print(f"## pnt-render, {a.passes} passes x 1 spp, 1 thread, median of {a.repeats}\n")
     print("| scene | tracker | s/pass (wall) | Mevals/s | evaluations | x scalar (wall) |"
           " process CPU s (incl. start-up) | x scalar (CPU) |")
     print("|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
-        for name, args in scenes:
+        for name, args, size in scenes:
             base = base_cpu = None
             for tracker in ["scalar", "simd"]:
                 times, cpus, evals, backend = [], [], 0, ""
                 for _ in range(a.repeats):
-                    t, evals, backend, cpu = render(binary, args, tracker, a.size, a.passes, tmp)
+                    t, evals, backend, cpu = render(binary, args, tracker, size, a.passes, tmp)
                     times.append(t)
                     cpus.append(cpu)
                 t, c = statistics.median(times), statistics.median(cpus)

@@ -7,7 +7,7 @@ if(NOT TARGET pnt_render_core)
 endif()
 
 add_executable(pnt_render_tests test_parser.cpp test_render.cpp test_render_simd.cpp
-  test_render_discovery.cpp)
+  test_render_discovery.cpp test_render_reference.cpp)
 target_include_directories(pnt_render_tests PRIVATE ${PNT_RENDER_PRIVATE_INCLUDE_DIR})
 target_link_libraries(pnt_render_tests PRIVATE pnt::render GTest::gtest_main)
 target_compile_definitions(pnt_render_tests PRIVATE
