@@ -85,6 +85,11 @@ pnt_status Renderer::setup_grid() {
   if (settings.mode == MajorantMode::Progressive) gd.max_majorant = settings.max_majorant;
   pnt_status st = pnt::Grid::Create(gd, &grid_);
   if (st != PNT_OK) return pnt_fail(st, "majorant grid: %s", pnt_last_error_message());
+  // --nee residual-ratio learns its control with the majorants (chosen now,
+  // before any recorder); fixed grids keep the tracker's default m/2.
+  if (settings.mode == MajorantMode::Progressive && settings.nee == PNT_ESTIMATOR_RESIDUAL_RATIO &&
+      (st = pnt_grid_enable_control(grid_.get())) != PNT_OK)
+    return pnt_fail(st, "learned control: %s", pnt_last_error_message());
   if (settings.mode == MajorantMode::Progressive && settings.learning != PNT_LEARN_PAPER) {
     pnt_learn_desc ld;
     pnt_learn_desc_init(&ld);
