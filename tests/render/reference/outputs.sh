@@ -4,8 +4,10 @@
 # without timings) must not change under a pure refactor of pnt-render.
 #   outputs.sh PNT_RENDER            prints "sha256  run/file" lines
 #   outputs.sh PNT_RENDER --check F  compares them with F (exit 1 on a diff)
-# F = tests/render/reference/outputs.sha256, recorded before the restructuring
-# of issue 19 item 4 (one bounce loop) began.
+# outputs-main.sha256: main (e2b2432) before issue 19 item 4 (one bounce
+# loop, lane refill); outputs.sha256: after it. They differ only in the two
+# SIMD img.exr lines: the evaluation AOV, spread evenly over a SIMD block,
+# follows the larger refill block (the RGB channels are byte-identical).
 set -euo pipefail
 bin=$1
 tmp=$(mktemp -d)
