@@ -266,7 +266,9 @@ class Renderer {
   pnt_status setup_film();
   // The bounce loop over a batch tracker (render_bounce.cpp).
   void render_block(Worker &w, BatchTracker &bt, int y0, int y1);
-  static constexpr size_t kBatchSlots = 2048;  // paths in flight in a wide batch
+  static constexpr size_t kBatchSlots = 512;   // paths in flight in a wide batch
+  static constexpr size_t kBlockPaths = 8192;  // paths per block of rows (row_block)
+  bool enters_box(PathState &p) const;
   void trace_refilled(Worker &w, BatchTracker &bt, PathState *paths, pnt_rng *rngs,
                       size_t n) const;
   void trace_paths(BatchTracker &bt, RayQueue &q, PathState *paths, pnt_rng *rngs,

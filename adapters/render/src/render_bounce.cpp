@@ -201,6 +201,16 @@ void Renderer::trace_paths(BatchTracker &bt, RayQueue &q, PathState *paths, pnt_
   }
 }
 
+// Whether path p's ray enters the medium's box; if not, the path ends with
+// the environment (free_flights' escape, the same operations).
+bool Renderer::enters_box(PathState &p) const {
+  float t0, t1;
+  if (intersect_boundary(scene_.boundary, object_from_render_, p.o, p.d, &t0, &t1)) return true;
+  p.L = p.L + p.beta * environment(p.d);
+  p.alive = false;
+  return false;
+}
+
 // Lane refill: the block's n paths through at most kBatchSlots slots; a
 // slot whose path has ended takes the block's next path before the next
 // bounce, so every batch stays full until the block runs out (without it,
@@ -225,6 +235,9 @@ void Renderer::trace_refilled(Worker &w, BatchTracker &bt, PathState *paths, pnt
     for (size_t k = 0; k < slots; ++k) {
       if (sp[k].alive || owner[k] == none) continue;
       paths[owner[k]] = sp[k];
+      // the next path that enters the medium's box (one that misses it
+      // ends here, as free_flights would end it: the environment)
+      while (next < n && !enters_box(paths[next])) ++next;
       if (next < n) {
         sp[k] = paths[next], sr[k] = rngs[next], owner[k] = next++;
       } else {

@@ -88,12 +88,12 @@ pnt_ray_batch SimdPath::rays(RayQueue &q) {
   return {q.o.data(), q.d.data(), q.t0.data(), q.t1.data(), q.size()};
 }
 
-// About 4 x kBatchSlots paths per block: with lane refill the batch stays
+// About kBlockPaths paths per block: with lane refill the batch stays
 // full until the block's last paths, so the block only bounds the tail of
 // shrinking batches (and the evaluation AOV's spread, render_bounce.cpp).
 int Renderer::row_block() const {
   const int per_row = std::max(1, width_ * settings_.spp);
-  return std::max(1, std::min(height_, int(4 * kBatchSlots) / per_row));
+  return std::max(1, std::min(height_, int(kBlockPaths) / per_row));
 }
 
 }  // namespace pntr
