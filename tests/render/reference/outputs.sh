@@ -5,9 +5,12 @@
 #   outputs.sh PNT_RENDER            prints "sha256  run/file" lines
 #   outputs.sh PNT_RENDER --check F  compares them with F (exit 1 on a diff)
 # outputs-main.sha256: main (e2b2432) before issue 19 item 4 (one bounce
-# loop, lane refill); outputs.sha256: after it. They differ only in the two
-# SIMD img.exr lines: the evaluation AOV, spread evenly over a SIMD block,
-# follows the larger refill block (the RGB channels are byte-identical).
+# loop, lane refill); outputs.sha256: after it. They differ only in the
+# SIMD img.exr lines (the evaluation AOV, spread evenly over a SIMD block,
+# follows the larger refill block; the RGB channels are byte-identical) and
+# the SIMD checkpoint (refill changes the order in which the trackers sum
+# the indicator's double path lengths: its last bits; grids, images and the
+# stats are the same).
 set -euo pipefail
 bin=$1
 tmp=$(mktemp -d)
