@@ -1,8 +1,8 @@
 /* SPDX-License-Identifier: Apache-2.0 */
-// render_simd.h — pnt-render's fast path: the path tracer of render.cpp run
-// wavefront-style, a batch of image rows (about 2048 paths) at a time, with
-// every free flight and every shadow ray of a bounce batched through pnt's
-// SIMD tracker (pnt_simd.h).
+// render_simd.h — pnt-render's fast path: the SIMD tracker (pnt_simd.h) as
+// the batch tracker of the one bounce loop (render_bounce.cpp): every free
+// flight and every shadow ray of a bounce of up to 512 paths in flight (a
+// block of rows of about 8192 paths, refilled as paths end) in one batch.
 //
 // The same random streams are consumed in the same order as the scalar
 // path (camera jitter, free flight, one shadow ray per distant light, phase
