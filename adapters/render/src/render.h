@@ -32,6 +32,9 @@ namespace pntr {
 
 struct SimdPath;
 struct PathState;
+struct RayQueue;
+class BatchTracker;
+struct CheckpointData;
 class PassExchange;  // render_dist.h: several processes (mpirun)
 
 // Which pnt tracker traces the rays: the scalar one (pnt_trackers.h), the
@@ -225,6 +228,10 @@ class Renderer {
   // image. A no-op in one process.
   pnt_status gather_film();
 
+  // The bounce loop's free-flight batches so far, their rays, and the
+  // batch tracker's lanes (1: the scalar tracker): how full batches run.
+  void batch_fill(uint64_t *batches, uint64_t *rays, uint64_t *lanes) const;
+
   // Checkpoints: the accumulated sums, pass count and counters, the settings
   // fingerprint and the grid, written atomically (temp file + rename).
   pnt_status save_checkpoint(const std::string &path) const;
@@ -247,6 +254,7 @@ class Renderer {
   double discovery_round_cost() const;
   pnt_status end_pass(pnt_pass_stats *st);
   pnt_status restore_learning(pnt_grid *g, const std::string &state) const;
+  template <class R, class F> static void each_checkpointed(R &r, CheckpointData &c, F f);
   uint64_t take_too_large();
   pnt_status too_large_error(uint64_t calls, const char *what);
   pnt_status too_large_failure(const char *what);
@@ -256,16 +264,22 @@ class Renderer {
   pnt_status setup_workers();
   pnt_status setup_schedule();
   pnt_status setup_film();
-  Rgb trace(Worker &w, Vec3 o, Vec3 d, pnt_rng &rng) const;
-  // The SIMD fast path (render_simd.cpp).
-  void render_rows_simd(SimdPath &sp, pnt_tracker_counts *counts, std::atomic<int> &next_row,
-                        const std::atomic<bool> *cancel, std::atomic<bool> &cancelled);
-  void render_rows_batch_simd(SimdPath &sp, int y0, int y1, pnt_tracker_counts *counts);
-  size_t simd_free_flights(SimdPath &sp, std::vector<PathState> &paths,
-                           std::vector<pnt_rng> &rngs) const;
-  void simd_shadow_rays(SimdPath &sp, std::vector<PathState> &paths,
-                        std::vector<pnt_rng> &rngs) const;
-  void simd_scatter(std::vector<PathState> &paths, std::vector<pnt_rng> &rngs) const;
+  // The bounce loop over a batch tracker (render_bounce.cpp).
+  void render_block(Worker &w, BatchTracker &bt, int y0, int y1);
+  static constexpr size_t kBatchSlots = 512;   // paths in flight in a wide batch
+  static constexpr size_t kBlockPaths = 8192;  // paths per block of rows (row_block)
+  bool enters_box(PathState &p) const;
+  void trace_refilled(Worker &w, BatchTracker &bt, PathState *paths, pnt_rng *rngs,
+                      size_t n) const;
+  void trace_paths(BatchTracker &bt, RayQueue &q, PathState *paths, pnt_rng *rngs,
+                   size_t n) const;
+  size_t free_flights(BatchTracker &bt, RayQueue &q, PathState *paths, pnt_rng *rngs,
+                      size_t n) const;
+  void shadow_rays(BatchTracker &bt, RayQueue &q, PathState *paths, pnt_rng *rngs,
+                   size_t n) const;
+  void scatter(PathState *paths, pnt_rng *rngs, size_t n) const;
+  void queue_ray(RayQueue &q, Vec3 o, Vec3 d, float s0, float s1, const pnt_rng &rng,
+                 uint32_t k) const;
   Rgb environment(Vec3 d) const;
   pnt_status attach_simd(Worker &w);
 

@@ -1,8 +1,8 @@
 /* SPDX-License-Identifier: Apache-2.0 */
-// render_simd.h — pnt-render's fast path: the path tracer of render.cpp run
-// wavefront-style, a batch of image rows (about 2048 paths) at a time, with
-// every free flight and every shadow ray of a bounce batched through pnt's
-// SIMD tracker (pnt_simd.h).
+// render_simd.h — pnt-render's fast path: the SIMD tracker (pnt_simd.h) as
+// the batch tracker of the one bounce loop (render_bounce.cpp): every free
+// flight and every shadow ray of a bounce of up to 512 paths in flight (a
+// block of rows of about 8192 paths, refilled as paths end) in one batch.
 //
 // The same random streams are consumed in the same order as the scalar
 // path (camera jitter, free flight, one shadow ray per distant light, phase
@@ -30,6 +30,7 @@
 #define PNT_RENDER_RENDER_SIMD_H
 
 #include "math.h"
+#include "render_tracker.h"
 
 #include <pnt/pnt_simd.h>
 
@@ -43,39 +44,27 @@ class Medium;
 struct RenderSettings;
 
 // One worker thread's SIMD tracker and wavefront buffers (never shared).
-struct SimdPath {
-  pnt_simd_tracker settings;     // what create() chose (a record: traced through `tracker`)
+// The SIMD tracker as a batch tracker: each queued ray on a lane.
+struct SimdPath final : BatchTracker {
+  pnt_simd_tracker settings;          // what create() chose (a record: traced through `tracker`)
   pnt_simd_object *tracker = nullptr; // the committed tracker over `settings`
-  pnt_simd_call call{};          // this worker's recorder, counts and per-ray outputs
+  pnt_simd_call call{};               // this worker's recorder, counts and per-ray outputs
   pnt_scalar_density scalar{};   // the per-lane fallback density
   const pnt_medium *medium = nullptr;
-  // Wavefront buffers, reused from row to row.
-  std::vector<float> o, d, t0, t1;
-  std::vector<pnt_rng> rngs;
-  std::vector<pnt_collision> hits;
-  std::vector<float> T;
-  std::vector<uint32_t> index; // path of each queued ray
-  std::vector<double> ray_path, ray_initial; // per queued ray: the indicator
-  uint64_t too_large = 0;        // batches that returned TOO_LARGE (render.cpp)
 
   SimdPath() = default;
   SimdPath(const SimdPath &) = delete;
   SimdPath &operator=(const SimdPath &) = delete;
-  ~SimdPath() { pnt_simd_object_destroy(tracker); }
+  ~SimdPath() override { pnt_simd_object_destroy(tracker); }
 
-  // Points the tracker's per-ray indicator outputs at n entries.
-  void want_ray_paths(size_t n) {
-    ray_path.resize(n);
-    ray_initial.resize(n);
-    call.ray_path_lengths = ray_path.data();
-    call.ray_initial_path_lengths = ray_initial.data();
-  }
+  void free_flights(RayQueue &q) override;
+  void transmittances(RayQueue &q, pnt_transmittance_estimator nee) override;
+  const pnt_tracker_counts &counts() const override { return call.counts; }
+  size_t lanes() const override { return pnt_simd_lanes(); }
 
   // Creates and commits the tracker object from `settings` (on its grid).
   pnt_status commit();
 
-  // A SIMD path for this worker, or nullptr with *why set when the
-  // settings need the scalar path. `recorder` is the worker's.
   // Points the tracker at a new grid and recorder (a resumed checkpoint):
   // a new committed object on that grid.
   pnt_status rebind(const pnt_grid *grid, pnt_recorder *recorder) {
@@ -84,26 +73,16 @@ struct SimdPath {
     return commit();
   }
 
+  // A SIMD path for this worker, or nullptr with *why set when the
+  // settings need the scalar path. `recorder` is the worker's.
   static std::unique_ptr<SimdPath> create(const RenderSettings &settings, const pnt_grid *grid,
                                           const Medium &medium, pnt_majorant_mode mode,
                                           pnt_recorder *recorder, std::string *why);
+
+ private:
+  pnt_ray_batch rays(RayQueue &q);
 };
 
-// One path of a wavefront row: its ray, collision point, throughput,
-// radiance (its random stream lives beside it, in an array for the batch).
-struct PathState {
-  Vec3 o, d, x;  // ray origin and direction; x: the last collision point
-  Rgb beta{1.0f}, L{0.0f};
-  int depth = 0;
-  bool alive = true;
-  // the bias indicator: majorant path walked by all its rays, and the part
-  // in cells still at the initial majorant (the per-pixel AOV)
-  double path = 0, initial_path = 0;
-};
-
-// The scattering helpers of the scalar trace (render.cpp), shared.
-float hg_phase(float cos_theta, float g);
-Vec3 sample_hg(Vec3 d, float g, float u1, float u2);
 
 // "simd-AVX3" etc.: the backend name for the summary line.
 std::string simd_backend_name();
