@@ -32,9 +32,17 @@
  * resid/ratio ratios at the evaluations the cheaper of the two reached after
  * P passes.
  *
+ * Uncertainty: --seed S draws another ray set and other streams (0: the
+ * documented ones); each ratio also gets a bootstrap 95% interval over the
+ * rays (--boot B resamples), and a "tail" ratio: relMSE x evaluations of
+ * the average of the second half of the passes only (the learning
+ * transient left out; not the issue's definition, reported beside it).
+ *
  * Usage: pnt-experiments-residual [--out DIR] [--rays R] [--passes P]
  *            [--res N] [--delta-abs A] [--methods a,b,...] [--threads T]
- * Writes DIR/residual.csv (medium,method,passes,evals_per_ray,relmse).
+ *            [--seed S] [--boot B] [--media a,b,...]
+ * Writes DIR/residual.csv (medium,method,passes,evals_per_ray,relmse) and
+ * DIR/ratios.csv (seed,rays,medium,ratio,value,lo,hi,tail,tail_lo,tail_hi).
  */
 #define _POSIX_C_SOURCE 200809L
 #include <pnt/pnt.h>
@@ -81,6 +89,9 @@ typedef struct config {
   unsigned res;
   float delta;
   int run[M_COUNT];
+  unsigned seed;   /* 0: the documented ray set and streams; else independent ones */
+  int media[N_MEDIA];
+  int boot;        /* bootstrap resamples over rays of the ratios (0: none) */
 } config;
 
 typedef struct ray {
@@ -91,6 +102,11 @@ typedef struct ray {
 typedef struct curve {
   int n;
   double evals[MAX_LOG], relmse[MAX_LOG];
+  /* per ray squared relative errors at the last two logged passes (for the
+   * bootstrap), and of the average of the second half of the passes with
+   * the evaluations those passes spent (the learning transient left out) */
+  double *e2_prev, *e2_last, *e2_tail;
+  double evals_prev, tail_relmse, tail_evals;
 } curve;
 
 typedef struct medium_data {
@@ -137,7 +153,7 @@ static void prepare(const config *cfg, medium_data *d) {
   else
     pnt_medium_hard((uint32_t)(d->index - PNT_MEDIUM_STANDARD_COUNT), &d->m, d->voxels);
   d->rays = malloc(sizeof(ray) * (size_t)cfg->rays);
-  uint64_t seed = 4321u + (uint64_t)d->index;
+  uint64_t seed = 4321u + (uint64_t)d->index + 1000003u * (uint64_t)cfg->seed;
   for (int i = 0; i < cfg->rays;) {
     ray *r = &d->rays[i];
     float a[3], b[3];
@@ -315,7 +331,7 @@ static void run_method(const config *cfg, const medium_data *d, int method, curv
       const uint32_t points = pnt_schedule_discovery_points(sched);
       for (int i = 0; i < cfg->rays; ++i) {
         pnt_rng rng;
-        pnt_rng_init(&rng, 77, (uint32_t)i, points, 0x80000000u);
+        pnt_rng_init(&rng, 77 + 1000u * (uint64_t)cfg->seed, (uint32_t)i, points, 0x80000000u);
         pnt_tracker_discover(&tr, d->rays[i].o, d->rays[i].d, 0.0f, 1.0f, points, &rng, NULL);
       }
       pnt_pass_stats st;
@@ -325,15 +341,24 @@ static void run_method(const config *cfg, const medium_data *d, int method, curv
     }
   }
   double *sum = calloc((size_t)cfg->rays, sizeof(double));
+  double *tail = calloc((size_t)cfg->rays, sizeof(double));
+  double tail_start = 0.0;
   out->n = 0;
+  out->e2_prev = calloc((size_t)cfg->rays, sizeof(double));
+  out->e2_last = calloc((size_t)cfg->rays, sizeof(double));
+  out->e2_tail = calloc((size_t)cfg->rays, sizeof(double));
   for (int p = 0, done = 0; done < cfg->passes; ++p) {
     const int enters = pnt_schedule_pass_weight(sched, 1.0) > 0.0;
     for (int i = 0; i < cfg->rays; ++i) {
       pnt_rng rng;
-      pnt_rng_init(&rng, 91u + (uint64_t)method, (uint32_t)i, (uint32_t)p, 0);
+      pnt_rng_init(&rng, 91u + (uint64_t)method + 1000u * (uint64_t)cfg->seed, (uint32_t)i,
+                   (uint32_t)p, 0);
       float x = 0.0f;
+      if (enters && done == cfg->passes / 2 && i == 0)
+        tail_start = (double)tr.counts.evaluations / cfg->rays;
       pnt_estimate_transmittance(&tr, est, d->rays[i].o, d->rays[i].d, 0.0f, 1.0f, &rng, &x);
       if (enters) sum[i] += x;
+      if (enters && done >= cfg->passes / 2) tail[i] += x;
     }
     if (!is_oracle(method)) {
       pnt_pass_stats st;
@@ -344,16 +369,30 @@ static void run_method(const config *cfg, const medium_data *d, int method, curv
     done += enters;
     if (enters && (done & (done - 1)) == 0) {
       double rel = 0.0;
+      double *t = out->e2_prev;
+      out->e2_prev = out->e2_last;
+      out->e2_last = t;
+      out->evals_prev = out->n ? out->evals[out->n - 1] : 0.0;
       for (int i = 0; i < cfg->rays; ++i) {
         const double e = (sum[i] / done - d->rays[i].T) / d->rays[i].T;
         rel += e * e / cfg->rays;
+        out->e2_last[i] = e * e;
       }
       out->evals[out->n] = (double)tr.counts.evaluations / cfg->rays;
       out->relmse[out->n++] = rel;
     }
   }
+  const int half = cfg->passes - cfg->passes / 2;
+  out->tail_relmse = 0.0;
+  for (int i = 0; i < cfg->rays; ++i) {
+    const double e = (tail[i] / half - d->rays[i].T) / d->rays[i].T;
+    out->e2_tail[i] = e * e;
+    out->tail_relmse += e * e / cfg->rays;
+  }
+  out->tail_evals = (double)tr.counts.evaluations / cfg->rays - tail_start;
   pnt_schedule_destroy(sched);
   free(sum);
+  free(tail);
   free(s.b);
   free(true_lowest);
   free(written);
@@ -400,7 +439,8 @@ static void run_all(queue *q, int threads) {
 static void usage(void) {
   fprintf(stderr, "usage: pnt-experiments-residual [--out DIR] [--rays R (1024)] [--passes P "
                   "(256, a power of 2)] [--res N (8)] [--delta-abs A (0.2)]\n"
-                  "         [--methods a,b,...] [--threads T (2)]\nmethods:");
+                  "         [--methods a,b,...] [--threads T (2)] [--seed S (0)] [--boot B (200)]\n"
+                  "         [--media a,b,...]\nmethods:");
   for (int k = 0; k < M_COUNT; ++k) fprintf(stderr, " %s", method_name[k]);
   fprintf(stderr, "\n");
 }
@@ -428,9 +468,77 @@ static double ratio_at_equal(const curve *a, const curve *b) {
   return relmse_at(a, budget) / relmse_at(b, budget);
 }
 
+/* The same ratio over the rays w (a resample; NULL: all rays): means of the
+ * per ray errors at the last two logged passes, interpolated as relmse_at. */
+static double mean_w(const double *e2, const int *w, int rays) {
+  double s = 0.0;
+  for (int i = 0; i < rays; ++i) s += e2[w ? w[i] : i];
+  return s / rays;
+}
+static double at_budget_w(const curve *c, double budget, const int *w, int rays) {
+  const double r1 = mean_w(c->e2_last, w, rays), e1 = c->evals[c->n - 1];
+  if (budget >= e1) return r1;
+  const double r0 = mean_w(c->e2_prev, w, rays), e0 = c->evals_prev;
+  if (c->n < 2 || budget < e0 || !(r0 > 0) || !(r1 > 0)) return NAN;
+  const double s = (log(budget) - log(e0)) / (log(e1) - log(e0));
+  return exp(log(r0) + s * (log(r1) - log(r0)));
+}
+static double ratio_w(const curve *a, const curve *b, const int *w, int rays) {
+  const double ea = a->evals[a->n - 1], eb = b->evals[b->n - 1];
+  const double budget = ea < eb ? ea : eb;
+  return at_budget_w(a, budget, w, rays) / at_budget_w(b, budget, w, rays);
+}
+/* relMSE x evaluations of the second-half average, a over b (equal cost
+ * when both fall as 1/evaluations: the learning passes left out). */
+static double tail_w(const curve *a, const curve *b, const int *w, int rays) {
+  return mean_w(a->e2_tail, w, rays) * a->tail_evals / (mean_w(b->e2_tail, w, rays) * b->tail_evals);
+}
+static int cmp_double(const void *x, const void *y) {
+  const double a = *(const double *)x, b = *(const double *)y;
+  return (a > b) - (a < b);
+}
+/* 2.5% and 97.5% bootstrap quantiles of f over resamples of the rays. */
+static void boot_interval(double (*f)(const curve *, const curve *, const int *, int),
+                          const curve *a, const curve *b, int rays, int n, unsigned seed,
+                          double *lo, double *hi) {
+  *lo = *hi = NAN;
+  if (n < 2) return;
+  int *w = malloc(sizeof(int) * (size_t)rays);
+  double *v = malloc(sizeof(double) * (size_t)n);
+  uint64_t st = 0xB0075ull + seed;
+  int k = 0;
+  for (int r = 0; r < n; ++r) {
+    for (int i = 0; i < rays; ++i) w[i] = (int)(uniform(&st) * rays);
+    const double x = f(a, b, w, rays);
+    if (x == x) v[k++] = x;
+  }
+  if (k >= 2) {
+    qsort(v, (size_t)k, sizeof(double), cmp_double);
+    *lo = v[(int)(0.025 * (k - 1))];
+    *hi = v[(int)(0.975 * (k - 1) + 0.5)];
+  }
+  free(w);
+  free(v);
+}
+
+static int parse_media(const char *list, int media[N_MEDIA]) {
+  for (int k = 0; k < N_MEDIA; ++k) media[k] = 0;
+  for (const char *p = list; *p;) {
+    const char *e = strchr(p, ',');
+    const size_t len = e ? (size_t)(e - p) : strlen(p);
+    int found = 0;
+    for (int k = 0; k < N_MEDIA; ++k)
+      if (strlen(medium_name(k)) == len && !strncmp(p, medium_name(k), len)) media[k] = found = 1;
+    if (!found) return 0;
+    p += len + (e ? 1 : 0);
+  }
+  return 1;
+}
+
 int main(int argc, char **argv) {
-  config cfg = {"out/experiments/residual", 1024, 256, 2, 8, 0.2f, {0}};
+  config cfg = {"out/experiments/residual", 1024, 256, 2, 8, 0.2f, {0}, 0, {0}, 200};
   for (int k = 0; k < M_COUNT; ++k) cfg.run[k] = 1;
+  for (int k = 0; k < N_MEDIA; ++k) cfg.media[k] = 1;
   for (int i = 1; i < argc; ++i) {
     if (!strcmp(argv[i], "--out") && i + 1 < argc) cfg.out = argv[++i];
     else if (!strcmp(argv[i], "--rays") && i + 1 < argc) cfg.rays = atoi(argv[++i]);
@@ -438,6 +546,14 @@ int main(int argc, char **argv) {
     else if (!strcmp(argv[i], "--res") && i + 1 < argc) cfg.res = (unsigned)atoi(argv[++i]);
     else if (!strcmp(argv[i], "--delta-abs") && i + 1 < argc) cfg.delta = (float)atof(argv[++i]);
     else if (!strcmp(argv[i], "--threads") && i + 1 < argc) cfg.threads = atoi(argv[++i]);
+    else if (!strcmp(argv[i], "--seed") && i + 1 < argc) cfg.seed = (unsigned)atoi(argv[++i]);
+    else if (!strcmp(argv[i], "--boot") && i + 1 < argc) cfg.boot = atoi(argv[++i]);
+    else if (!strcmp(argv[i], "--media") && i + 1 < argc) {
+      if (!parse_media(argv[++i], cfg.media)) {
+        usage();
+        return 2;
+      }
+    }
     else if (!strcmp(argv[i], "--methods") && i + 1 < argc) {
       if (!parse_methods(argv[++i], cfg.run)) {
         usage();
@@ -450,7 +566,7 @@ int main(int argc, char **argv) {
   }
   if (cfg.rays < 1 || cfg.passes < 1 || (cfg.passes & (cfg.passes - 1)) ||
       cfg.passes >= (1 << (MAX_LOG - 1)) || cfg.res < 1 || cfg.res > 128 ||
-      !(cfg.delta > 0.0f && cfg.delta < INFINITY)) {
+      !(cfg.delta > 0.0f && cfg.delta < INFINITY) || cfg.boot < 0 || cfg.boot > 100000) {
     usage();
     return 2;
   }
@@ -467,19 +583,19 @@ int main(int argc, char **argv) {
   queue q = {jobs, 0, 0, PTHREAD_MUTEX_INITIALIZER};
   for (int mi = 0; mi < N_MEDIA; ++mi) {
     media[mi].index = mi;
-    jobs[q.n++] = (job){&cfg, &media[mi], -1, NULL};
+    if (cfg.media[mi]) jobs[q.n++] = (job){&cfg, &media[mi], -1, NULL};
   }
   run_all(&q, cfg.threads);
   q.n = q.next = 0;
   for (int mi = 0; mi < N_MEDIA; ++mi)
     for (int k = 0; k < M_COUNT; ++k)
-      if (cfg.run[k]) jobs[q.n++] = (job){&cfg, &media[mi], k, &curves[mi][k]};
+      if (cfg.run[k] && cfg.media[mi]) jobs[q.n++] = (job){&cfg, &media[mi], k, &curves[mi][k]};
   run_all(&q, cfg.threads);
 
   fprintf(csv, "medium,method,passes,evals_per_ray,relmse\n");
   for (int mi = 0; mi < N_MEDIA; ++mi)
     for (int k = 0; k < M_COUNT; ++k)
-      if (cfg.run[k])
+      if (cfg.run[k] && cfg.media[mi])
         for (int j = 0; j < curves[mi][k].n; ++j)
           fprintf(csv, "%s,%s,%d,%.6g,%.6g\n", medium_name(mi), method_name[k], 1 << j,
                   curves[mi][k].evals[j], curves[mi][k].relmse[j]);
@@ -494,6 +610,7 @@ int main(int argc, char **argv) {
     if (cfg.run[k]) printf(" %11.11s %9s", method_label[k], "relMSE");
   printf("\n");
   for (int mi = 0; mi < N_MEDIA; ++mi) {
+    if (!cfg.media[mi]) continue;
     printf("%-10s", medium_name(mi));
     for (int k = 0; k < M_COUNT; ++k) {
       if (!cfg.run[k]) continue;
@@ -515,12 +632,39 @@ int main(int argc, char **argv) {
     if (cfg.run[num[r]] && cfg.run[den[r]]) printf(" %18s", ratio_name[r]);
   printf("\n");
   for (int mi = 0; mi < N_MEDIA; ++mi) {
+    if (!cfg.media[mi]) continue;
     printf("%-10s", medium_name(mi));
     for (int r = 0; r < 5; ++r)
       if (cfg.run[num[r]] && cfg.run[den[r]])
         printf(" %18.3f", ratio_at_equal(&curves[mi][num[r]], &curves[mi][den[r]]));
     printf("\n");
   }
+  /* Uncertainty: bootstrap over the rays (the grid's learning is not
+   * resampled: run other --seed values for that), and the second-half
+   * efficiency ratio. DIR/ratios.csv holds the same. */
+  snprintf(path, sizeof path, "%s/ratios.csv", cfg.out);
+  FILE *rc = fopen(path, "w");
+  if (rc) fprintf(rc, "seed,rays,medium,ratio,value,lo,hi,tail,tail_lo,tail_hi\n");
+  printf("\nthe same with a %d-resample bootstrap 95%% interval over rays, and "
+         "tail = relMSE x evaluations of the average of passes %d..%d (learning left out)\n",
+         cfg.boot, cfg.passes / 2 + 1, cfg.passes);
+  for (int mi = 0; mi < N_MEDIA; ++mi) {
+    if (!cfg.media[mi]) continue;
+    for (int r = 0; r < 5; ++r) {
+      if (!cfg.run[num[r]] || !cfg.run[den[r]]) continue;
+      const curve *a = &curves[mi][num[r]], *b = &curves[mi][den[r]];
+      double lo, hi, tlo, thi;
+      const double v = ratio_at_equal(a, b), t = tail_w(a, b, NULL, cfg.rays);
+      boot_interval(ratio_w, a, b, cfg.rays, cfg.boot, cfg.seed, &lo, &hi);
+      boot_interval(tail_w, a, b, cfg.rays, cfg.boot, cfg.seed, &tlo, &thi);
+      printf("%-10s %-18s %8.3f [%7.3f, %7.3f]   tail %8.3f [%7.3f, %7.3f]\n", medium_name(mi),
+             ratio_name[r], v, lo, hi, t, tlo, thi);
+      if (rc)
+        fprintf(rc, "%u,%d,%s,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", cfg.seed, cfg.rays,
+                medium_name(mi), ratio_name[r], v, lo, hi, t, tlo, thi);
+    }
+  }
+  if (rc) fclose(rc);
   printf("(targets of issue 21 for resid over ratio with learned majorants: <= 0.67 on\n"
          " constant, ramp, sine, gaussians, cloud; <= 1.1 on shell, peaks, core)\n");
   for (int mi = 0; mi < N_MEDIA; ++mi) {
@@ -529,6 +673,11 @@ int main(int argc, char **argv) {
     free(media[mi].cell_max);
     free(media[mi].cell_min);
     free(media[mi].cell_mean);
+    for (int k = 0; k < M_COUNT; ++k) {
+      free(curves[mi][k].e2_prev);
+      free(curves[mi][k].e2_last);
+      free(curves[mi][k].e2_tail);
+    }
   }
   return 0;
 }
