@@ -102,11 +102,11 @@ typedef struct ray {
 typedef struct curve {
   int n;
   double evals[MAX_LOG], relmse[MAX_LOG];
-  /* per ray squared relative errors at the last two logged passes (for the
-   * bootstrap), and of the average of the second half of the passes with
-   * the evaluations those passes spent (the learning transient left out) */
-  double *e2_prev, *e2_last, *e2_tail;
-  double evals_prev, tail_relmse, tail_evals;
+  /* per ray squared relative errors at every logged pass (e2[k * rays +
+   * i], for the bootstrap), and of the average of the second half of the
+   * passes with the evaluations those passes spent (learning left out) */
+  double *e2, *e2_tail;
+  double tail_relmse, tail_evals;
 } curve;
 
 typedef struct medium_data {
@@ -344,8 +344,7 @@ static void run_method(const config *cfg, const medium_data *d, int method, curv
   double *tail = calloc((size_t)cfg->rays, sizeof(double));
   double tail_start = 0.0;
   out->n = 0;
-  out->e2_prev = calloc((size_t)cfg->rays, sizeof(double));
-  out->e2_last = calloc((size_t)cfg->rays, sizeof(double));
+  out->e2 = calloc((size_t)cfg->rays * MAX_LOG, sizeof(double));
   out->e2_tail = calloc((size_t)cfg->rays, sizeof(double));
   for (int p = 0, done = 0; done < cfg->passes; ++p) {
     const int enters = pnt_schedule_pass_weight(sched, 1.0) > 0.0;
@@ -369,14 +368,10 @@ static void run_method(const config *cfg, const medium_data *d, int method, curv
     done += enters;
     if (enters && (done & (done - 1)) == 0) {
       double rel = 0.0;
-      double *t = out->e2_prev;
-      out->e2_prev = out->e2_last;
-      out->e2_last = t;
-      out->evals_prev = out->n ? out->evals[out->n - 1] : 0.0;
       for (int i = 0; i < cfg->rays; ++i) {
         const double e = (sum[i] / done - d->rays[i].T) / d->rays[i].T;
         rel += e * e / cfg->rays;
-        out->e2_last[i] = e * e;
+        out->e2[(size_t)out->n * cfg->rays + i] = e * e;
       }
       out->evals[out->n] = (double)tr.counts.evaluations / cfg->rays;
       out->relmse[out->n++] = rel;
@@ -469,19 +464,16 @@ static double ratio_at_equal(const curve *a, const curve *b) {
 }
 
 /* The same ratio over the rays w (a resample; NULL: all rays): means of the
- * per ray errors at the last two logged passes, interpolated as relmse_at. */
+ * per ray errors at the logged passes, interpolated as relmse_at. */
 static double mean_w(const double *e2, const int *w, int rays) {
   double s = 0.0;
   for (int i = 0; i < rays; ++i) s += e2[w ? w[i] : i];
   return s / rays;
 }
 static double at_budget_w(const curve *c, double budget, const int *w, int rays) {
-  const double r1 = mean_w(c->e2_last, w, rays), e1 = c->evals[c->n - 1];
-  if (budget >= e1) return r1;
-  const double r0 = mean_w(c->e2_prev, w, rays), e0 = c->evals_prev;
-  if (c->n < 2 || budget < e0 || !(r0 > 0) || !(r1 > 0)) return NAN;
-  const double s = (log(budget) - log(e0)) / (log(e1) - log(e0));
-  return exp(log(r0) + s * (log(r1) - log(r0)));
+  curve t = *c;
+  for (int k = 0; k < c->n; ++k) t.relmse[k] = mean_w(c->e2 + (size_t)k * rays, w, rays);
+  return relmse_at(&t, budget);
 }
 static double ratio_w(const curve *a, const curve *b, const int *w, int rays) {
   const double ea = a->evals[a->n - 1], eb = b->evals[b->n - 1];
@@ -674,8 +666,7 @@ int main(int argc, char **argv) {
     free(media[mi].cell_min);
     free(media[mi].cell_mean);
     for (int k = 0; k < M_COUNT; ++k) {
-      free(curves[mi][k].e2_prev);
-      free(curves[mi][k].e2_last);
+      free(curves[mi][k].e2);
       free(curves[mi][k].e2_tail);
     }
   }
