@@ -129,7 +129,7 @@ if(EXISTS "${_options}")
     SOURCES ${PNT_FUZZ_DIR}/fuzz_cli.cc "${_options}"
     INCLUDES "${_render_src}" "${PNT_FUZZ_ROOT}/adapters/render/include"
              "${PNT_FUZZ_ROOT}/adapters/cpp/include" "${PNT_FUZZ_ROOT}/adapters/trackers/include"
-             "${PNT_FUZZ_ROOT}/adapters/media/include")
+             "${PNT_FUZZ_ROOT}/adapters/media/include" "${PNT_FUZZ_ROOT}/adapters/kernel/include")
 endif()
 
 # The .nvdb reader of adapters/vdb and the loader around it (NanoVDB is

@@ -82,7 +82,12 @@ bool parse_tracker(const char *v, RenderSettings *rs) {
 }
 
 bool parse_nee(const char *v, RenderSettings *rs) {
-  return pnt_estimator_parse(v, &rs->nee) != 0; // the kernel header's list
+  // The kernel header's list, inline (as parse_free_flight): the option
+  // parser links nothing but the core (its fuzz target builds it alone).
+  const int id = pnt_k_estimator_parse(v);
+  if (id < 0) return false;
+  rs->nee = (pnt_transmittance_estimator)id;
+  return true;
 }
 
 // "a (default) | b | c" from one of the kernel header's name functions.
