@@ -103,9 +103,14 @@ pnt_ray_batch SimdPath::rays(RayQueue &q) {
 // About kBlockPaths paths per block: with lane refill the batch stays
 // full until the block's last paths, so the block only bounds the tail of
 // shrinking batches (and the evaluation AOV's spread, render_bounce.cpp).
+// At most an eighth of the image's rows, so that a small image still gives
+// every thread blocks (a 64x64 image was one block: one busy thread). It
+// depends on the image alone, never on threads or ranks, so the blocks (and
+// every statistic summed per block) are the same however they are dealt.
 int Renderer::row_block() const {
   const int per_row = std::max(1, width_ * settings_.spp);
-  return std::max(1, std::min(height_, int(kBlockPaths) / per_row));
+  const int eighth = (height_ + 7) / 8;
+  return std::max(1, std::min(eighth, int(kBlockPaths) / per_row));
 }
 
 }  // namespace pntr
