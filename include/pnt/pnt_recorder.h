@@ -66,7 +66,10 @@ typedef struct pnt_recorder_counts {
 PNT_API void pnt_recorder_counts_init(pnt_recorder_counts *counts);
 
 /* Creates a recorder bound to one grid (it reads the grid's majorants; the
- * grid must outlive it). *out owns it; free with pnt_recorder_destroy.
+ * grid must outlive it: destroy every recorder before its grid, since
+ * pnt_recorder_destroy also unbinds it from the grid, which counts its bound
+ * recorders for pnt_grid_enable_control). *out owns it; free with
+ * pnt_recorder_destroy.
  * Errors: INVALID_ARGUMENT, OUT_OF_MEMORY. */
 PNT_API pnt_status pnt_recorder_create(const pnt_grid *grid,
                                        pnt_recorder **out);

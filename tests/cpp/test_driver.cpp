@@ -376,6 +376,9 @@ LoopOutcome RawRenderLoop() {
     pnt_schedule_end_pass(sched.get(), &st, kSpp);
     out.stats.push_back(StatsText(st));
   }
+  // Recorders go before their grid (pnt_recorder.h: the grid outlives its
+  // recorders); the grid moves into m, which is destroyed before recs.
+  for (pnt::Recorder &r : recs) r = pnt::Recorder();
   std::unique_ptr<pnt::ProgressiveMedium> m;
   EXPECT_EQ(pnt::ProgressiveMedium::Adopt("raw", std::move(grid), ms, &m), PNT_OK);
   EXPECT_EQ(m->SaveGrid(&out.grid, &out.learning), PNT_OK);
