@@ -38,7 +38,7 @@ targets=${FUZZ_TARGETS:-$(cd "$build" && ls fuzz_* 2>/dev/null | grep -v '^fuzz_
 
 # Fresh seeds from the saver, so a format change never leaves stale seeds.
 seeds="$build/seeds"
-rm -rf "$seeds"; mkdir -p "$seeds/deserialize" "$seeds/grid_api"
+rm -rf "$seeds"; mkdir -p "$seeds/deserialize" "$seeds/grid_api" "$seeds/schedule_state"
 "$build/pnt_fuzz_make_seeds" "$seeds"
 
 status=0
