@@ -10,6 +10,9 @@
 #include <gtest/gtest.h>
 #include <pnt/pnt_media.h>
 
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <vector>
 
@@ -62,6 +65,39 @@ inline bool setup(pntr::Renderer &r, const pntr::Scene &s, std::unique_ptr<pntr:
   const bool ok = r.setup_with_medium(s, std::move(m), rs) == PNT_OK;
   EXPECT_TRUE(ok) << pnt_last_error_message();
   return ok;
+}
+
+// Tiles of 8x8 pixels: how many tile means (over all passes) differ by more
+// than 3 combined standard errors, the errors from the spread of the tile
+// mean over the passes (independent in oracle mode: fixed majorants). a and b hold
+// `passes` images of w x h values back to back.
+inline int TilesApart(const std::vector<float> &a, const std::vector<float> &b, int w, int h,
+               int passes) {
+  int apart = 0;
+  const size_t px = size_t(w) * size_t(h);
+  for (int ty = 0; ty + 8 <= h; ty += 8)
+    for (int tx = 0; tx + 8 <= w; tx += 8) {
+      double sa = 0, sa2 = 0, sb = 0, sb2 = 0;
+      for (int p = 0; p < passes; ++p) {
+        double ma = 0, mb = 0;
+        for (int y = ty; y < ty + 8; ++y)
+          for (int x = tx; x < tx + 8; ++x) {
+            ma += a[size_t(p) * px + size_t(y * w + x)] / 64.0;
+            mb += b[size_t(p) * px + size_t(y * w + x)] / 64.0;
+          }
+        sa += ma;
+        sa2 += ma * ma;
+        sb += mb;
+        sb2 += mb * mb;
+      }
+      const double n = passes, ma = sa / n, mb = sb / n;
+      const double va = std::max(0.0, sa2 / n - ma * ma) / (n - 1);
+      const double vb = std::max(0.0, sb2 / n - mb * mb) / (n - 1);
+      apart += std::fabs(ma - mb) > 3 * std::sqrt(va + vb) + 1e-6;
+      if (std::getenv("PNT_TEST_VERBOSE"))
+        std::printf("tile %d,%d: %.5f vs %.5f, se %.5f\n", tx, ty, ma, mb, std::sqrt(va + vb));
+    }
+  return apart;
 }
 
 }  // namespace pntr_test

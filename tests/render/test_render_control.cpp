@@ -59,34 +59,6 @@ std::vector<float> PassImages(const Scene &s, float k, const RenderSettings &rs,
   return out;
 }
 
-// 8x8 tiles whose means over the passes differ by more than 3 combined
-// standard errors (each from the spread of its tile's pass means).
-int TilesApart(const std::vector<float> &a, const std::vector<float> &b, int w, int h,
-               int passes) {
-  int apart = 0;
-  const size_t px = size_t(w) * size_t(h);
-  for (int ty = 0; ty + 8 <= h; ty += 8)
-    for (int tx = 0; tx + 8 <= w; tx += 8) {
-      double sa = 0, sa2 = 0, sb = 0, sb2 = 0;
-      for (int p = 0; p < passes; ++p) {
-        double ma = 0, mb = 0;
-        for (int y = ty; y < ty + 8; ++y)
-          for (int x = tx; x < tx + 8; ++x) {
-            ma += a[size_t(p) * px + size_t(y * w + x)] / 64.0;
-            mb += b[size_t(p) * px + size_t(y * w + x)] / 64.0;
-          }
-        sa += ma;
-        sa2 += ma * ma;
-        sb += mb;
-        sb2 += mb * mb;
-      }
-      const double n = passes, ma = sa / n, mb = sb / n;
-      const double va = std::max(0.0, sa2 / n - ma * ma) / (n - 1);
-      const double vb = std::max(0.0, sb2 / n - mb * mb) / (n - 1);
-      apart += std::fabs(ma - mb) > 3 * std::sqrt(va + vb) + 1e-6;
-    }
-  return apart;
-}
 
 }  // namespace
 
