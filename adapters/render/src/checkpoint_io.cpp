@@ -207,8 +207,8 @@ pnt_status decode_checkpoint(const std::string &data, const std::string &name,
     return fail("image weight inconsistent with its passes");
   uint32_t rounds = 0;
   uint64_t spasses = 0;
-  const std::string why = check_schedule(c, &rounds, &spasses);
-  if (!why.empty()) return fail(why);
+  const std::string schedule_problem = check_schedule(c, &rounds, &spasses);
+  if (!schedule_problem.empty()) return fail(schedule_problem);
   // one indicator per discovery round and per progressive pass
   if (nind != uint64_t(rounds) + spasses)
     return fail("indicator history inconsistent");
