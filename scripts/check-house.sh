@@ -16,7 +16,8 @@
 #     (one internal name: pnt_fail, lib/internal/pnt_fail.h);
 #   - every public header lives under a pnt/ include folder;
 #   - every source file carries an SPDX-License-Identifier line (LICENSE);
-#   - pbrt_patch/README.md states the patch's size (git apply --numstat).
+#   - pbrt_patch/README.md states the patch's size (git apply --numstat);
+#   - one variable per CMake test ENVIRONMENT string (see below).
 # (That every public header compiles alone is the tests/headers target.)
 # Usage: scripts/check-house.sh
 set -euo pipefail
@@ -77,6 +78,15 @@ unlicensed=$(git ls-files '*.c' '*.h' '*.cc' '*.cpp' '*.hpp' '*.cl' '*.py' '*.sh
 if [ -n "$unlicensed" ]; then
   echo "check-house: source files without an SPDX-License-Identifier line:" >&2
   echo "$unlicensed" >&2
+  fail=1
+fi
+
+# gtest_discover_tests flattens its PROPERTIES list: ENVIRONMENT "A=1;B=2"
+# keeps A and silently turns B and everything after it into junk pairs.
+joined_env=$(git grep -nE 'ENVIRONMENT "[^"]*;' -- 'CMakeLists.txt' '*/CMakeLists.txt' '*.cmake' || true)
+if [ -n "$joined_env" ]; then
+  echo "check-house: several variables in one ENVIRONMENT string (gtest_discover_tests drops all but the first):" >&2
+  echo "$joined_env" >&2
   fail=1
 fi
 

@@ -94,7 +94,13 @@ fi
 
 if want asan; then
   begin "ASan + UBSan build + tests (label nosan skipped)"
-  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+  # intercept_tls_get_addr=0: GCC 12's sanitizer runtime guesses a glibc
+  # 2.19 header in front of dynamic TLS blocks (a malloc'd block can land on
+  # the offset it checks), reads two bogus words and LeakSanitizer's tracer
+  # then dies at exit with "Tracer caught signal 11" (seen in CI after an
+  # OpenCL test had passed: PoCL's threads use dynamic TLS). Fixed upstream
+  # in LLVM 17 / GCC 14; the flag turns the guess off.
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:intercept_tls_get_addr=0
   export LSAN_OPTIONS="suppressions=$root/tests/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   configure_build build/ci-asan -DCMAKE_BUILD_TYPE=Debug -DPNT_SANITIZE=address,undefined,float-cast-overflow \

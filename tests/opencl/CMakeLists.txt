@@ -13,12 +13,14 @@ endif()
 target_compile_options(pnt_opencl_tests PRIVATE -Wall -Wextra)
 # PoCL compiles each kernel program once (~0.6 s) and caches the binary:
 # keep that cache in the build tree so test runs stay fast and hermetic.
-# PoCL/LLVM keep allocations alive until exit, which LeakSanitizer would
-# report as leaks of the (uninstrumented) driver, not of pnt.
+# Leak checks stay on: PoCL/LLVM keep allocations alive until exit, which
+# tests/lsan.supp suppresses, so a leak in pnt's adapter still fails. (One
+# variable per ENVIRONMENT: gtest_discover_tests flattens its PROPERTIES
+# list, so a second "A=1;B=2" entry silently lost B and the label.)
 set(pocl_cache ${CMAKE_CURRENT_BINARY_DIR}/pocl-cache)
 file(MAKE_DIRECTORY ${pocl_cache})
 gtest_discover_tests(pnt_opencl_tests DISCOVERY_MODE PRE_TEST
-  PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache};ASAN_OPTIONS=detect_leaks=0" LABELS opencl)
+  PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache}" LABELS opencl)
 
 # The adapter's error mapping and argument checks, and the transmittance
 # kernel's scalar struct on the device (internal headers: not the public API).
@@ -31,7 +33,7 @@ target_compile_definitions(pnt_opencl_error_tests PRIVATE
   PNT_TEST_TRACE_PARAMS_H="${PROJECT_SOURCE_DIR}/adapters/opencl/kernels/pnt_cl_trace_params.h")
 target_compile_options(pnt_opencl_error_tests PRIVATE -Wall -Wextra)
 gtest_discover_tests(pnt_opencl_error_tests DISCOVERY_MODE PRE_TEST
-  PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache};ASAN_OPTIONS=detect_leaks=0" LABELS opencl)
+  PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache}" LABELS opencl)
 
 # A renderer-owned density in OpenCL C against the scalar tracker with the
 # same density in plain C (shared with tests/simd).
@@ -46,7 +48,7 @@ if(TARGET pnt_trackers AND TARGET pnt_media)
     PNT_TEST_USER_RAMP_CL="${CMAKE_CURRENT_SOURCE_DIR}/user_ramp.cl")
   target_compile_options(pnt_opencl_user_density_tests PRIVATE -Wall -Wextra)
   gtest_discover_tests(pnt_opencl_user_density_tests DISCOVERY_MODE PRE_TEST
-    PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache};ASAN_OPTIONS=detect_leaks=0" LABELS opencl)
+    PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache}" LABELS opencl)
 endif()
 
 # Bad input to the OpenCL adapter (build options, overflow, the work bound,
@@ -57,7 +59,7 @@ if(TARGET pnt_trackers AND TARGET pnt_media)
     GTest::gtest_main)
   target_compile_options(pnt_opencl_bad_input_tests PRIVATE -Wall -Wextra)
   gtest_discover_tests(pnt_opencl_bad_input_tests DISCOVERY_MODE PRE_TEST
-    PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache};ASAN_OPTIONS=detect_leaks=0" LABELS opencl)
+    PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache}" LABELS opencl)
 endif()
 
 # The NanoVDB density on the device (PNanoVDB.h), against the scalar tracker
@@ -72,5 +74,5 @@ if(TARGET pnt_vdb AND PNT_PNANOVDB_HEADER AND PNT_CL_TEST_NANOVDB_INCLUDE_DIR)
     ${CMAKE_CURRENT_SOURCE_DIR}/../simd ${PNT_CL_TEST_NANOVDB_INCLUDE_DIR})
   target_compile_options(pnt_opencl_nanovdb_tests PRIVATE -Wall -Wextra)
   gtest_discover_tests(pnt_opencl_nanovdb_tests DISCOVERY_MODE PRE_TEST
-    PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache};ASAN_OPTIONS=detect_leaks=0" LABELS opencl)
+    PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${pocl_cache}" LABELS opencl)
 endif()
