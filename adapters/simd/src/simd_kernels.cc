@@ -591,28 +591,16 @@ struct Runner {
     }
   }
 
-  // A grid with a control: every evaluation goes into the cell's control
-  // statistics (pnt_recorder_record_control skips invalid densities), as
-  // pnt_clamp and pnt_clamp_residual do in the scalar tracker.
-  void RecordControl(DF df, MF hit, VF raw) {
+  // Passes each lane of `which` to one recorder entry point (pnt_recorder_
+  // record, _observe or _record_control) with its cell and raw density.
+  void RecordLanes(DF df, MF which, VF raw, void (*record)(pnt_recorder *, uint32_t, float)) {
     const DI di;
-    alignas(64) float raw_c[kMaxLanes];
-    alignas(64) int32_t hit_c[kMaxLanes];
-    hn::Store(raw, df, raw_c);
-    hn::Store(hn::VecFromMask(di, hn::RebindMask(di, hit)), di, hit_c);
+    alignas(64) float raw_l[kMaxLanes];
+    alignas(64) int32_t on[kMaxLanes];
+    hn::Store(raw, df, raw_l);
+    hn::Store(hn::VecFromMask(di, hn::RebindMask(di, which)), di, on);
     for (size_t i = 0; i < lanes; ++i)
-      if (hit_c[i]) pnt_recorder_record_control(job.recorder, (uint32_t)s.seg_cell[i], raw_c[i]);
-  }
-
-  // A learning grid: every evaluated cell is observed (pnt_recorder_observe).
-  void ObserveHits(DF df, MF hit, VF raw) {
-    const DI di;
-    alignas(64) float raw_o[kMaxLanes];
-    alignas(64) int32_t hit_o[kMaxLanes];
-    hn::Store(raw, df, raw_o);
-    hn::Store(hn::VecFromMask(di, hn::RebindMask(di, hit)), di, hit_o);
-    for (size_t i = 0; i < lanes; ++i)
-      if (hit_o[i]) pnt_recorder_observe(job.recorder, (uint32_t)s.seg_cell[i], raw_o[i]);
+      if (on[i]) record(job.recorder, (uint32_t)s.seg_cell[i], raw_l[i]);
   }
 
   // Which lanes of `got` entered a cell that nothing has observed yet: the
@@ -743,17 +731,6 @@ struct Runner {
     return job.mode == PNT_MAJORANT_CLAMPED ? raised : hn::IfThenElse(nonneg, raised, mu);
   }
 
-  // Rare: the raw densities of exceeded/invalid lanes (`odd`) to the
-  // recorder, which keeps the per-cell maximum (and counts invalid).
-  void RecordOdd(DF df, MF odd, VF raw) {
-    const DI di;
-    alignas(64) float raw_a[kMaxLanes];
-    alignas(64) int32_t flags[kMaxLanes];
-    hn::Store(raw, df, raw_a);
-    hn::Store(hn::VecFromMask(di, hn::RebindMask(di, odd)), di, flags);
-    for (size_t i = 0; i < lanes; ++i)
-      if (flags[i]) pnt_recorder_record(job.recorder, (uint32_t)s.seg_cell[i], raw_a[i]);
-  }
 
   // The density at the tentative points s.t of the lanes in `hit`: clamp,
   // record, update the estimator; lanes whose ray is settled finish.
@@ -778,7 +755,7 @@ struct Runner {
     value = hn::IfThenElse(is_inf, m, value);
     const MF exc = hn::And(hit, hn::Gt(value, m));
     const size_t n_hit = hn::CountTrue(df, hit);
-    if (job.observe && n_hit) ObserveHits(df, hit, raw);
+    if (job.observe && n_hit) RecordLanes(df, hit, raw, pnt_recorder_observe);
     evaluations += n_hit;
     const bool any_odd = !hn::AllFalse(df, hn::Or(exc, bad));
     size_t n_exc = 0;
@@ -789,10 +766,14 @@ struct Runner {
     }
     const VF mu = ClampedDensity(df, value, m, nonneg);
     if (job.mode == PNT_MAJORANT_PROGRESSIVE && any_odd) {
-      RecordOdd(df, hn::Or(exc, bad), raw);
+      // Rare: exceeded/invalid lanes; the recorder keeps each cell's maximum.
+      RecordLanes(df, hn::Or(exc, bad), raw, pnt_recorder_record);
       clamps += n_exc;
     }
-    if (job.control_stats && n_hit) RecordControl(df, hit, raw);
+    // A grid with a control: every evaluation goes into the cell's control
+    // statistics (pnt_recorder_record_control skips invalid densities), as
+    // pnt_clamp and pnt_clamp_residual do in the scalar tracker.
+    if (job.control_stats && n_hit) RecordLanes(df, hit, raw, pnt_recorder_record_control);
     // Estimator updates for the lanes that hit a tentative point.
     MF stop = hn::FirstN(df, 0); // all false
     if (free_flight || est == PNT_ESTIMATOR_TRACK_LENGTH) {
