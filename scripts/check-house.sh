@@ -26,7 +26,7 @@ venv=${PNT_VENV:-build/venv}
 fail=0
 
 # The allowlist's size: raise it only together with a reviewed entry.
-PNT_HOUSE_ALLOWED=13
+PNT_HOUSE_ALLOWED=12
 max_lines=100
 max_params=8
 allowlist=scripts/house-allowlist.txt

@@ -2,9 +2,9 @@
 """Delta tracking and ratio tracking over pnt's majorant grid, in Dr.Jit.
 
 Both walk one ray's grid cells with the DDA of dda.py: a cheap inner loop
-(_march) spends an exponential optical depth tau cell by cell (majorant x
-length) up to the next tentative collision, where the density is evaluated
-once; null collisions stay inside the tracking loop with the DDA state
+(_march) spends an exponential optical depth tau cell by cell (majorant, or
+residual rate, x length) up to the next tentative collision, where the
+density is evaluated once; null collisions stay inside the tracking loop with the DDA state
 kept, so the caller's path loop only sees real events and surfaces. The density at a
 tentative collision comes from ``coefficients(mask, t, cell, majorant)``
 (the integrator's clamp-and-record of the medium's own coefficients), which
@@ -30,41 +30,54 @@ def _exp_sample(sampler, mask):
 
 
 @dr.syntax
-def _march(g, speed, t, t_stop, c, step, t_next, t_delta, tau, go):
-    """Spends optical depth tau cell by cell from parameter t (no density
-    evaluation: a cheap loop). Returns (hit, t_c, cell, mu, t, c, t_next,
-    path, init_path): hit lanes stopped at a tentative collision t_c in
-    cell (majorant mu) and keep that cell's DDA state; the others left the
-    walk. path / init_path: walked majorant path up to the stop."""
+def _march(g, rates, walk, t, c, t_next, tau, go, control=None):
+    """Spends optical depth tau cell by cell from parameter t at each cell's
+    rate (no density evaluation: a cheap loop): rates is g.majorant for
+    delta and ratio tracking, g.rate (max(majorant - control, control -
+    floor)) for residual tracking; a cell of rate 0 is crossed without a
+    point. Returns (hit, t_c, cell, rate, t, c, t_next, path, init_path,
+    control_depth): hit lanes stopped at a tentative collision t_c in cell
+    (of that rate) and keep that cell's DDA state; the others left the
+    walk. path / init_path: walked majorant path up to the stop;
+    control_depth: sum(control x length) over the walked pieces when
+    control (g.control) is given, else 0. walk = (speed, t_stop, step,
+    t_delta), fixed per ray."""
+    speed, t_stop, step, t_delta = walk
     hit = mi.Bool(False)
     t_c = mi.Float(dr.inf)
     cell = mi.UInt32(0)
-    mu_hit = mi.Float(1.0)
+    rate_hit = mi.Float(1.0)
     path, init_path = mi.Float(0.0), mi.Float(0.0)
+    depth = mi.Float(0.0)
     tau = mi.Float(tau)
     go = mi.Bool(go)
     while go:
         idx = g.cell_index(c)
-        mu = dr.gather(mi.Float, g.majorant, idx, go)
+        rate = dr.gather(mi.Float, rates, idx, go)
+        mu = rate
+        if dr.hint(rates is not g.majorant, mode='scalar'):
+            mu = dr.gather(mi.Float, g.majorant, idx, go)
         t_seg = dr.minimum(dr.min(t_next), t_stop)
-        t_here = t + tau / (mu * speed)
+        t_here = dr.select(rate > 0, t + tau / (rate * speed), dr.inf)
         here = go & (t_here < t_seg)
         used = dr.select(here, t_here - t, t_seg - t) * speed
         path[go] += used
         init_path[go & (mu == g.initial)] += used
+        if dr.hint(control is not None, mode='scalar'):
+            depth[go] += dr.gather(mi.Float, control, idx, go) * used
         hit |= here
         t_c[here] = t_here
         cell[here] = idx
-        mu_hit[here] = mu
+        rate_hit[here] = rate
         cross = go & ~here
-        tau[cross] = tau - mu * speed * (t_seg - t)
+        tau[cross] = tau - rate * speed * (t_seg - t)
         t_n, c_n, t_next_n, inside = dda.walk_step(g, t_stop, c, step, t_next,
                                                    t_delta, cross)
         t[cross] = t_n
         c[cross] = c_n
         t_next[cross] = t_next_n
         go &= ~here & inside
-    return hit, t_c, cell, mu_hit, t, c, t_next, path, init_path
+    return hit, t_c, cell, rate_hit, t, c, t_next, path, init_path, depth
 
 
 def _no_counters():
@@ -73,21 +86,26 @@ def _no_counters():
             mi.Float(0.0))
 
 
+def _add_step(counters, coll, clamped, bad, p_len, p_init):
+    """counters with one tentative collision step added: its evaluation,
+    clamp and invalid masks and its walked (initial-cell) path."""
+    n_eval, n_clamp, n_bad, path, init_path = counters
+    return (n_eval + _one(coll), n_clamp + _one(clamped), n_bad + _one(bad),
+            path + p_len, init_path + p_init)
+
+
 def _tentative_collision(g, coefficients, sampler, walk, t, c, t_next, go,
                          counters):
     """One step of the walk both trackers share: an exponential optical
     depth, marched through the grid to the next tentative collision, its
     (clamped, recorded) coefficients, and the counters with this step
     added. walk = (speed, t_stop, step, t_delta), fixed per ray."""
-    speed, t_stop, step, t_delta = walk
     tau = _exp_sample(sampler, go)
-    coll, t_c, idx, mu, t, c, t_next, p_len, p_init = _march(
-        g, speed, t, t_stop, c, step, t_next, t_delta, tau, go)
+    coll, t_c, idx, mu, t, c, t_next, p_len, p_init, _ = _march(
+        g, g.majorant, walk, t, c, t_next, tau, go)
     mei, clamped, bad = coefficients(coll, t_c, idx, mu)
-    n_eval, n_clamp, n_bad, path, init_path = counters
-    return coll, t_c, mu, t, c, t_next, mei, (
-        n_eval + _one(coll), n_clamp + _one(clamped), n_bad + _one(bad),
-        path + p_len, init_path + p_init)
+    return coll, t_c, mu, t, c, t_next, mei, _add_step(
+        counters, coll, clamped, bad, p_len, p_init)
 
 
 @dr.syntax
@@ -143,46 +161,6 @@ def ratio_track(g, coefficients, ray, t_end, sampler, active):
 
 
 @dr.syntax
-def _march_residual(g, speed, t, t_stop, c, step, t_next, t_delta, tau, go):
-    """_march at each cell's residual rate g.rate (max(majorant - control,
-    control - floor)) instead of its majorant, also summing the control's
-    optical depth sum(control x length) over the walked pieces. A cell of
-    rate 0 is crossed without a point. Returns (hit, t_c, cell, t, c,
-    t_next, path, init_path, control_depth)."""
-    hit = mi.Bool(False)
-    t_c = mi.Float(dr.inf)
-    cell = mi.UInt32(0)
-    path, init_path = mi.Float(0.0), mi.Float(0.0)
-    depth = mi.Float(0.0)
-    tau = mi.Float(tau)
-    go = mi.Bool(go)
-    while go:
-        idx = g.cell_index(c)
-        rate = dr.gather(mi.Float, g.rate, idx, go)
-        mu = dr.gather(mi.Float, g.majorant, idx, go)
-        ctrl = dr.gather(mi.Float, g.control, idx, go)
-        t_seg = dr.minimum(dr.min(t_next), t_stop)
-        t_here = dr.select(rate > 0, t + tau / (rate * speed), dr.inf)
-        here = go & (t_here < t_seg)
-        used = dr.select(here, t_here - t, t_seg - t) * speed
-        path[go] += used
-        init_path[go & (mu == g.initial)] += used
-        depth[go] += ctrl * used
-        hit |= here
-        t_c[here] = t_here
-        cell[here] = idx
-        cross = go & ~here
-        tau[cross] = tau - rate * speed * (t_seg - t)
-        t_n, c_n, t_next_n, inside = dda.walk_step(g, t_stop, c, step, t_next,
-                                                   t_delta, cross)
-        t[cross] = t_n
-        c[cross] = c_n
-        t_next[cross] = t_next_n
-        go &= ~here & inside
-    return hit, t_c, cell, t, c, t_next, path, init_path, depth
-
-
-@dr.syntax
 def residual_track(g, coefficients, ray, t_end, sampler, active):
     """Residual ratio tracking over the grid's learned control (pnt_grid.h)
     along [0, t_end) of ray: returns (transmittance, counters). Per cell c
@@ -201,19 +179,17 @@ def residual_track(g, coefficients, ray, t_end, sampler, active):
     depth = mi.Float(0.0)
     while go:
         tau = _exp_sample(sampler, go)
-        coll, t_c, idx, t, c, t_next, p_len, p_init, d_ctrl = _march_residual(
-            g, speed, t, t_stop, c, step, t_next, t_delta, tau, go)
+        coll, t_c, idx, rate, t, c, t_next, p_len, p_init, d_ctrl = _march(
+            g, g.rate, (speed, t_stop, step, t_delta), t, c, t_next, tau, go,
+            control=g.control)
         depth += d_ctrl
         maj = dr.gather(mi.Float, g.majorant, idx, coll)
         mei, clamped, bad = coefficients(coll, t_c, idx, maj)
         ctrl = dr.gather(mi.Float, g.control, idx, coll)
         floor = dr.gather(mi.Float, g.floor, idx, coll)
-        rate = dr.gather(mi.Float, g.rate, idx, coll)
         sigma_t = dr.select(bad, mei.sigma_t, dr.maximum(mei.sigma_t, floor))
         tr[coll] = tr * (1.0 - (sigma_t - ctrl) / rate)
-        n_eval, n_clamp, n_bad, path, init_path = counters
-        counters = (n_eval + _one(coll), n_clamp + _one(clamped),
-                    n_bad + _one(bad), path + p_len, init_path + p_init)
+        counters = _add_step(counters, coll, clamped, bad, p_len, p_init)
         t[coll] = t_c
         go &= coll & dr.any(tr != 0)
     return tr * dr.exp(-depth), counters
