@@ -50,8 +50,9 @@
 #include <pnt/pnt_media.h>
 #include <pnt/pnt_trackers.h>
 
+#include "bench_common.h"
+
 #include <math.h>
-#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -137,21 +138,13 @@ static double now(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static double uniform(uint64_t *s) { /* SplitMix64 for ray placement */
-  uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  z ^= z >> 31;
-  return (double)(z >> 11) * (1.0 / 9007199254740992.0);
-}
-
 /* Rays between random points of [-0.1, 1.1]^3 that cross the medium. */
 static void make_rays(const pnt_medium *m, ray *rays, int n, uint64_t seed) {
   for (int i = 0; i < n;) {
     ray *r = &rays[i];
     for (int k = 0; k < 3; ++k) {
-      const float a = (float)(-0.1 + 1.2 * uniform(&seed));
-      const float b = (float)(-0.1 + 1.2 * uniform(&seed));
+      const float a = (float)(-0.1 + 1.2 * bench_uniform(&seed));
+      const float b = (float)(-0.1 + 1.2 * bench_uniform(&seed));
       r->o[k] = a;
       r->d[k] = b - a;
     }
@@ -236,14 +229,7 @@ static double initial_tentative_per_ray(const pnt_grid *g, const ray *rays, int 
 
 /* log-log interpolation of a curve at `budget` evaluations; NAN outside. */
 static double relmse_at(const curve *c, double budget) {
-  for (int k = 0; k + 1 < c->n; ++k) {
-    const double e0 = c->evals[k], e1 = c->evals[k + 1];
-    if (budget >= e0 && budget <= e1 && e1 > e0 && c->relmse[k] > 0 && c->relmse[k + 1] > 0) {
-      const double s = (log(budget) - log(e0)) / (log(e1) - log(e0));
-      return exp(log(c->relmse[k]) + s * (log(c->relmse[k + 1]) - log(c->relmse[k])));
-    }
-  }
-  return NAN;
+  return bench_relmse_at(c->evals, c->relmse, c->n, budget);
 }
 
 typedef struct files {
@@ -525,38 +511,24 @@ static void run_job_run(run_job *job) {
   job->seconds = now() - t0;
 }
 
-/* Work items (medium preparations, then runs) handed out to the workers one
- * at a time, in the order given. */
+/* Work items, in the order given: the medium preparations, then the runs. */
 typedef struct work_queue {
   const config *cfg;
   medium_data *media;
   uint32_t n_media;
   run_job **runs; /* in start order: slowest media first */
-  uint32_t n_runs, next;
-  pthread_mutex_t lock;
+  uint32_t n_runs;
 } work_queue;
 
-static void *worker(void *arg) {
-  work_queue *q = arg;
-  for (;;) {
-    pthread_mutex_lock(&q->lock);
-    const uint32_t i = q->next < q->n_media + q->n_runs ? q->next++ : UINT32_MAX;
-    pthread_mutex_unlock(&q->lock);
-    if (i == UINT32_MAX) return NULL;
-    if (i < q->n_media) prepare_medium(q->cfg, &q->media[i]);
-    else run_job_run(q->runs[i - q->n_media]);
-  }
+static void work_item(void *context, int i) {
+  work_queue *q = context;
+  if ((uint32_t)i < q->n_media) prepare_medium(q->cfg, &q->media[i]);
+  else run_job_run(q->runs[(uint32_t)i - q->n_media]);
 }
 
 /* Runs the queue's items on `threads` threads (the caller's included). */
 static void run_parallel(work_queue *q, int threads) {
-  pthread_t tid[16];
-  const int n = threads < 1 ? 1 : threads > 16 ? 16 : threads;
-  int started = 0;
-  for (; started < n - 1; ++started)
-    if (pthread_create(&tid[started], NULL, worker, q) != 0) break;
-  worker(q);
-  for (int i = 0; i < started; ++i) pthread_join(tid[i], NULL);
+  bench_parallel_for((int)(q->n_media + q->n_runs), threads, work_item, q);
 }
 
 static void usage(void) {
@@ -570,20 +542,11 @@ static void usage(void) {
   fprintf(stderr, "\n(probe-skip1, the prog-probe average without pass 1, comes with prog-probe)\n");
 }
 
-/* --methods: a comma-separated list of method names; 0 on an unknown one. */
+/* --methods: a comma-separated list of method names; 0 on an unknown one.
+ * The derived methods (past M_RUN_COUNT) are not names a user lists. */
 static int parse_methods(const char *list, int run[M_COUNT]) {
-  for (int k = 0; k < M_COUNT; ++k) run[k] = 0;
-  const char *p = list;
-  while (*p) {
-    const char *e = strchr(p, ',');
-    const size_t len = e ? (size_t)(e - p) : strlen(p);
-    int found = 0;
-    for (int k = 0; k < M_RUN_COUNT; ++k)
-      if (strlen(method_name[k]) == len && !strncmp(p, method_name[k], len)) run[k] = found = 1;
-    if (!found) return 0;
-    p += len + (e ? 1 : 0);
-  }
-  return 1;
+  for (int k = M_RUN_COUNT; k < M_COUNT; ++k) run[k] = 0;
+  return bench_parse_names(list, method_name, M_RUN_COUNT, run);
 }
 
 /* Prints "%11.3e" or "-" for a missing value. */
@@ -677,7 +640,7 @@ int main(int argc, char **argv) {
   static medium_data media[N_MEDIA];
   static run_job jobs[N_MEDIA][M_RUN_COUNT];
   static run_job *order[N_MEDIA * M_RUN_COUNT];
-  work_queue q = {&cfg, media, N_MEDIA, order, 0, 0, PTHREAD_MUTEX_INITIALIZER};
+  work_queue q = {&cfg, media, N_MEDIA, order, 0};
   for (uint32_t mi = 0; mi < N_MEDIA; ++mi) media[mi].index = mi;
   /* preparations first (all of them, so every run finds its medium ready),
    * then the runs, the cloud's (by far the slowest) first */

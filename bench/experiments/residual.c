@@ -49,8 +49,9 @@
 #include <pnt/pnt_media.h>
 #include <pnt/pnt_trackers.h>
 
+#include "bench_common.h"
+
 #include <math.h>
-#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -123,14 +124,6 @@ static const char *medium_name(int index) {
   return names[index];
 }
 
-static double uniform(uint64_t *s) {
-  uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  z ^= z >> 31;
-  return (double)(z >> 11) * (1.0 / 9007199254740992.0);
-}
-
 static pnt_grid *new_grid(const config *cfg, float initial) {
   pnt_grid_desc d;
   pnt_grid_desc_init_box(&d, NULL, NULL, cfg->res);
@@ -157,13 +150,13 @@ static void prepare(const config *cfg, medium_data *d) {
   for (int i = 0; i < cfg->rays;) {
     ray *r = &d->rays[i];
     float a[3], b[3];
-    for (int k = 0; k < 3; ++k) a[k] = (float)(-0.1 + 1.2 * uniform(&seed));
+    for (int k = 0; k < 3; ++k) a[k] = (float)(-0.1 + 1.2 * bench_uniform(&seed));
     if (d->index >= PNT_MEDIUM_STANDARD_COUNT && (i & 1)) {
       pnt_medium_hard_feature((uint32_t)(d->index - PNT_MEDIUM_STANDARD_COUNT), (uint32_t)i, b);
-      for (int k = 0; k < 3; ++k) b[k] += (float)(0.02 * (uniform(&seed) - 0.5));
+      for (int k = 0; k < 3; ++k) b[k] += (float)(0.02 * (bench_uniform(&seed) - 0.5));
       for (int k = 0; k < 3; ++k) b[k] = a[k] + 2.0f * (b[k] - a[k]);
     } else {
-      for (int k = 0; k < 3; ++k) b[k] = (float)(-0.1 + 1.2 * uniform(&seed));
+      for (int k = 0; k < 3; ++k) b[k] = (float)(-0.1 + 1.2 * bench_uniform(&seed));
     }
     for (int k = 0; k < 3; ++k) {
       r->o[k] = a[k];
@@ -268,16 +261,12 @@ static void emulate(pnt_grid *g, state *s, float *true_lowest, float *written, i
   (void)st_lowest;
 }
 
+/* As bench_relmse_at, and the last logged point itself (a curve of one
+ * point, or where the interpolation would read a zero). */
 static double relmse_at(const curve *c, double budget) {
-  for (int k = 0; k + 1 < c->n; ++k) {
-    const double e0 = c->evals[k], e1 = c->evals[k + 1];
-    if (budget >= e0 && budget <= e1 && e1 > e0 && c->relmse[k] > 0 && c->relmse[k + 1] > 0) {
-      const double s = (log(budget) - log(e0)) / (log(e1) - log(e0));
-      return exp(log(c->relmse[k]) + s * (log(c->relmse[k + 1]) - log(c->relmse[k])));
-    }
-  }
-  if (c->n > 0 && budget == c->evals[c->n - 1]) return c->relmse[c->n - 1];
-  return NAN;
+  const double v = bench_relmse_at(c->evals, c->relmse, c->n, budget);
+  if (isnan(v) && c->n > 0 && budget == c->evals[c->n - 1]) return c->relmse[c->n - 1];
+  return v;
 }
 
 static void run_method(const config *cfg, const medium_data *d, int method, curve *out) {
@@ -402,33 +391,10 @@ typedef struct job {
   curve *out;
 } job;
 
-typedef struct queue {
-  job *jobs;
-  int n, next;
-  pthread_mutex_t lock;
-} queue;
-
-static void *worker(void *arg) {
-  queue *q = arg;
-  for (;;) {
-    pthread_mutex_lock(&q->lock);
-    const int i = q->next < q->n ? q->next++ : -1;
-    pthread_mutex_unlock(&q->lock);
-    if (i < 0) return NULL;
-    job *j = &q->jobs[i];
-    if (j->method < 0) prepare(j->cfg, j->d);
-    else run_method(j->cfg, j->d, j->method, j->out);
-  }
-}
-
-static void run_all(queue *q, int threads) {
-  pthread_t tid[16];
-  const int n = threads < 1 ? 1 : threads > 16 ? 16 : threads;
-  int started = 0;
-  for (; started < n - 1; ++started)
-    if (pthread_create(&tid[started], NULL, worker, q) != 0) break;
-  worker(q);
-  for (int i = 0; i < started; ++i) pthread_join(tid[i], NULL);
+static void job_item(void *context, int i) {
+  job *j = &((job *)context)[i];
+  if (j->method < 0) prepare(j->cfg, j->d);
+  else run_method(j->cfg, j->d, j->method, j->out);
 }
 
 static void usage(void) {
@@ -441,17 +407,7 @@ static void usage(void) {
 }
 
 static int parse_methods(const char *list, int run[M_COUNT]) {
-  for (int k = 0; k < M_COUNT; ++k) run[k] = 0;
-  for (const char *p = list; *p;) {
-    const char *e = strchr(p, ',');
-    const size_t len = e ? (size_t)(e - p) : strlen(p);
-    int found = 0;
-    for (int k = 0; k < M_COUNT; ++k)
-      if (strlen(method_name[k]) == len && !strncmp(p, method_name[k], len)) run[k] = found = 1;
-    if (!found) return 0;
-    p += len + (e ? 1 : 0);
-  }
-  return 1;
+  return bench_parse_names(list, method_name, M_COUNT, run);
 }
 
 /* relMSE of method a over method b at the evaluations the cheaper of the
@@ -500,7 +456,7 @@ static void boot_interval(double (*f)(const curve *, const curve *, const int *,
   uint64_t st = 0xB0075ull + seed;
   int k = 0;
   for (int r = 0; r < n; ++r) {
-    for (int i = 0; i < rays; ++i) w[i] = (int)(uniform(&st) * rays);
+    for (int i = 0; i < rays; ++i) w[i] = (int)(bench_uniform(&st) * rays);
     const double x = f(a, b, w, rays);
     if (x == x) v[k++] = x;
   }
@@ -514,17 +470,9 @@ static void boot_interval(double (*f)(const curve *, const curve *, const int *,
 }
 
 static int parse_media(const char *list, int media[N_MEDIA]) {
-  for (int k = 0; k < N_MEDIA; ++k) media[k] = 0;
-  for (const char *p = list; *p;) {
-    const char *e = strchr(p, ',');
-    const size_t len = e ? (size_t)(e - p) : strlen(p);
-    int found = 0;
-    for (int k = 0; k < N_MEDIA; ++k)
-      if (strlen(medium_name(k)) == len && !strncmp(p, medium_name(k), len)) media[k] = found = 1;
-    if (!found) return 0;
-    p += len + (e ? 1 : 0);
-  }
-  return 1;
+  const char *names[N_MEDIA];
+  for (int k = 0; k < N_MEDIA; ++k) names[k] = medium_name(k);
+  return bench_parse_names(list, names, N_MEDIA, media);
 }
 
 int main(int argc, char **argv) {
@@ -572,17 +520,17 @@ int main(int argc, char **argv) {
   static medium_data media[N_MEDIA];
   static curve curves[N_MEDIA][M_COUNT];
   static job jobs[N_MEDIA * (M_COUNT + 1)];
-  queue q = {jobs, 0, 0, PTHREAD_MUTEX_INITIALIZER};
+  int n_jobs = 0;
   for (int mi = 0; mi < N_MEDIA; ++mi) {
     media[mi].index = mi;
-    if (cfg.media[mi]) jobs[q.n++] = (job){&cfg, &media[mi], -1, NULL};
+    if (cfg.media[mi]) jobs[n_jobs++] = (job){&cfg, &media[mi], -1, NULL};
   }
-  run_all(&q, cfg.threads);
-  q.n = q.next = 0;
+  bench_parallel_for(n_jobs, cfg.threads, job_item, jobs);
+  n_jobs = 0;
   for (int mi = 0; mi < N_MEDIA; ++mi)
     for (int k = 0; k < M_COUNT; ++k)
-      if (cfg.run[k] && cfg.media[mi]) jobs[q.n++] = (job){&cfg, &media[mi], k, &curves[mi][k]};
-  run_all(&q, cfg.threads);
+      if (cfg.run[k] && cfg.media[mi]) jobs[n_jobs++] = (job){&cfg, &media[mi], k, &curves[mi][k]};
+  bench_parallel_for(n_jobs, cfg.threads, job_item, jobs);
 
   fprintf(csv, "medium,method,passes,evals_per_ray,relmse\n");
   for (int mi = 0; mi < N_MEDIA; ++mi)
