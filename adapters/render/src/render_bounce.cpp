@@ -17,26 +17,32 @@
 
 namespace pntr {
 
-void ScalarBatch::free_flights(RayQueue &q) {
+// One scalar call per ray of the queue, with the majorant path (and its
+// initial-cell part) that call walked kept per ray for the bias AOV.
+template <class Trace>
+static size_t trace_each(const pnt_tracker *tracker, RayQueue &q, Trace trace) {
+  size_t too_large = 0;
   for (size_t k = 0; k < q.size(); ++k) {
-    const double p0 = tracker_->counts.path_length, i0 = tracker_->counts.initial_path_length;
-    if (pnt_sample_free_flight(tracker_, free_flight_, &q.o[3 * k], &q.d[3 * k], q.t0[k], q.t1[k],
-                               &q.rngs[k], &q.hits[k]) == PNT_ERROR_TOO_LARGE)
-      ++too_large;
-    q.ray_path[k] = tracker_->counts.path_length - p0;
-    q.ray_initial[k] = tracker_->counts.initial_path_length - i0;
+    const double p0 = tracker->counts.path_length, i0 = tracker->counts.initial_path_length;
+    if (trace(k) == PNT_ERROR_TOO_LARGE) ++too_large;
+    q.ray_path[k] = tracker->counts.path_length - p0;
+    q.ray_initial[k] = tracker->counts.initial_path_length - i0;
   }
+  return too_large;
+}
+
+void ScalarBatch::free_flights(RayQueue &q) {
+  too_large += trace_each(tracker_, q, [&](size_t k) {
+    return pnt_sample_free_flight(tracker_, free_flight_, &q.o[3 * k], &q.d[3 * k], q.t0[k],
+                                  q.t1[k], &q.rngs[k], &q.hits[k]);
+  });
 }
 
 void ScalarBatch::transmittances(RayQueue &q, pnt_transmittance_estimator nee) {
-  for (size_t k = 0; k < q.size(); ++k) {
-    const double p0 = tracker_->counts.path_length, i0 = tracker_->counts.initial_path_length;
-    if (pnt_estimate_transmittance(tracker_, nee, &q.o[3 * k], &q.d[3 * k], q.t0[k], q.t1[k],
-                                   &q.rngs[k], &q.T[k]) == PNT_ERROR_TOO_LARGE)
-      ++too_large;
-    q.ray_path[k] = tracker_->counts.path_length - p0;
-    q.ray_initial[k] = tracker_->counts.initial_path_length - i0;
-  }
+  too_large += trace_each(tracker_, q, [&](size_t k) {
+    return pnt_estimate_transmittance(tracker_, nee, &q.o[3 * k], &q.d[3 * k], q.t0[k], q.t1[k],
+                                      &q.rngs[k], &q.T[k]);
+  });
 }
 
 Rgb Renderer::environment(Vec3 d) const {
