@@ -25,30 +25,6 @@ struct HardMedium {
   explicit HardMedium(uint32_t index) { pnt_medium_hard(index, &m, voxels.data()); }
 };
 
-// Half the rays random, half aimed through the medium's features.
-std::vector<TestRay> hard_rays(const HardMedium &h, uint32_t index, int n, uint64_t seed) {
-  InputRng rng(seed);
-  std::vector<TestRay> rays;
-  rays.resize(size_t(n));
-  for (int i = 0; i < n; ++i) {
-    TestRay &r = rays[size_t(i)];
-    float a[3], b[3];
-    for (int k = 0; k < 3; ++k) a[k] = float(-0.1 + 1.2 * rng.uniform());
-    if (i % 2) {
-      pnt_medium_hard_feature(index, uint32_t(i), b);
-      for (int k = 0; k < 3; ++k) b[k] += float(0.02 * (rng.uniform() - 0.5));
-    } else {
-      for (int k = 0; k < 3; ++k) b[k] = float(-0.1 + 1.2 * rng.uniform());
-    }
-    for (int k = 0; k < 3; ++k) {
-      r.o[k] = a[k];
-      r.d[k] = 2.0f * (b[k] - a[k]);  // t = 0.5 at b
-    }
-    pnt_medium_optical_depth(&h.m, r.o, r.d, r.t0, r.t1, &r.tau, nullptr);
-  }
-  return rays;
-}
-
 // Estimator e: the four transmittance estimators, then the escape weight of
 // the two free-flight samplers (E = T as well).
 const int kEstimators = PNT_ESTIMATOR_COUNT + 2;
@@ -161,7 +137,7 @@ class HardMediaBias : public ::testing::TestWithParam<Case> {};
 TEST_P(HardMediaBias, DefaultsAreWithin3SEAt64_256_1024PassesThePapersMethodIsNot) {
   const Case c = GetParam();
   HardMedium h(c.medium);
-  auto rays = hard_rays(h, c.medium, kRays, 4000 + c.medium);
+  auto rays = hard_rays(h.m, c.medium, kRays, 4000 + c.medium);
   const BiasRun def = render(h, rays, c.estimator, true, {64, 256, 1024});
   // PNT_BIAS_TABLE=1 (outside CI): the paper's method at all pass counts too
   const bool table = std::getenv("PNT_BIAS_TABLE") != nullptr;

@@ -46,26 +46,7 @@ std::string any_name(int index) {
 // through a feature (as test_bias.cpp).
 std::vector<TestRay> rays_for(const AnyMedium &med, int index, int n, uint64_t seed) {
   if (index < PNT_MEDIUM_STANDARD_COUNT) return make_rays(med.m, n, seed);
-  InputRng rng(seed);
-  std::vector<TestRay> rays;
-  rays.resize(size_t(n));
-  for (int i = 0; i < n; ++i) {
-    TestRay &r = rays[size_t(i)];
-    float a[3], b[3];
-    for (int k = 0; k < 3; ++k) a[k] = float(-0.1 + 1.2 * rng.uniform());
-    if (i % 2) {
-      pnt_medium_hard_feature(uint32_t(index - PNT_MEDIUM_STANDARD_COUNT), uint32_t(i), b);
-      for (int k = 0; k < 3; ++k) b[k] += float(0.02 * (rng.uniform() - 0.5));
-    } else {
-      for (int k = 0; k < 3; ++k) b[k] = float(-0.1 + 1.2 * rng.uniform());
-    }
-    for (int k = 0; k < 3; ++k) {
-      r.o[k] = a[k];
-      r.d[k] = 2.0f * (b[k] - a[k]);
-    }
-    pnt_medium_optical_depth(&med.m, r.o, r.d, r.t0, r.t1, &r.tau, nullptr);
-  }
-  return rays;
+  return hard_rays(med.m, uint32_t(index - PNT_MEDIUM_STANDARD_COUNT), n, seed);
 }
 
 // exp(-int clamp(mu, floor, m)) along each ray for the grid as it is now:
@@ -117,10 +98,7 @@ Grid learned_grid(const pnt_medium &m, uint32_t res, int passes, int rays) {
     InputRng ray_rng(uint64_t(round) + 5);
     for (int i = 0; i < rays; ++i) {
       float o[3], d[3];
-      for (int k = 0; k < 3; ++k) {
-        o[k] = float(-0.1 + 1.2 * ray_rng.uniform());
-        d[k] = float(-0.1 + 1.2 * ray_rng.uniform()) - o[k];
-      }
+      random_chord(ray_rng, o, d);
       pnt_rng rng;
       pnt_rng_init(&rng, 20, uint32_t(i), uint32_t(round), 0);
       pnt_tracker_discover(&tr, o, d, 0, 1, 4, &rng, nullptr);
@@ -132,10 +110,7 @@ Grid learned_grid(const pnt_medium &m, uint32_t res, int passes, int rays) {
     InputRng ray_rng(uint64_t(p) * 7919 + 17);
     for (int i = 0; i < rays; ++i) {
       float o[3], d[3];
-      for (int k = 0; k < 3; ++k) {
-        o[k] = float(-0.1 + 1.2 * ray_rng.uniform());
-        d[k] = float(-0.1 + 1.2 * ray_rng.uniform()) - o[k];
-      }
+      random_chord(ray_rng, o, d);
       pnt_rng rng;
       pnt_rng_init(&rng, 21, uint32_t(i), uint32_t(p), 0);
       float x;

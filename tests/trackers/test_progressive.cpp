@@ -121,10 +121,7 @@ TEST_P(Progressive, DiscoversABoundingGridAndTheRunningAverageConverges) {
     InputRng ray_rng(uint64_t(p) * 7919 + GetParam());
     for (int i = 0; i < discovery_rays; ++i) {
       float o[3], d[3];
-      for (int k = 0; k < 3; ++k) {
-        o[k] = float(-0.1 + 1.2 * ray_rng.uniform());
-        d[k] = float(-0.1 + 1.2 * ray_rng.uniform()) - o[k];
-      }
+      random_chord(ray_rng, o, d);
       pnt_rng rng;
       pnt_rng_init(&rng, 6, uint32_t(i), uint32_t(p), 2);
       float x;

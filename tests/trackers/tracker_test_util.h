@@ -69,16 +69,46 @@ struct TestRay {
   double T() const { return std::exp(-tau); }
 };
 
-// n rays between random points of [-0.1, 1.1]^3 (most cross the box).
+// A chord between two random points of [-0.1, 1.1]^3 (t in [0, 1]; most
+// cross the box), drawn per axis as (origin, end).
+inline void random_chord(InputRng &rng, float o[3], float d[3]) {
+  for (int k = 0; k < 3; ++k) {
+    o[k] = float(-0.1 + 1.2 * rng.uniform());
+    d[k] = float(-0.1 + 1.2 * rng.uniform()) - o[k];
+  }
+}
+
+// n random chords (random_chord) with their exact optical depths.
 inline std::vector<TestRay> make_rays(const pnt_medium &m, int n, uint64_t seed) {
   InputRng rng(seed);
   std::vector<TestRay> rays(n);
   for (auto &r : rays) {
+    random_chord(rng, r.o, r.d);
+    pnt_medium_optical_depth(&m, r.o, r.d, r.t0, r.t1, &r.tau, nullptr);
+  }
+  return rays;
+}
+
+// n rays for hard medium `hard` (pnt_medium_hard): the even ones between
+// random points of [-0.1, 1.1]^3, the odd ones aimed through one of its
+// features (reached at t = 0.5), with their exact optical depths.
+inline std::vector<TestRay> hard_rays(const pnt_medium &m, uint32_t hard, int n, uint64_t seed) {
+  InputRng rng(seed);
+  std::vector<TestRay> rays;
+  rays.resize(size_t(n));
+  for (int i = 0; i < n; ++i) {
+    TestRay &r = rays[size_t(i)];
+    float a[3], b[3];
+    for (int k = 0; k < 3; ++k) a[k] = float(-0.1 + 1.2 * rng.uniform());
+    if (i % 2) {
+      pnt_medium_hard_feature(hard, uint32_t(i), b);
+      for (int k = 0; k < 3; ++k) b[k] += float(0.02 * (rng.uniform() - 0.5));
+    } else {
+      for (int k = 0; k < 3; ++k) b[k] = float(-0.1 + 1.2 * rng.uniform());
+    }
     for (int k = 0; k < 3; ++k) {
-      const float a = float(-0.1 + 1.2 * rng.uniform());
-      const float b = float(-0.1 + 1.2 * rng.uniform());
-      r.o[k] = a;
-      r.d[k] = b - a;
+      r.o[k] = a[k];
+      r.d[k] = 2.0f * (b[k] - a[k]);  // t = 0.5 at b
     }
     pnt_medium_optical_depth(&m, r.o, r.d, r.t0, r.t1, &r.tau, nullptr);
   }
