@@ -13,6 +13,7 @@ add_executable(pnt_core_tests
   test_learning.cpp
   test_control.cpp)
 target_link_libraries(pnt_core_tests PRIVATE pnt::pnt GTest::gtest_main)
+target_include_directories(pnt_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/shared)
 target_compile_options(pnt_core_tests PRIVATE -Wall -Wextra)
 target_compile_definitions(pnt_core_tests PRIVATE
   PNT_SCHEDULE_DECISIONS="${CMAKE_CURRENT_SOURCE_DIR}/data/schedule_decisions.txt")

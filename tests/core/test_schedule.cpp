@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "crc32_reference.h"
+
 namespace {
 
 // Owns one pnt_schedule; init() replaces it (pnt_schedule_create).
@@ -318,7 +320,9 @@ void replay(const Case &c, bool restore) {
   }
   // the driver stopped here: discovery over, and done (or 40 open-ended passes)
   EXPECT_FALSE(pnt_schedule_discovering(s)) << c.name;
-  if (c.n) EXPECT_TRUE(pnt_schedule_done(s)) << c.name;
+  if (c.n) {
+    EXPECT_TRUE(pnt_schedule_done(s)) << c.name;
+  }
 }
 
 // Issue 19: the schedule became opaque (ABI 2) as a pure refactor. Its
@@ -338,18 +342,8 @@ TEST(Schedule, SavedAndLoadedAtEveryStepDecidesTheSame) {
 
 // ---- Save and load -------------------------------------------------------
 
-uint32_t crc32_ieee(const std::string &b, size_t n) {
-  uint32_t crc = 0xFFFFFFFFu;
-  for (size_t i = 0; i < n; ++i) {
-    crc ^= uint8_t(b[i]);
-    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-  }
-  return ~crc;
-}
-// b with its last 4 bytes the right CRC of the rest (little-endian)
 std::string with_crc(std::string b) {
-  const uint32_t c = crc32_ieee(b, b.size() - 4);
-  for (int i = 0; i < 4; ++i) b[b.size() - 4 + size_t(i)] = char(uint8_t(c >> (8 * i)));
+  test_set_trailing_crc(reinterpret_cast<unsigned char *>(&b[0]), b.size());
   return b;
 }
 

@@ -12,16 +12,8 @@
  *     (clamp above every majorant, merge: nothing decreases, all finite). */
 #include <pnt/pnt.h>
 
+#include "fuzz_crc.h"
 #include "fuzz_input.h"
-
-static uint32_t crc32_ieee(const uint8_t *p, size_t n) {
-  uint32_t crc = 0xFFFFFFFFu;
-  for (size_t i = 0; i < n; ++i) {
-    crc ^= p[i];
-    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-  }
-  return ~crc;
-}
 
 static void exercise(pnt_grid *grid) {
   const uint32_t cells = pnt_grid_cell_count(grid);
@@ -118,15 +110,6 @@ static void try_load(const uint8_t *data, size_t size) {
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
-  try_load(data, size);
-  if (size >= 4) {
-    uint8_t *fixed = (uint8_t *)malloc(size);
-    FUZZ_CHECK(fixed != NULL, "malloc");
-    memcpy(fixed, data, size);
-    const uint32_t crc = crc32_ieee(fixed, size - 4);
-    for (int i = 0; i < 4; ++i) fixed[size - 4 + (size_t)i] = (uint8_t)(crc >> (8 * i));
-    try_load(fixed, size);
-    free(fixed);
-  }
+  fuzz_try_with_fixed_crc(data, size, SIZE_MAX, try_load);
   return 0;
 }

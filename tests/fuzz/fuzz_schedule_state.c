@@ -14,16 +14,8 @@
  *     a refused set_image_passes changes nothing. */
 #include <pnt/pnt.h>
 
+#include "fuzz_crc.h"
 #include "fuzz_input.h"
-
-static uint32_t crc32_ieee(const uint8_t *p, size_t n) {
-  uint32_t crc = 0xFFFFFFFFu;
-  for (size_t i = 0; i < n; ++i) {
-    crc ^= p[i];
-    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-  }
-  return ~crc;
-}
 
 /* The state as bytes (at most 4096). */
 static size_t state_of(const pnt_schedule *s, uint8_t *buf) {
@@ -90,20 +82,11 @@ static void try_load(const uint8_t *data, size_t size) {
   uint8_t again[4096];
   FUZZ_CHECK(state_of(s, again) == size && memcmp(again, data, size) == 0,
              "an accepted state saves to other bytes");
-  drive(s, crc32_ieee(data, size));
+  drive(s, test_crc32_ieee(data, size));
   pnt_schedule_destroy(s);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
-  try_load(data, size);
-  if (size >= 4 && size <= 4096) {
-    uint8_t *fixed = (uint8_t *)malloc(size);
-    FUZZ_CHECK(fixed != NULL, "malloc");
-    memcpy(fixed, data, size);
-    const uint32_t crc = crc32_ieee(fixed, size - 4);
-    for (int i = 0; i < 4; ++i) fixed[size - 4 + (size_t)i] = (uint8_t)(crc >> (8 * i));
-    try_load(fixed, size);
-    free(fixed);
-  }
+  fuzz_try_with_fixed_crc(data, size, 4096, try_load);
   return 0;
 }
