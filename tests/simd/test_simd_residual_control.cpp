@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "golden_trackers.h"
 #include "pnt/pnt_simd.h"
 #include "sample_moments.h"
 #include "tracker_test_rays.h"
@@ -27,15 +28,6 @@ std::vector<std::string> CompiledTargets() {
   for (std::string t; in >> t;) out.push_back(t);
   return out;
 }
-
-// FNV-1a over raw bytes.
-struct Fnv {
-  uint64_t h = 1469598103934665603ull;
-  void Add(const void *p, size_t n) {
-    const auto *b = static_cast<const unsigned char *>(p);
-    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
-  }
-};
 
 // A grid without a control: every estimator's estimates, streams, counts
 // and recorder maxima on a fixed non-bounding majorant field, hashed. The
@@ -54,7 +46,7 @@ uint64_t NoControlHash(uint32_t medium_index) {
   std::vector<float> maj(pnt_grid_cell_count(grid));
   for (size_t c = 0; c < maj.size(); ++c) maj[c] = 0.3f + 0.45f * (float)(c % 7);
   EXPECT_EQ(pnt_grid_set_majorants(grid, maj.data(), maj.size()), PNT_OK);
-  Fnv f;
+  GoldenHash f;  // FNV-1a over the raw bytes
   for (int e = 0; e < PNT_ESTIMATOR_COUNT; ++e) {
     pnt_recorder *rec = nullptr;
     EXPECT_EQ(pnt_recorder_create(grid, &rec), PNT_OK);
@@ -68,14 +60,14 @@ uint64_t NoControlHash(uint32_t medium_index) {
     std::vector<float> out(start.n);
     EXPECT_EQ(pnt_simd_estimate_transmittance(&st, (pnt_transmittance_estimator)e, &rays,
                                               rngs.data(), out.data()), PNT_OK);
-    f.Add(out.data(), out.size() * sizeof(float));
-    for (const pnt_rng &r : rngs) f.Add(&r.counter, sizeof r.counter);
-    f.Add(&st.counts.evaluations, sizeof st.counts.evaluations);
-    f.Add(&st.counts.exceeded, sizeof st.counts.exceeded);
-    f.Add(&st.counts.segments, sizeof st.counts.segments);
+    f.Bytes(out.data(), out.size() * sizeof(float));
+    for (const pnt_rng &r : rngs) f.Bytes(&r.counter, sizeof r.counter);
+    f.Bytes(&st.counts.evaluations, sizeof st.counts.evaluations);
+    f.Bytes(&st.counts.exceeded, sizeof st.counts.exceeded);
+    f.Bytes(&st.counts.segments, sizeof st.counts.segments);
     std::vector<float> dense(maj.size(), 0.0f);
     EXPECT_EQ(pnt_recorder_export_dense(rec, dense.data(), dense.size()), PNT_OK);
-    f.Add(dense.data(), dense.size() * sizeof(float));
+    f.Bytes(dense.data(), dense.size() * sizeof(float));
     pnt_recorder_destroy(rec);
   }
   pnt_grid_destroy(grid);
