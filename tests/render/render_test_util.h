@@ -14,9 +14,17 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace pntr_test {
+
+// The folder CTest gives the tests for their files (PNT_TEST_TMPDIR), else
+// the working directory.
+inline std::string tmpdir() {
+  const char *d = std::getenv("PNT_TEST_TMPDIR");
+  return d ? d : ".";
+}
 
 // A camera looking at the unit box [0,1]^3 (the boundary) from -z, a
 // constant environment of radiance env behind, and an optional sun.

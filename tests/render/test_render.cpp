@@ -14,11 +14,6 @@ using namespace pntr_test;
 
 namespace {
 
-std::string tmpdir() {
-  const char *d = std::getenv("PNT_TEST_TMPDIR");
-  return d ? d : ".";
-}
-
 struct AbsorptionResult {
   double z_total = 0;   // z-score of the summed deviation over all pixels
   double z_max = 0;     // largest per-pixel |z|

@@ -20,11 +20,6 @@ using namespace pntr_test;
 
 namespace {
 
-std::string tmpdir() {
-  const char *d = std::getenv("PNT_TEST_TMPDIR");
-  return d ? d : ".";
-}
-
 RenderSettings ResidualSettings(TrackerBackend backend) {
   RenderSettings rs;
   rs.mode = MajorantMode::Progressive;
