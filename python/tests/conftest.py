@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """Shared fixtures: the Mitsuba variant (llvm_ad_rgb unless PNT_MI_VARIANT
-names another, e.g. cuda_ad_rgb) with pnt_volpath registered, and per-tile
-statistics for image comparisons."""
+names another, e.g. cuda_ad_rgb) with pnt_volpath registered, the scenes
+module and its cloud scene, and per-tile statistics for image
+comparisons."""
 import os
 
 import numpy as np
@@ -18,6 +19,19 @@ def mi():
     import pnt.mitsuba
     pnt.mitsuba.register()
     return mitsuba
+
+
+@pytest.fixture(scope="session")
+def scenes(mi):
+    """pnt.mitsuba.scenes, imported once the variant is set."""
+    from pnt.mitsuba import scenes as s
+    return s
+
+
+@pytest.fixture(scope="module")
+def cloud(mi, scenes, request):
+    """The procedural cloud scene at the test module's resolution RES."""
+    return mi.load_dict(scenes.cloud_scene(res=request.module.RES))
 
 
 def tile_means(image, tile=8):

@@ -24,17 +24,6 @@ DELTA_RELATIVE = 0.25
 
 
 @pytest.fixture(scope="module")
-def scenes(mi):
-    from pnt.mitsuba import scenes as s
-    return s
-
-
-@pytest.fixture(scope="module")
-def cloud(mi, scenes):
-    return mi.load_dict(scenes.cloud_scene(res=RES))
-
-
-@pytest.fixture(scope="module")
 def volpath_tiles(mi, cloud):
     """Mitsuba's own volpath (global majorant = the grid's maximum)."""
     return [tile_means(mi.render(cloud, spp=16, seed=1000 + k))

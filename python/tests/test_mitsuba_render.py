@@ -34,12 +34,6 @@ RUNS = 12
 SPP = 16
 
 
-@pytest.fixture(scope="module")
-def scenes(mi):
-    from pnt.mitsuba import scenes as s
-    return s
-
-
 def _volpath_tiles(mi, scene, runs=RUNS_VOLPATH, spp=SPP, **params):
     integrator = mi.load_dict(dict(type="volpath", **params))
     return [tile_means(mi.render(scene, integrator=integrator, spp=spp,

@@ -16,17 +16,6 @@ RUNS = 12                # >= 12 runs per side: ~11 degrees of freedom
 DELTA_RELATIVE = 0.25    # as test_mitsuba.py: quick raises for density 12
 
 
-@pytest.fixture(scope="module")
-def scenes(mi):
-    from pnt.mitsuba import scenes as s
-    return s
-
-
-@pytest.fixture(scope="module")
-def cloud(mi, scenes):
-    return mi.load_dict(scenes.cloud_scene(res=RES))
-
-
 def runs(mi, scene, estimator, n, seed0=1, on_pass=None):
     from pnt.mitsuba import progressive
     out = []
