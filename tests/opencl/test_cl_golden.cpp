@@ -72,9 +72,7 @@ TEST(ClGolden, OutputsBitIdenticalToRecorded) {
     table += "{";
     for (int mode = 0; mode < 3; ++mode) {
       const uint64_t d = ClDigest(m, (pnt_majorant_mode)mode);
-      char hex[32];
-      std::snprintf(hex, sizeof hex, "0x%016" PRIx64 "ull, ", d);
-      table += hex;
+      table += GoldenTableEntry(d);
       if (pocl_cpu) {
         EXPECT_EQ(d, kClGolden[m][mode]) << "medium " << m << " mode " << mode;
       }
@@ -82,7 +80,7 @@ TEST(ClGolden, OutputsBitIdenticalToRecorded) {
     table += "},\n";
   }
   if (!pocl_cpu) std::printf("device %s: digests only printed\n", platform.c_str());
-  if (std::getenv("PNT_GOLDEN_PRINT")) std::fputs(table.c_str(), stderr);
+  GoldenPrintTable(table);
 }
 
 } // namespace

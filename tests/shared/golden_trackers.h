@@ -8,9 +8,13 @@
 // after a change that is MEANT to change results, and say so).
 #pragma once
 
+#include <cinttypes>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -21,6 +25,18 @@
 // The estimators the digests were recorded with (ratio, track-length,
 // residual ratio, adaptive ratio): a later estimator does not change them.
 constexpr int kGoldenEstimators = 4;
+
+// A digest as it stands in a recorded table ("0x...ull, ").
+inline std::string GoldenTableEntry(uint64_t digest) {
+  char hex[32];
+  std::snprintf(hex, sizeof hex, "0x%016" PRIx64 "ull, ", digest);
+  return hex;
+}
+
+// The table a golden test computed, printed when PNT_GOLDEN_PRINT is set.
+inline void GoldenPrintTable(const std::string &table) {
+  if (std::getenv("PNT_GOLDEN_PRINT")) std::fputs(table.c_str(), stderr);
+}
 
 struct GoldenHash {
   uint64_t h = 1469598103934665603ull;

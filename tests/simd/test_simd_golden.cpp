@@ -147,9 +147,7 @@ TEST(SimdGolden, OutputsBitIdenticalToRecordedOnEveryTarget) {
         for (int source = 0; source < 2; ++source) {
           const uint64_t d = SimdDigest(m, (pnt_majorant_mode)mode, source, false);
           const uint64_t d_object = SimdDigest(m, (pnt_majorant_mode)mode, source, true);
-          char hex[32];
-          std::snprintf(hex, sizeof hex, "0x%016" PRIx64 "ull, ", d);
-          table += hex;
+          table += GoldenTableEntry(d);
           EXPECT_EQ(d_object, d) << target << " medium " << m << " mode " << mode;
           if (golden) {
             EXPECT_EQ(d, golden->digest[m][mode][source])
@@ -163,7 +161,7 @@ TEST(SimdGolden, OutputsBitIdenticalToRecordedOnEveryTarget) {
     table += "}},\n";
   }
   pnt_simd_force_target(nullptr);
-  if (std::getenv("PNT_GOLDEN_PRINT")) std::fputs(table.c_str(), stderr);
+  GoldenPrintTable(table);
   EXPECT_GE(tested, 2);
 }
 

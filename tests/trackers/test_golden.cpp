@@ -86,15 +86,13 @@ TEST(TrackerGolden, ScalarOutputsBitIdenticalToRecorded) {
     table += "{";
     for (int mode = 0; mode < 3; ++mode) {
       const uint64_t d = ScalarDigest(m, (pnt_majorant_mode)mode);
-      char hex[32];
-      std::snprintf(hex, sizeof hex, "0x%016" PRIx64 "ull, ", d);
-      table += hex;
+      table += GoldenTableEntry(d);
       EXPECT_EQ(d, kScalarGolden[m][mode]) << "medium " << m << " mode "
                                            << pnt_majorant_mode_name((pnt_majorant_mode)mode);
     }
     table += "},\n";
   }
-  if (std::getenv("PNT_GOLDEN_PRINT")) std::fputs(table.c_str(), stderr);
+  GoldenPrintTable(table);
 }
 
 } // namespace
